@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.20)
+project(kinetune VERSION 0.1.0 DESCRIPTION "Kinematic neural controller design toolbox" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(CTest)  # defines BUILD_TESTING (ON by default)
+option(KINETUNE_BUILD_EXAMPLES "Build the example design programs" ON)
+option(KINETUNE_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+option(KINETUNE_WERROR "Treat warnings as errors" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings are a property of our own targets only, never of the consumers of the package.
+add_library(kinetune_warnings INTERFACE)
+target_compile_options(kinetune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${KINETUNE_WERROR}>:-Werror>)
+
+add_subdirectory(models)
+add_subdirectory(solvers)
+add_subdirectory(toolbox)
+if(KINETUNE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(KINETUNE_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "kinetune: Google Benchmark not found; benchmarks are not built")
+  endif()
+endif()
+
+# Package config so that another project can find_package(kinetune).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS kinetune_models kinetune_solvers kinetune_toolbox kinetune_warnings
+        EXPORT kinetuneTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(room models solvers toolbox)
+  install(DIRECTORY ${room}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(EXPORT kinetuneTargets NAMESPACE kinetune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinetune)
+configure_package_config_file(cmake/kinetuneConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/kinetuneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinetune)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kinetuneConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kinetuneConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/kinetuneConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinetune)

@@ -1,0 +1,16 @@
+# kinetune::models: robot kinematics, integrators, reference paths, controllers and the
+# closed-loop rollout. Knows nothing of optimisation.
+add_library(kinetune_models
+  src/circle_trajectory.cc
+  src/diff_drive.cc
+  src/lemniscate_trajectory.cc
+  src/mlp_structure.cc
+  src/reference_series.cc
+  src/sampled_trajectory.cc
+)
+add_library(kinetune::models ALIAS kinetune_models)
+set_target_properties(kinetune_models PROPERTIES EXPORT_NAME models)
+target_include_directories(kinetune_models PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(kinetune_models PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)

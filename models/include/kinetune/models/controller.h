@@ -1,0 +1,43 @@
+#pragma once
+// One interface for every kinematic controller the closed loop can run. A controller is a
+// pure function of its parameter vector (the decision vector solvers tune) and of what the
+// robot knows at step k; the loop keeps the state (previous error and wheel speeds).
+
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "kinetune/models/pose.h"
+
+namespace kinetune::models {
+
+/// What a controller sees at step k.
+template <typename T>
+struct ControllerInput {
+  Pose<T> error;                   ///< robot-frame tracking error em[k] (eq. 22)
+  Pose<T> previous_error;          ///< em[k-1]; equals em[0] at k = 0
+  WheelSpeeds<T> previous_wheels;  ///< wheel speeds applied at k-1; zero at k = 0
+  Twist<double> reference_twist;   ///< feedforward twist of the reference being chased
+};
+
+/// A box on the parameter vector: the default search space offered to solvers.
+struct ParameterBox {
+  std::vector<double> lower;
+  std::vector<double> upper;
+};
+
+template <typename T>
+class Controller {
+ public:
+  virtual ~Controller() = default;
+
+  virtual std::string_view Name() const = 0;
+  virtual int NumParameters() const = 0;
+  virtual ParameterBox DefaultBox() const = 0;
+
+  /// Wheel speeds at step k. params.size() == NumParameters() is the caller's contract.
+  virtual WheelSpeeds<T> Compute(std::span<const T> params,
+                                 const ControllerInput<T>& input) const = 0;
+};
+
+}  // namespace kinetune::models

@@ -1,0 +1,151 @@
+#include "kinetune/models/mlp_structure.h"
+
+#include <stdexcept>
+
+#include "checks.h"
+
+namespace kinetune::models {
+
+namespace {
+
+constexpr MlpInput kAllInputs[] = {
+    MlpInput::kErrorX,          MlpInput::kErrorY,          MlpInput::kErrorTheta,
+    MlpInput::kPreviousErrorX,  MlpInput::kPreviousErrorY,  MlpInput::kPreviousErrorTheta,
+    MlpInput::kPreviousWheelRight, MlpInput::kPreviousWheelLeft, MlpInput::kReferenceSpeed,
+    MlpInput::kReferenceTurnRate};
+constexpr Activation kAllActivations[] = {Activation::kBipolarSigmoid, Activation::kTanh,
+                                          Activation::kLogistic};
+constexpr MlpOutput kAllOutputs[] = {MlpOutput::kWheelSpeeds, MlpOutput::kTwist};
+
+template <typename Enum, std::size_t N>
+Enum FromString(const std::string& field, const std::string& name, const Enum (&all)[N]) {
+  std::string valid;
+  for (Enum e : all) {
+    if (ToString(e) == name) return e;
+    valid += (valid.empty() ? "" : ", ") + ToString(e);
+  }
+  throw std::invalid_argument(field + " = \"" + name + "\"; must be one of: " + valid);
+}
+
+}  // namespace
+
+std::string ToString(MlpInput input) {
+  switch (input) {
+    case MlpInput::kErrorX: return "ex";
+    case MlpInput::kErrorY: return "ey";
+    case MlpInput::kErrorTheta: return "eth";
+    case MlpInput::kPreviousErrorX: return "ex_prev";
+    case MlpInput::kPreviousErrorY: return "ey_prev";
+    case MlpInput::kPreviousErrorTheta: return "eth_prev";
+    case MlpInput::kPreviousWheelRight: return "vr_prev";
+    case MlpInput::kPreviousWheelLeft: return "vl_prev";
+    case MlpInput::kReferenceSpeed: return "v_ref";
+    case MlpInput::kReferenceTurnRate: return "w_ref";
+  }
+  return "unknown";
+}
+
+std::string ToString(Activation activation) {
+  switch (activation) {
+    case Activation::kBipolarSigmoid: return "bipolar_sigmoid";
+    case Activation::kTanh: return "tanh";
+    case Activation::kLogistic: return "logistic";
+  }
+  return "unknown";
+}
+
+std::string ToString(MlpOutput output) {
+  switch (output) {
+    case MlpOutput::kWheelSpeeds: return "wheel_speeds";
+    case MlpOutput::kTwist: return "twist";
+  }
+  return "unknown";
+}
+
+MlpInput MlpInputFromString(const std::string& name) {
+  return FromString("controller.inputs[]", name, kAllInputs);
+}
+Activation ActivationFromString(const std::string& name) {
+  return FromString("controller.activation", name, kAllActivations);
+}
+MlpOutput MlpOutputFromString(const std::string& name) {
+  return FromString("controller.output", name, kAllOutputs);
+}
+
+std::vector<MlpInput> PaperMlpInputs() {
+  return {MlpInput::kErrorX,          MlpInput::kErrorY,         MlpInput::kErrorTheta,
+          MlpInput::kPreviousErrorX,  MlpInput::kPreviousErrorY, MlpInput::kPreviousErrorTheta,
+          MlpInput::kPreviousWheelRight, MlpInput::kPreviousWheelLeft};
+}
+
+int MlpStructure::NumParameters() const {
+  return hidden_size * NumInputs() + hidden_size + 2 * hidden_size + 2;
+}
+
+bool MlpStructure::IsValid(std::string* error) const {
+  if (inputs.empty() || NumInputs() > kMaxInputs) {
+    return internal::Reject(error, "controller.inputs (count)", NumInputs(),
+                            "between 1 and " + std::to_string(kMaxInputs));
+  }
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (inputs[i] == inputs[j]) {
+        if (error != nullptr) {
+          *error = "controller.inputs lists \"" + ToString(inputs[i]) +
+                   "\" twice; each input may appear once";
+        }
+        return false;
+      }
+    }
+  }
+  if (hidden_size < 1 || hidden_size > kMaxHidden) {
+    return internal::Reject(error, "controller.hidden_size", hidden_size,
+                            "an integer between 1 and " + std::to_string(kMaxHidden));
+  }
+  if (!(wheel_speed_limit_mps >= 0) || !std::isfinite(wheel_speed_limit_mps)) {
+    return internal::Reject(error, "controller.wheel_speed_limit_mps", wheel_speed_limit_mps,
+                            "a finite number >= 0 (0: no saturation)");
+  }
+  return internal::CheckPositive(error, "controller.weight_bound", weight_bound);
+}
+
+MlpWeights UnpackMlpWeights(const MlpStructure& structure, std::span<const double> flat) {
+  if (static_cast<int>(flat.size()) != structure.NumParameters()) {
+    throw std::invalid_argument("weights: " + std::to_string(flat.size()) +
+                                " numbers; the controller needs " +
+                                std::to_string(structure.NumParameters()));
+  }
+  const int m = structure.NumInputs();
+  const int h = structure.hidden_size;
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  MlpWeights w;
+  const double* p = flat.data();
+  w.input_weights = Eigen::Map<const RowMajor>(p, h, m);
+  p += h * m;
+  w.hidden_bias = Eigen::Map<const Eigen::VectorXd>(p, h);
+  p += h;
+  w.output_weights = Eigen::Map<const RowMajor>(p, 2, h);
+  p += 2 * h;
+  w.output_bias = Eigen::Map<const Eigen::Vector2d>(p);
+  return w;
+}
+
+std::vector<double> PackMlpWeights(const MlpWeights& w) {
+  const auto h = w.input_weights.rows();
+  const auto m = w.input_weights.cols();
+  if (w.hidden_bias.size() != h || w.output_weights.rows() != 2 || w.output_weights.cols() != h) {
+    throw std::invalid_argument("MlpWeights: matrix sizes do not fit one network");
+  }
+  std::vector<double> flat;
+  flat.reserve(h * m + 3 * h + 2);
+  for (Eigen::Index j = 0; j < h; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) flat.push_back(w.input_weights(j, i));
+  for (Eigen::Index j = 0; j < h; ++j) flat.push_back(w.hidden_bias(j));
+  for (Eigen::Index o = 0; o < 2; ++o)
+    for (Eigen::Index j = 0; j < h; ++j) flat.push_back(w.output_weights(o, j));
+  flat.push_back(w.output_bias(0));
+  flat.push_back(w.output_bias(1));
+  return flat;
+}
+
+}  // namespace kinetune::models

@@ -1,0 +1,16 @@
+include(GoogleTest)
+
+# One test binary per room keeps link times short on small machines.
+function(kinetune_add_test_binary name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE kinetune::toolbox GTest::gtest_main kinetune_warnings)
+  target_compile_definitions(${name} PRIVATE
+    KINETUNE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    KINETUNE_CLI="$<TARGET_FILE:kinetune>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(models)
+add_subdirectory(toolbox)
+# add_subdirectory(solvers)  # enabled when the solvers room lands

@@ -1,0 +1,18 @@
+# Tests of kinetune::solvers (no robots).
+include(GoogleTest)
+
+add_executable(kinetune_solvers_tests
+  abc_test.cc
+  benchmarks_test.cc
+  cfa_abc_test.cc
+  conformance_test.cc
+  evaluation_test.cc
+  firefly_test.cc
+  options_test.cc
+)
+target_link_libraries(kinetune_solvers_tests PRIVATE GTest::gtest_main kinetune::solvers
+                      $<BUILD_INTERFACE:kinetune_warnings>)
+gtest_discover_tests(kinetune_solvers_tests
+  TEST_PREFIX "solvers."
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS solvers)

@@ -1,0 +1,31 @@
+# kinetune::toolbox: the glue and the user's layer (TrackingProblem, configs, I/O, the CLI).
+configure_file(include/kinetune/toolbox/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/version.h @ONLY)
+
+add_library(kinetune_toolbox
+  src/atomic_file.cc
+  src/case_builder.cc
+  src/case_config.cc
+  src/json_reader.cc
+  src/time_series.cc
+  src/tracking_metrics.cc
+  src/tracking_problem.cc
+  src/weights_io.cc
+)
+add_library(kinetune::toolbox ALIAS kinetune_toolbox)
+set_target_properties(kinetune_toolbox PROPERTIES EXPORT_NAME toolbox)
+target_include_directories(kinetune_toolbox PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(kinetune_toolbox
+  PUBLIC kinetune::models kinetune::solvers nlohmann_json::nlohmann_json
+  PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinetune/toolbox)
+
+add_executable(kinetune cli/main.cc)
+target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
+# The binary sits at the top of the build tree, where the README's commands expect it.
+set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
