@@ -19,10 +19,12 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-# Warnings are a property of our own targets only, never of the consumers of the package.
+# Compile options of our own targets only, never of the consumers of the package: warnings,
+# and no FMA contraction, so that a result does not depend on which instruction set the
+# compiler or a run-time dispatch picked (bit-identical results are a promise of the toolbox).
 add_library(kinetune_warnings INTERFACE)
 target_compile_options(kinetune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       $<$<BOOL:${KINETUNE_WERROR}>:-Werror>)
+                       -ffp-contract=off $<$<BOOL:${KINETUNE_WERROR}>:-Werror>)
 
 add_subdirectory(models)
 add_subdirectory(solvers)

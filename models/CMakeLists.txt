@@ -4,9 +4,11 @@ add_library(kinetune_models
   src/circle_trajectory.cc
   src/diff_drive.cc
   src/lemniscate_trajectory.cc
+  src/mlp_forward.cc
   src/mlp_structure.cc
   src/reference_series.cc
   src/sampled_trajectory.cc
+  src/vector_sigmoid.cc
 )
 add_library(kinetune::models ALIAS kinetune_models)
 set_target_properties(kinetune_models PROPERTIES EXPORT_NAME models)
@@ -14,3 +16,6 @@ target_include_directories(kinetune_models PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(kinetune_models PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
+# Lets GCC turn the clamps of the exp kernel into vector selects; IEEE results are unchanged
+# (no trap is ever enabled), only the assumption that comparisons may trap is dropped.
+set_source_files_properties(src/vector_sigmoid.cc src/mlp_forward.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -13,4 +13,4 @@ endfunction()
 
 add_subdirectory(models)
 add_subdirectory(toolbox)
-# add_subdirectory(solvers)  # enabled when the solvers room lands
+add_subdirectory(solvers)

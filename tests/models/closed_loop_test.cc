@@ -54,7 +54,7 @@ TEST(ClosedLoop, PreviousInputsAreTheLastStepsValues) {
     std::string_view Name() const override { return "recorder"; }
     int NumParameters() const override { return 0; }
     ParameterBox DefaultBox() const override { return {}; }
-    WheelSpeeds<double> Compute(std::span<const double>,
+    WheelSpeeds<double> Compute(std::span<const double>, std::span<const double>,
                                 const ControllerInput<double>& in) const override {
       seen.push_back(in);
       return {0.1 * static_cast<double>(seen.size()), 0.0};

@@ -38,7 +38,7 @@ TEST(MlpController, ForwardPassByHand) {
   in.error = {0.3, -0.4, 0.0};
   const double h0 = BipolarSigmoid(0.5 * 0.3 - 1.0 * -0.4 - 0.1);
   const double h1 = BipolarSigmoid(0.25 * 0.3 + 2.0 * -0.4 + 0.2);
-  const WheelSpeeds<double> out = mlp.Compute(w, in);
+  const WheelSpeeds<double> out = mlp.Compute(w, {}, in);
   EXPECT_NEAR(out.right, 1.0 * h0 + 0.5 * h1 - 0.05, 1e-15);
   EXPECT_NEAR(out.left, -0.5 * h0 + 2.0 * h1 + 0.1, 1e-15);
 }
@@ -58,7 +58,9 @@ TEST(MlpController, PaperInputsAreWiredInThePapersOrder) {
     std::vector<double> w(s.NumParameters(), 0.0);
     w[i] = 1.0;       // V[0][i]
     w[8 + 1] = 1.0;   // W[0][0] (after V (8) and B1 (1))
-    EXPECT_NEAR(mlp.Compute(w, in).right, BipolarSigmoid(expected[i]), 1e-16) << i;
+    // 4e-16: the vector exp is within 2 ulp of std::exp, and 2 / (1 + e) - 1 turns an ulp of
+    // e (<= 2.2e-16) into at most 1.1e-16 of output, plus one rounding of each result.
+    EXPECT_NEAR(mlp.Compute(w, {}, in).right, BipolarSigmoid(expected[i]), 4e-16) << i;
   }
 }
 
@@ -97,8 +99,8 @@ TEST(MlpController, BatchedDoublePathMatchesScalarPath) {
     inl.error = {in.error.x, in.error.y, in.error.theta};
     inl.previous_error = {in.previous_error.x, in.previous_error.y, in.previous_error.theta};
     inl.previous_wheels = {in.previous_wheels.right, in.previous_wheels.left};
-    const auto a = fast.Compute(w, in);
-    const auto b = reference.Compute(wl, inl);
+    const auto a = fast.Compute(w, {}, in);
+    const auto b = reference.Compute(wl, {}, inl);
     EXPECT_NEAR(a.right, static_cast<double>(b.right), 2e-15 * (1 + std::abs(a.right)));
     EXPECT_NEAR(a.left, static_cast<double>(b.left), 2e-15 * (1 + std::abs(a.left)));
   }
@@ -111,7 +113,9 @@ TEST(MlpController, ActivationsAgreeBetweenBatchedAndScalar) {
     std::vector<double> batched = d;
     ActivateInPlace(act, batched.data(), static_cast<int>(batched.size()));
     for (std::size_t i = 0; i < d.size(); ++i) {
-      EXPECT_NEAR(batched[i], Activate(act, d[i]), 4e-16) << ToString(act) << " " << d[i];
+      // Both within 2 ulp of exp(-d) = e; 2 / (1 + e) has slope 2e / (1 + e)^2 <= 1/2 in
+      // relative terms, so the results differ by at most ~2 ulp of e plus roundings: 6e-16.
+      EXPECT_NEAR(batched[i], Activate(act, d[i]), 6e-16) << ToString(act) << " " << d[i];
     }
   }
   EXPECT_DOUBLE_EQ(Activate(Activation::kBipolarSigmoid, 0.7), std::tanh(0.35));
@@ -126,7 +130,7 @@ TEST(MlpController, TwistOutputAndSaturation) {
   std::vector<double> w(s.NumParameters(), 0.0);
   w[w.size() - 2] = -0.3;
   w[w.size() - 1] = -1.0;
-  const WheelSpeeds<double> out = mlp.Compute(w, ControllerInput<double>{});
+  const WheelSpeeds<double> out = mlp.Compute(w, {}, ControllerInput<double>{});
   EXPECT_DOUBLE_EQ(out.right, 0.2);
   EXPECT_NEAR(out.left, 0.3 - 0.18, 1e-15);
 }
@@ -157,7 +161,7 @@ TEST(KanayamaController, LawByHand) {
   const std::vector<double> gains = {2.0, 5.0, 3.0};
   const double v = 0.1 * std::cos(0.3) + 2.0 * 0.2;
   const double w = 0.1 + 0.1 * (5.0 * -0.1 + 3.0 * std::sin(0.3));
-  const WheelSpeeds<double> out = law.Compute(gains, in);
+  const WheelSpeeds<double> out = law.Compute(gains, {}, in);
   EXPECT_NEAR(out.right, v + w * 0.18, 1e-15);
   EXPECT_NEAR(out.left, v - w * 0.18, 1e-15);
   EXPECT_EQ(law.NumParameters(), 3);
@@ -168,10 +172,45 @@ TEST(KanayamaController, ZeroErrorGivesTheFeedforward) {
   const KanayamaController<double> law(DiffDriveParams{});
   ControllerInput<double> in;
   in.reference_twist = {0.3, -0.2};
-  const Twist<double> twist = ToTwist(law.Compute(std::vector<double>{1, 1, 1}, in),
+  const Twist<double> twist = ToTwist(law.Compute(std::vector<double>{1, 1, 1}, {}, in),
                                       DiffDriveParams{});
   EXPECT_NEAR(twist.v, 0.3, 1e-15);
   EXPECT_NEAR(twist.omega, -0.2, 1e-15);
+}
+
+}  // namespace
+}  // namespace kinetune::models
+
+namespace kinetune::models {
+namespace {
+
+// The vector kernel against libm's correctly rounded (to < 1 ulp) exp over the whole range.
+TEST(VectorSigmoid, ExpWithinTwoUlpOfStdExp) {
+  std::vector<double> x;
+  for (double v = -700; v <= 700; v += 0.0137) x.push_back(v);
+  for (double v = -1; v <= 1; v += 1e-4) x.push_back(v);
+  std::vector<double> y = x;
+  ExpInPlace(y.data(), static_cast<int>(y.size()));
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double expected = std::exp(x[i]);
+    const double ulp = std::nextafter(expected, INFINITY) - expected;
+    ASSERT_LE(std::abs(y[i] - expected), 2 * ulp) << x[i];
+  }
+}
+
+TEST(VectorSigmoid, SaturationAndNaN) {
+  double d[6] = {-1e308, -40.0, 40.0, 1e308, std::nan(""), 0.0};
+  BipolarSigmoidInPlace(d, 6);
+  EXPECT_EQ(d[0], -1.0);
+  EXPECT_EQ(d[1], -1.0);  // as 2 / (1 + exp(40)) - 1 rounds
+  EXPECT_EQ(d[2], 1.0);
+  EXPECT_EQ(d[3], 1.0);
+  EXPECT_TRUE(std::isnan(d[4]));
+  EXPECT_EQ(d[5], 0.0);
+  double l[2] = {0.0, std::nan("")};
+  LogisticInPlace(l, 2);
+  EXPECT_EQ(l[0], 0.5);
+  EXPECT_TRUE(std::isnan(l[1]));
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 // the rollout state lives on the stack of Run, so Run is const, thread-safe and allocates
 // nothing.
 
+#include <array>
 #include <memory>
+#include <type_traits>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -82,8 +84,24 @@ class ClosedLoop {
   /// after each control is chosen. Returns the final pose q[N].
   template <typename OnStep>
   Pose<T> Run(std::span<const T> params, OnStep&& on_step) const {
-    using std::cos;
-    using std::sin;
+    const int workspace_size = controller_->WorkspaceSize();
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (workspace_size > 0) {
+        // On the stack: a rollout allocates nothing. Only plain scalars get a workspace;
+        // a buffer of derivative-carrying scalars would not fit a thread's stack.
+        std::array<T, Controller<T>::kMaxWorkspace> workspace;
+        const std::span<T> used(workspace.data(), static_cast<std::size_t>(workspace_size));
+        controller_->Prepare(params, used);
+        return RunSteps(params, used, on_step);
+      }
+    }
+    return RunSteps(params, std::span<const T>(), on_step);
+  }
+
+ private:
+  template <typename OnStep>
+  Pose<T> RunSteps(std::span<const T> params, std::span<const T> workspace,
+                   OnStep& on_step) const {
     Pose<T> q{T(initial_pose_.x), T(initial_pose_.y), T(initial_pose_.theta)};
     ControllerInput<T> input;
     input.previous_wheels = {T(0.0), T(0.0)};
@@ -91,20 +109,20 @@ class ClosedLoop {
     for (int k = 0; k < timing_.horizon; ++k) {
       const ReferenceSample& r = reference[k + timing_.reference_lead];
       const Pose<T> error = GlobalError(r.pose, q);
-      input.error = ToRobotFrame(error, T(cos(q.theta)), T(sin(q.theta)));
+      const HeadingTrig<T> trig = TrigOf(q.theta);
+      input.error = ToRobotFrame(error, trig.cos, trig.sin);
       if (k == 0) input.previous_error = input.error;
       input.reference_twist = r.twist;
-      const WheelSpeeds<T> wheels = controller_->Compute(params, input);
+      const WheelSpeeds<T> wheels = controller_->Compute(params, workspace, input);
       const Twist<T> twist = ToTwist(wheels, robot_);
       on_step(StepRecord<T>{k, q, r, error, input.error, wheels, twist});
-      q = integrator_->Advance(q, twist, timing_.dt_s);
+      q = integrator_->Advance(q, trig, twist, timing_.dt_s);
       input.previous_error = input.error;
       input.previous_wheels = wheels;
     }
     return q;
   }
 
- private:
   const DiffDriveParams robot_;
   const std::shared_ptr<const Controller<T>> controller_;
   const std::shared_ptr<const Integrator<T>> integrator_;

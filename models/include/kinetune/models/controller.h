@@ -35,9 +35,20 @@ class Controller {
   virtual int NumParameters() const = 0;
   virtual ParameterBox DefaultBox() const = 0;
 
-  /// Wheel speeds at step k. params.size() == NumParameters() is the caller's contract.
-  virtual WheelSpeeds<T> Compute(std::span<const T> params,
+  /// Entries of scratch (at most kMaxWorkspace) that Prepare fills once per rollout; 0 when
+  /// the controller computes straight from its parameters.
+  virtual int WorkspaceSize() const { return 0; }
+  /// Rearranges `params` into `workspace` (WorkspaceSize() entries) before a rollout's first
+  /// step, e.g. into the layout the vectorised forward pass reads.
+  virtual void Prepare(std::span<const T> /*params*/, std::span<T> /*workspace*/) const {}
+
+  /// Wheel speeds at step k. params.size() == NumParameters() is the caller's contract;
+  /// `workspace` is what Prepare made of the same params (empty when WorkspaceSize() is 0).
+  virtual WheelSpeeds<T> Compute(std::span<const T> params, std::span<const T> workspace,
                                  const ControllerInput<T>& input) const = 0;
+
+  /// Bound on WorkspaceSize(), so that a rollout keeps its workspace on the stack.
+  static constexpr int kMaxWorkspace = 4096;
 };
 
 }  // namespace kinetune::models

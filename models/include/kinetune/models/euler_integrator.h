@@ -4,8 +4,6 @@
 //   y[k+1] = y[k] + V[k] sin(theta[k]) dt
 //   theta[k+1] = theta[k] + Omega[k] dt
 
-#include <cmath>
-
 #include "kinetune/models/integrator.h"
 
 namespace kinetune::models {
@@ -16,11 +14,11 @@ class EulerIntegrator final : public Integrator<T> {
   static constexpr std::string_view kName = "euler";
   std::string_view Name() const override { return kName; }
 
-  Pose<T> Advance(const Pose<T>& q, const Twist<T>& u, double dt_s) const override {
-    using std::cos;
-    using std::sin;
+  using Integrator<T>::Advance;
+  Pose<T> Advance(const Pose<T>& q, const HeadingTrig<T>& trig, const Twist<T>& u,
+                  double dt_s) const override {
     const T step = u.v * dt_s;
-    return {q.x + step * cos(q.theta), q.y + step * sin(q.theta), q.theta + u.omega * dt_s};
+    return {q.x + step * trig.cos, q.y + step * trig.sin, q.theta + u.omega * dt_s};
   }
 };
 

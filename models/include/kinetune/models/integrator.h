@@ -3,12 +3,27 @@
 // ydot = V sin(theta), thetadot = Omega (paper eq. 11-13) over one sample with the twist held
 // constant (zero-order hold).
 
-#include <memory>
+#include <cmath>
 #include <string_view>
 
 #include "kinetune/models/pose.h"
 
 namespace kinetune::models {
+
+/// cos and sin of a heading. The closed loop needs them for the robot-frame error anyway, and
+/// handing them on saves the integrator a second sincos per step.
+template <typename T>
+struct HeadingTrig {
+  T cos;
+  T sin;
+};
+
+template <typename T>
+HeadingTrig<T> TrigOf(const T& theta) {
+  using std::cos;
+  using std::sin;
+  return {cos(theta), sin(theta)};
+}
 
 template <typename T>
 class Integrator {
@@ -19,8 +34,14 @@ class Integrator {
   virtual std::string_view Name() const = 0;
 
   /// Pose after holding `twist` for `dt_s` seconds, starting from `pose`.
-  /// Must be safe to call concurrently on one object.
-  virtual Pose<T> Advance(const Pose<T>& pose, const Twist<T>& twist, double dt_s) const = 0;
+  /// Safe to call concurrently on one object.
+  Pose<T> Advance(const Pose<T>& pose, const Twist<T>& twist, double dt_s) const {
+    return Advance(pose, TrigOf(pose.theta), twist, dt_s);
+  }
+
+  /// The same, given trig = (cos, sin) of pose.theta.
+  virtual Pose<T> Advance(const Pose<T>& pose, const HeadingTrig<T>& trig, const Twist<T>& twist,
+                          double dt_s) const = 0;
 };
 
 }  // namespace kinetune::models

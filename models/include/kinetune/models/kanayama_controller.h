@@ -34,7 +34,8 @@ class KanayamaController final : public Controller<T> {
     return {std::vector<double>(kNumGains, 0.0), std::vector<double>(kNumGains, gain_bound_)};
   }
 
-  WheelSpeeds<T> Compute(std::span<const T> gains, const ControllerInput<T>& in) const override {
+  WheelSpeeds<T> Compute(std::span<const T> gains, std::span<const T> /*workspace*/,
+                         const ControllerInput<T>& in) const override {
     using std::cos;
     using std::sin;
     const T& kx = gains[0];

@@ -9,11 +9,11 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include <Eigen/Core>
-
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/mlp_structure.h"
+#include "kinetune/models/mlp_forward.h"
+#include "kinetune/models/vector_sigmoid.h"
 
 namespace kinetune::models {
 
@@ -29,17 +29,20 @@ T Activate(Activation activation, const T& d) {
   return d;
 }
 
-/// Applies the activation to d[0..n) in place. The double path batches the exponentials so
-/// that Eigen evaluates them two at a time in SIMD registers: the 17 sigmoids of a step are
-/// most of the rollout's cost.
+/// Applies the activation to d[0..n) in place. The double path batches the exponentials into
+/// a vectorised kernel: the 17 sigmoids of a step are most of the rollout's cost.
 inline void ActivateInPlace(Activation activation, double* d, int n) {
-  Eigen::Map<Eigen::ArrayXd> a(d, n);
   switch (activation) {
-    case Activation::kBipolarSigmoid: a = 2.0 / (1.0 + (-a).exp()) - 1.0; break;
-    case Activation::kTanh: a = a.tanh(); break;
-    case Activation::kLogistic: a = 1.0 / (1.0 + (-a).exp()); break;
+    case Activation::kBipolarSigmoid: BipolarSigmoidInPlace(d, n); break;
+    case Activation::kTanh:
+      for (int i = 0; i < n; ++i) d[i] = std::tanh(d[i]);
+      break;
+    case Activation::kLogistic: LogisticInPlace(d, n); break;
   }
 }
+
+static_assert((MlpStructure::kMaxInputs + 3) * (MlpStructure::kMaxHidden + 3) + 2 <=
+              Controller<double>::kMaxWorkspace);
 
 template <typename T>
 class MlpController final : public Controller<T> {
@@ -62,33 +65,64 @@ class MlpController final : public Controller<T> {
   }
   const MlpStructure& structure() const { return structure_; }
 
-  WheelSpeeds<T> Compute(std::span<const T> w, const ControllerInput<T>& in) const override {
+  int WorkspaceSize() const override {
+    if constexpr (std::is_same_v<T, double>) {
+      return MlpWorkspaceSize(structure_.NumInputs(), structure_.hidden_size);
+    }
+    return 0;
+  }
+
+  void Prepare(std::span<const T> w, std::span<T> workspace) const override {
+    if constexpr (std::is_same_v<T, double>) {
+      PrepareMlpWorkspace(w.data(), structure_.NumInputs(), structure_.hidden_size,
+                          workspace.data());
+    }
+  }
+
+  /// Without a prepared workspace (a caller outside a rollout) the double path prepares one
+  /// on the stack itself.
+  WheelSpeeds<T> Compute(std::span<const T> w, std::span<const T> workspace,
+                         const ControllerInput<T>& in) const override {
     const int m = structure_.NumInputs();
     const int h = structure_.hidden_size;
+    // Every candidate input in MlpInput's order, then the configured ones picked by index:
+    // no branch per input.
+    const std::array<T, MlpStructure::kMaxInputs> all = {
+        in.error.x,           in.error.y,           in.error.theta,
+        in.previous_error.x,  in.previous_error.y,  in.previous_error.theta,
+        in.previous_wheels.right, in.previous_wheels.left,
+        T(in.reference_twist.v), T(in.reference_twist.omega)};
     std::array<T, MlpStructure::kMaxInputs> x;
-    for (int i = 0; i < m; ++i) x[i] = Input(structure_.inputs[i], in);
+    for (int i = 0; i < m; ++i) x[i] = all[static_cast<int>(structure_.inputs[i])];
 
-    const T* v = w.data();        // V, h x m row-major
-    const T* b1 = v + h * m;      // B1
-    const T* w2 = b1 + h;         // W, 2 x h row-major
-    const T* b2 = w2 + 2 * h;     // B2
-    T out0 = T(0.0), out1 = T(0.0);
+    T out0, out1;
     if constexpr (std::is_same_v<T, double>) {
-      alignas(16) std::array<double, MlpStructure::kMaxHidden> hidden;
-      for (int j = 0; j < h; ++j) hidden[j] = Dot(v + j * m, x.data(), m) - b1[j];
-      ActivateInPlace(structure_.activation, hidden.data(), h);
-      out0 = Dot(w2, hidden.data(), h);
-      out1 = Dot(w2 + h, hidden.data(), h);
+      double out[2];
+      if (workspace.empty()) {
+        std::array<double, Controller<T>::kMaxWorkspace> own;
+        PrepareMlpWorkspace(w.data(), m, h, own.data());
+        MlpForward(own.data(), x.data(), m, h, structure_.activation, out);
+      } else {
+        MlpForward(workspace.data(), x.data(), m, h, structure_.activation, out);
+      }
+      out0 = out[0];
+      out1 = out[1];
     } else {
-      // One neuron at a time: no buffer of h derivative-carrying scalars.
+      // One node at a time: no buffer of h derivative-carrying scalars.
+      const T* v = w.data();        // V, h x m row-major
+      const T* b1 = v + h * m;      // B1
+      const T* w2 = b1 + h;         // W, 2 x h row-major
+      const T* b2 = w2 + 2 * h;     // B2
+      out0 = T(0.0);
+      out1 = T(0.0);
       for (int j = 0; j < h; ++j) {
         const T hj = Activate(structure_.activation, Dot(v + j * m, x.data(), m) - b1[j]);
         out0 += w2[j] * hj;
         out1 += w2[h + j] * hj;
       }
+      out0 -= b2[0];
+      out1 -= b2[1];
     }
-    out0 -= b2[0];
-    out1 -= b2[1];
     WheelSpeeds<T> wheels = structure_.output == MlpOutput::kTwist
                                 ? ToWheelSpeeds(Twist<T>{out0, out1}, robot_)
                                 : WheelSpeeds<T>{out0, out1};
@@ -112,22 +146,6 @@ class MlpController final : public Controller<T> {
     if (value > limit) return T(limit);
     if (value < -limit) return T(-limit);
     return value;
-  }
-
-  static T Input(MlpInput input, const ControllerInput<T>& in) {
-    switch (input) {
-      case MlpInput::kErrorX: return in.error.x;
-      case MlpInput::kErrorY: return in.error.y;
-      case MlpInput::kErrorTheta: return in.error.theta;
-      case MlpInput::kPreviousErrorX: return in.previous_error.x;
-      case MlpInput::kPreviousErrorY: return in.previous_error.y;
-      case MlpInput::kPreviousErrorTheta: return in.previous_error.theta;
-      case MlpInput::kPreviousWheelRight: return in.previous_wheels.right;
-      case MlpInput::kPreviousWheelLeft: return in.previous_wheels.left;
-      case MlpInput::kReferenceSpeed: return T(in.reference_twist.v);
-      case MlpInput::kReferenceTurnRate: return T(in.reference_twist.omega);
-    }
-    return T(0.0);
   }
 
   const MlpStructure structure_;

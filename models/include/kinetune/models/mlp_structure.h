@@ -10,9 +10,10 @@
 
 namespace kinetune::models {
 
-/// One input of the network, by what it measures.
+/// One input of the network, by what it measures. The values index the inputs a controller
+/// can see, in this order.
 enum class MlpInput {
-  kErrorX,              ///< "ex": exm[k]
+  kErrorX = 0,          ///< "ex": exm[k]
   kErrorY,              ///< "ey": eym[k]
   kErrorTheta,          ///< "eth": ethm[k]
   kPreviousErrorX,      ///< "ex_prev": exm[k-1]

@@ -1,0 +1,23 @@
+# kinetune::solvers: optimisation over a flat decision vector. Knows nothing of robots.
+add_library(kinetune_solvers
+  src/abc.cc
+  src/benchmarks.cc
+  src/bound_handling.cc
+  src/cfa_abc.cc
+  src/firefly.cc
+  src/observers.cc
+  src/option_table.cc
+  src/problem.cc
+  src/registry.cc
+  src/solver.cc
+  src/solver_context.cc
+  src/summary.cc
+  src/thread_pool.cc
+)
+add_library(kinetune::solvers ALIAS kinetune_solvers)
+set_target_properties(kinetune_solvers PROPERTIES EXPORT_NAME solvers)
+target_include_directories(kinetune_solvers PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(kinetune_solvers PUBLIC Eigen3::Eigen Threads::Threads
+                      PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)

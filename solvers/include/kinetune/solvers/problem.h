@@ -1,0 +1,57 @@
+#pragma once
+// The decision-vector problem every kinetune solver works on (pagmo's user-defined problem):
+// a dimension, a box and an objective to minimise. Nothing here knows about robots.
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace kinetune::solvers {
+
+/// Axis-aligned box lower[i] <= x[i] <= upper[i].
+struct Bounds {
+  std::vector<double> lower;
+  std::vector<double> upper;
+
+  int Dimension() const { return static_cast<int>(lower.size()); }
+  /// True when both vectors have the same size, every entry is finite and lower <= upper.
+  /// Otherwise fills `error` (if given) with the first offending index and values.
+  bool IsValid(std::string* error) const;
+};
+
+/// A black-box minimisation problem over a flat decision vector.
+///
+/// Evaluate must be safe to call concurrently from several threads (solvers evaluate
+/// populations in parallel). A point at which the objective is undefined (NaN weights, a
+/// diverging simulation) evaluates to +infinity, never NaN.
+///
+/// Gradient, residuals and batch evaluation are optional capabilities: a solver asks
+/// HasGradient() / HasResiduals() before it relies on them.
+class Problem {
+ public:
+  virtual ~Problem() = default;
+
+  virtual std::string Name() const = 0;
+  virtual int Dimension() const = 0;
+  virtual Bounds GetBounds() const = 0;
+
+  /// Objective at x; x.size() == Dimension() is the caller's contract.
+  virtual double Evaluate(std::span<const double> x) const = 0;
+
+  virtual bool HasGradient() const { return false; }
+  /// Objective at x and its gradient in `gradient` (size Dimension()).
+  /// Only called when HasGradient(); the default throws std::logic_error.
+  virtual double EvaluateWithGradient(std::span<const double> x,
+                                      std::span<double> gradient) const;
+
+  virtual bool HasResiduals() const { return false; }
+  /// Number of residuals r such that Evaluate(x) == sum r_i^2 (only when HasResiduals()).
+  virtual int NumResiduals() const { return 0; }
+  /// Residuals at x, and their Jacobian (row-major, NumResiduals() x Dimension()) when
+  /// `jacobian` is non-empty. Returns false where the residuals are not finite.
+  /// Only called when HasResiduals(); the default throws std::logic_error.
+  virtual bool EvaluateResiduals(std::span<const double> x, std::span<double> residuals,
+                                 std::span<double> jacobian) const;
+};
+
+}  // namespace kinetune::solvers

@@ -1,0 +1,285 @@
+#include "kinetune/solvers/abc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+namespace kinetune::solvers {
+
+AbcOptions AbcOptions::Paper() { return AbcOptions{}; }
+
+AbcOptions AbcOptions::Kinetune() {
+  AbcOptions o;
+  o.selection = AbcSelection::kObjective;
+  o.accept_equal = false;
+  o.limit_factor = 0.25;
+  o.scout_rule = ScoutRule::kAroundBest;
+  o.phase_update = PhaseUpdate::kSynchronous;
+  return o;
+}
+
+int AbcOptions::EffectiveLimit(int dimension) const {
+  if (limit > 0) return limit;
+  const double colony = food_sources + EffectiveOnlookers();
+  return std::max(1, static_cast<int>(std::lround(limit_factor * colony * dimension)));
+}
+
+const OptionTable<AbcOptions>& AbcOptions::Table() {
+  using O = AbcOptions;
+  static const OptionTable<O> table = [] {
+    OptionTable<O> t;
+    AppendSolverOptionFields(&t);
+    t.push_back(IntegerField<O>("food_sources", [](auto& o) -> auto& { return o.food_sources; },
+                                Rule::AtLeast(2), "food sources = employed bees (Table 3: 20)"));
+    t.push_back(IntegerField<O>("onlookers", [](auto& o) -> auto& { return o.onlookers; },
+                                Rule::AtLeast(0), "onlooker bees, 0 = food_sources"));
+    t.push_back(IntegerField<O>("limit", [](auto& o) -> auto& { return o.limit; }, Rule::AtLeast(0),
+                                "abandonment limit, 0 = limit_factor * colony * dimension"));
+    t.push_back(RealField<O>("limit_factor", [](auto& o) -> auto& { return o.limit_factor; },
+                             Rule::GreaterThan(0), "automatic limit factor (paper 0.5)"));
+    t.push_back(IntegerField<O>(
+        "max_scouts_per_cycle", [](auto& o) -> auto& { return o.max_scouts_per_cycle; },
+        Rule::AtLeast(0), "scouts per cycle, 0 = every exhausted source (Karaboga: 1)"));
+    t.push_back(BoolField<O>("accept_equal", [](auto& o) -> auto& { return o.accept_equal; },
+                             "greedy selection accepts ties and resets the counter"));
+    t.push_back(EnumField<O, AbcSelection>(
+        "selection", [](auto& o) -> auto& { return o.selection; },
+        {{"fitness", AbcSelection::kFitness}, {"objective", AbcSelection::kObjective}},
+        "what greedy selection compares"));
+    t.push_back(EnumField<O, OnlookerRule>(
+        "onlooker_rule", [](auto& o) -> auto& { return o.onlooker_rule; },
+        {{"roulette", OnlookerRule::kRoulette}, {"sweep", OnlookerRule::kSweep}},
+        "how onlookers choose sources"));
+    t.push_back(EnumField<O, ScoutRule>(
+        "scout_rule", [](auto& o) -> auto& { return o.scout_rule; },
+        {{"random", ScoutRule::kRandom}, {"around_best", ScoutRule::kAroundBest}},
+        "where a scout goes"));
+    t.push_back(RealField<O>("scout_radius", [](auto& o) -> auto& { return o.scout_radius; },
+                             Rule::GreaterThan(0), "around_best radius, fraction of the box"));
+    t.push_back(EnumField<O, PhaseUpdate>(
+        "phase_update", [](auto& o) -> auto& { return o.phase_update; },
+        {{"sequential", PhaseUpdate::kSequential}, {"synchronous", PhaseUpdate::kSynchronous}},
+        "whether bees of a phase see earlier updates of the same phase"));
+    t.push_back(RealField<O>("phi_max", [](auto& o) -> auto& { return o.phi_max; },
+                             Rule::GreaterThan(0), "phi ~ U[-phi_max, phi_max] (eq. 36)"));
+    t.push_back(EnumField<O, BoundHandling>(
+        "bound_handling", [](auto& o) -> auto& { return o.bound_handling; },
+        {{"clip", BoundHandling::kClip},
+         {"reflect", BoundHandling::kReflect},
+         {"random_reinit", BoundHandling::kRandomReinit}},
+        "what to do with a coordinate outside the box"));
+    return t;
+  }();
+  return table;
+}
+
+bool AbcOptions::IsValid(std::string* why) const {
+  if (!CheckOptionFields(*this, Table(), "AbcOptions", why)) return false;
+  if (!stop.IsBounded()) {
+    if (why != nullptr) {
+      *why = "AbcOptions::max_iterations = 0; with max_evaluations = 0 and time_limit_s = 0 "
+             "the run has no end: set one of them > 0";
+    }
+    return false;
+  }
+  return true;
+}
+
+OptionMap AbcSolver::GetOptions() const { return GetOptionFields(options_, AbcOptions::Table()); }
+
+namespace internal {
+
+double AbcFitness(double f) {
+  if (f >= 0.0) return 1.0 / (1.0 + f);  // +inf -> 0
+  return 1.0 + std::fabs(f);
+}
+
+int RouletteSelect(std::span<const double> weights, double u) {
+  const int n = static_cast<int>(weights.size());
+  double sum = 0.0;
+  for (double w : weights) sum += w;
+  if (!(sum > 0.0) || !std::isfinite(sum)) {
+    // No usable weights (all sources infinitely bad, or an infinite fitness): uniform.
+    return std::min(n - 1, static_cast<int>(u * n));
+  }
+  const double target = u * sum;
+  double cumulative = 0.0;
+  int last_positive = 0;
+  for (int i = 0; i < n; ++i) {
+    cumulative += weights[i];
+    if (weights[i] > 0.0) last_positive = i;
+    if (target < cumulative) return i;
+  }
+  // Rounding can leave target just above the running sum; the last source is a valid pick
+  // (forks that loop to n - 1 here never send onlookers to it).
+  return last_positive;
+}
+
+std::vector<int> SelectOnlookerSources(OnlookerRule rule, std::span<const double> fitness,
+                                       int count, Rng& rng) {
+  std::vector<int> sources;
+  sources.reserve(count);
+  const int n = static_cast<int>(fitness.size());
+  if (rule == OnlookerRule::kRoulette) {
+    for (int b = 0; b < count; ++b) sources.push_back(RouletteSelect(fitness, Uniform01(rng)));
+    return sources;
+  }
+  // Karaboga's sweep: p_i = 0.9 fit_i / max fit + 0.1 >= 0.1, so the loop always ends.
+  double max_fit = 0.0;
+  for (double v : fitness) max_fit = std::max(max_fit, v);
+  std::vector<double> p(n, 1.0);
+  if (max_fit > 0.0 && std::isfinite(max_fit)) {
+    for (int i = 0; i < n; ++i) p[i] = 0.9 * fitness[i] / max_fit + 0.1;
+  }
+  for (int i = 0; static_cast<int>(sources.size()) < count; i = (i + 1) % n) {
+    if (Uniform01(rng) < p[i]) sources.push_back(i);
+  }
+  return sources;
+}
+
+}  // namespace internal
+
+namespace {
+
+class AbcRun {
+ public:
+  AbcRun(const AbcOptions& options, SolverContext& context)
+      : o_(options), ctx_(context), n_(context.dimension()), sn_(options.food_sources) {}
+
+  void Run() {
+    const int limit = o_.EffectiveLimit(n_);
+    ctx_.summary().counters["limit"] = limit;
+    pop_ = ctx_.InitialPopulation(sn_);
+    f_ = ctx_.EvaluateInitial(pop_);
+    trial_.assign(sn_, 0);
+    onlooker_visits_.assign(sn_, 0);
+    while (!ctx_.stopped()) {
+      bool go_on = Phase(AllSources());  // employed bees: one per source, in order
+      if (go_on) {
+        std::vector<double> fitness(sn_);
+        for (int i = 0; i < sn_; ++i) fitness[i] = internal::AbcFitness(f_[i]);
+        const std::vector<int> chosen = internal::SelectOnlookerSources(
+            o_.onlooker_rule, fitness, o_.EffectiveOnlookers(), ctx_.rng());
+        for (int i : chosen) ++onlooker_visits_[i];
+        ctx_.AddCounter("onlooker_visits", static_cast<std::int64_t>(chosen.size()));
+        go_on = Phase(chosen);
+      }
+      if (go_on) Scouts(limit);
+      ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
+    }
+    // How many distinct sources onlookers reached: a fork whose loop stops at SN - 1 shows here.
+    std::int64_t visited = 0;
+    for (std::int64_t v : onlooker_visits_) visited += v > 0 ? 1 : 0;
+    ctx_.AddCounter("onlooker_sources_visited", visited);
+    ctx_.SetFinalPopulation(std::move(pop_), std::move(f_));
+  }
+
+ private:
+  std::vector<int> AllSources() const {
+    std::vector<int> all(sn_);
+    std::iota(all.begin(), all.end(), 0);
+    return all;
+  }
+
+  // Eq. 36: v = x_i except v_j = x_ij + phi (x_ij - x_kj), k != i.
+  std::vector<double> Neighbour(int i) {
+    std::vector<double> v = pop_[i];
+    const int j = UniformIndex(ctx_.rng(), n_);
+    int k = UniformIndex(ctx_.rng(), sn_ - 1);
+    if (k >= i) ++k;
+    const double phi = Uniform(ctx_.rng(), -o_.phi_max, o_.phi_max);
+    v[j] = pop_[i][j] + phi * (pop_[i][j] - pop_[k][j]);
+    ApplyBoundHandling(o_.bound_handling, ctx_.bounds(), v, ctx_.rng());
+    return v;
+  }
+
+  bool Improves(double candidate, double current) const {
+    if (o_.selection == AbcSelection::kFitness) {
+      const double a = internal::AbcFitness(candidate);
+      const double b = internal::AbcFitness(current);
+      return o_.accept_equal ? a >= b : a > b;
+    }
+    return o_.accept_equal ? candidate <= current : candidate < current;
+  }
+
+  void Greedy(int i, std::vector<double>&& v, double fv) {
+    if (Improves(fv, f_[i])) {
+      pop_[i] = std::move(v);
+      f_[i] = fv;
+      trial_[i] = 0;
+    } else {
+      ++trial_[i];
+    }
+  }
+
+  // One bee per entry of `sources`; false when the budget ran out.
+  bool Phase(const std::vector<int>& sources) {
+    if (o_.phase_update == PhaseUpdate::kSequential) {
+      for (int i : sources) {
+        std::vector<double> v = Neighbour(i);
+        double fv = 0.0;
+        if (!ctx_.Evaluate(v, &fv)) return false;
+        Greedy(i, std::move(v), fv);
+      }
+      return true;
+    }
+    std::vector<std::vector<double>> candidates;
+    candidates.reserve(sources.size());
+    for (int i : sources) candidates.push_back(Neighbour(i));
+    std::vector<double> fc(candidates.size());
+    const int k = ctx_.EvaluateBatch(candidates, fc);
+    for (int b = 0; b < k; ++b) Greedy(sources[b], std::move(candidates[b]), fc[b]);
+    return k == static_cast<int>(candidates.size());
+  }
+
+  void Scouts(int limit) {
+    // Sources whose counter reached the limit, most exhausted first (ties by index).
+    std::vector<int> exhausted;
+    for (int i = 0; i < sn_; ++i) {
+      if (trial_[i] >= limit) exhausted.push_back(i);
+    }
+    std::stable_sort(exhausted.begin(), exhausted.end(),
+                     [&](int a, int b) { return trial_[a] > trial_[b]; });
+    if (o_.max_scouts_per_cycle > 0 &&
+        static_cast<int>(exhausted.size()) > o_.max_scouts_per_cycle) {
+      exhausted.resize(o_.max_scouts_per_cycle);
+    }
+    for (int i : exhausted) {
+      std::vector<double> x;
+      if (o_.scout_rule == ScoutRule::kRandom) {
+        x = ctx_.SamplePoint();  // eq. 34
+      } else {
+        x = ctx_.best_x();
+        for (int m = 0; m < n_; ++m) {
+          const double w = ctx_.bounds().upper[m] - ctx_.bounds().lower[m];
+          x[m] += Uniform(ctx_.rng(), -1.0, 1.0) * o_.scout_radius * w;
+        }
+        ApplyBoundHandling(o_.bound_handling, ctx_.bounds(), x, ctx_.rng());
+      }
+      double fx = 0.0;
+      if (!ctx_.Evaluate(x, &fx)) return;
+      // The scout replaces the source whatever its value: abandonment, not selection.
+      pop_[i] = std::move(x);
+      f_[i] = fx;
+      trial_[i] = 0;
+      ctx_.AddCounter("scouts", 1);
+    }
+  }
+
+  const AbcOptions& o_;
+  SolverContext& ctx_;
+  const int n_;
+  const int sn_;
+  std::vector<std::vector<double>> pop_;
+  std::vector<double> f_;
+  std::vector<int> trial_;
+  std::vector<std::int64_t> onlooker_visits_;
+};
+
+}  // namespace
+
+void AbcSolver::Run(SolverContext& context) const { AbcRun(options_, context).Run(); }
+
+}  // namespace kinetune::solvers

@@ -1,0 +1,186 @@
+#include "kinetune/solvers/cfa_abc.h"
+
+#include <algorithm>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+namespace kinetune::solvers {
+
+CfaAbcOptions CfaAbcOptions::Paper() { return CfaAbcOptions{}; }
+
+CfaAbcOptions CfaAbcOptions::Kinetune() {
+  CfaAbcOptions o;
+  o.cfa = FireflyOptions::KinetuneCfa();
+  o.abc = AbcOptions::Kinetune();
+  // The paper design's evaluation count (~23,000), so that the presets compare at equal cost.
+  o.stop.max_evaluations = 23000;
+  o.cfa.stop.max_iterations = 0;
+  o.cfa.stop.max_evaluations = 11500;
+  o.abc.stop.max_iterations = 0;
+  // CFA's swarm has nearly collapsed when it hands over; ABC's step is proportional to the
+  // spread of its sources, so only the best is handed on and the rest is sampled afresh.
+  o.handover = 1;
+  return o;
+}
+
+namespace {
+
+// Keys the composite owns: the stages inherit them.
+const std::vector<std::string> kInherited = {"seed",         "parallel",     "threads",
+                                             "target_f",     "time_limit_s", "finish_iteration"};
+
+// A stage's own cap combined with what the composite still allows (0 = no limit).
+template <class T>
+T Combine(T own, T cap) {
+  if (cap <= 0) return own;
+  if (own <= 0) return cap;
+  return std::min(own, cap);
+}
+
+template <class StageOptions>
+StageOptions Inherit(StageOptions stage, const CfaAbcOptions& o, std::uint64_t seed,
+                     std::int64_t evaluations_left, int iterations_left, double time_left_s) {
+  stage.seed = seed;
+  stage.parallel = o.parallel;
+  stage.threads = o.threads;
+  stage.stop.target_f = o.stop.target_f;
+  stage.stop.finish_iteration = o.stop.finish_iteration;
+  stage.stop.time_limit_s = time_left_s;
+  stage.stop.max_evaluations = Combine(stage.stop.max_evaluations, evaluations_left);
+  stage.stop.max_iterations = Combine(stage.stop.max_iterations, iterations_left);
+  return stage;
+}
+
+// Turns a stage's iterations into iterations of the composite run.
+class StageForwarder final : public Observer {
+ public:
+  StageForwarder(SolverContext& context, std::int64_t evaluations_offset)
+      : context_(context), offset_(evaluations_offset) {}
+  ObserverAction OnIteration(const IterationRecord& record) override {
+    return context_.ForwardStageIteration(record, offset_);
+  }
+
+ private:
+  SolverContext& context_;
+  std::int64_t offset_;
+};
+
+bool EndsTheRun(TerminationReason r) {
+  return IsFailure(r) || r == TerminationReason::kUserStop ||
+         r == TerminationReason::kTargetReached || r == TerminationReason::kTimeLimit;
+}
+
+}  // namespace
+
+const OptionTable<CfaAbcOptions>& CfaAbcOptions::Table() {
+  using O = CfaAbcOptions;
+  static const OptionTable<O> table = [] {
+    OptionTable<O> t;
+    AppendSolverOptionFields(&t);
+    t.push_back(IntegerField<O>("handover", [](auto& o) -> auto& { return o.handover; },
+                                Rule::AtLeast(0),
+                                "CFA individuals (best first) seeding ABC, 0 = all it can take"));
+    AppendNested(&t, FireflyOptions::Table(), &O::cfa, "cfa", kInherited);
+    AppendNested(&t, AbcOptions::Table(), &O::abc, "abc", kInherited);
+    return t;
+  }();
+  return table;
+}
+
+bool CfaAbcOptions::IsValid(std::string* why) const {
+  if (!CheckOptionFields(*this, Table(), "CfaAbcOptions", why)) return false;
+  // The stages as they will run (bounded by the composite's limits where theirs are 0).
+  std::string stage_why;
+  const FireflyOptions c = Inherit(cfa, *this, seed, stop.max_evaluations, stop.max_iterations,
+                                   stop.time_limit_s);
+  if (!c.IsValid(&stage_why)) {
+    if (why != nullptr) *why = "CfaAbcOptions::cfa: " + stage_why;
+    return false;
+  }
+  const AbcOptions a = Inherit(abc, *this, seed, stop.max_evaluations, stop.max_iterations,
+                               stop.time_limit_s);
+  if (!a.IsValid(&stage_why)) {
+    if (why != nullptr) *why = "CfaAbcOptions::abc: " + stage_why;
+    return false;
+  }
+  return true;
+}
+
+CfaAbcSolver::CfaAbcSolver(CfaAbcOptions options) : options_(std::move(options)) {}
+
+OptionMap CfaAbcSolver::GetOptions() const {
+  return GetOptionFields(options_, CfaAbcOptions::Table());
+}
+
+void CfaAbcSolver::Run(SolverContext& context) const {
+  const CfaAbcOptions& o = options_;
+  const Problem& problem = context.problem();
+
+  // ---- stage 1: CFA from the caller's start (pseudo-code steps 1-14) ----
+  FireflySolver cfa(Inherit(o.cfa, o, o.seed, o.stop.max_evaluations, o.stop.max_iterations,
+                            o.stop.time_limit_s),
+                    "cfa");
+  StageForwarder forward_cfa(context, 0);
+  std::vector<Observer*> cfa_observers{&forward_cfa};
+  const Summary s1 = cfa.Minimize(problem, context.start(), cfa_observers);
+  context.AbsorbStage(s1, "cfa");
+  if (!s1.history.empty()) {
+    context.summary().history.insert(context.summary().history.begin(), s1.history.front());
+  }
+  context.summary().initial_f = s1.initial_f;
+  context.SetFinalPopulation(s1.population, s1.population_f);
+  if (EndsTheRun(s1.termination)) {
+    context.Stop(s1.termination, "cfa stage: " + s1.message);
+    return;
+  }
+
+  const std::int64_t used = context.evaluations();
+  const std::int64_t evaluations_left =
+      o.stop.max_evaluations > 0 ? o.stop.max_evaluations - used : 0;
+  const int iterations_left = o.stop.max_iterations > 0 ? o.stop.max_iterations - s1.iterations : 0;
+  const double time_left =
+      o.stop.time_limit_s > 0.0 ? o.stop.time_limit_s - context.ElapsedSeconds() : 0.0;
+  if (o.stop.max_evaluations > 0 && evaluations_left <= 0) {
+    context.Stop(TerminationReason::kBudgetExhausted, "budget spent by the cfa stage");
+    return;
+  }
+  if (o.stop.max_iterations > 0 && iterations_left <= 0) {
+    context.Stop(TerminationReason::kMaxIterations, "iterations spent by the cfa stage");
+    return;
+  }
+  if (o.stop.time_limit_s > 0.0 && time_left <= 0.0) {
+    context.Stop(TerminationReason::kTimeLimit, "time spent by the cfa stage");
+    return;
+  }
+
+  // ---- hand-over: CFA's population, best first, with its values (step "best solution found
+  // by CFA are regarded as initial point for ABC") ----
+  const int food = o.abc.food_sources;
+  const int available = static_cast<int>(s1.population.size());
+  const int h = std::min(available, o.handover > 0 ? std::min(o.handover, food) : food);
+  Start handover;
+  handover.points.assign(s1.population.begin(), s1.population.begin() + h);
+  handover.values.assign(s1.population_f.begin(), s1.population_f.begin() + h);
+  if (!s1.best_x.empty() && (h == 0 || s1.best_f < handover.values.front())) {
+    // A non-elitist stage (plain FA) may have lost its best point: hand it over first.
+    handover.points.insert(handover.points.begin(), s1.best_x);
+    handover.values.insert(handover.values.begin(), s1.best_f);
+    if (static_cast<int>(handover.points.size()) > std::max(h, 1)) {
+      handover.points.pop_back();
+      handover.values.pop_back();
+    }
+  }
+
+  // ---- stage 2: ABC with what is left (steps 15-20) ----
+  AbcSolver abc(
+      Inherit(o.abc, o, MixSeed(o.seed), evaluations_left, iterations_left, time_left));
+  StageForwarder forward_abc(context, used);
+  std::vector<Observer*> abc_observers{&forward_abc};
+  const Summary s2 = abc.Minimize(problem, handover, abc_observers);
+  context.AbsorbStage(s2, "abc");
+  if (!s2.population.empty()) context.SetFinalPopulation(s2.population, s2.population_f);
+  context.Stop(s2.termination, "abc stage: " + s2.message);
+}
+
+}  // namespace kinetune::solvers

@@ -1,0 +1,92 @@
+#include "kinetune/solvers/registry.h"
+
+#include "kinetune/solvers/abc.h"
+#include "kinetune/solvers/cfa_abc.h"
+#include "kinetune/solvers/firefly.h"
+
+namespace kinetune::solvers {
+
+std::vector<std::string> SolverNames() { return {"abc", "cfa", "cfa_abc", "firefly"}; }
+std::vector<std::string> PresetNames() { return {"kinetune", "paper"}; }
+
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+bool Fail(std::string* error, std::string message) {
+  if (error != nullptr) *error = std::move(message);
+  return false;
+}
+
+// Applies the map (except "preset") to `options` and validates the result.
+template <class O>
+bool Configure(O* options, std::string_view struct_name, const OptionMap& map,
+               std::string* error) {
+  OptionMap rest = map;
+  rest.erase("preset");
+  std::string why;
+  if (!SetOptionFields(options, O::Table(), struct_name, rest, &why)) return Fail(error, why);
+  if (!options->IsValid(&why)) return Fail(error, why);
+  return true;
+}
+
+template <class O>
+std::vector<OptionDoc> Docs(const O& defaults) {
+  std::vector<OptionDoc> docs;
+  for (const auto& field : O::Table()) {
+    docs.push_back(OptionDoc{field.name, field.doc, field.get(defaults)});
+  }
+  return docs;
+}
+
+}  // namespace
+
+std::unique_ptr<Solver> MakeSolver(std::string_view name, const OptionMap& options,
+                                   std::string* error) {
+  std::string preset = "paper";
+  if (auto it = options.find("preset"); it != options.end()) {
+    const std::string* s = std::get_if<std::string>(&it->second);
+    if (s == nullptr || (*s != "paper" && *s != "kinetune")) {
+      Fail(error, "solver '" + std::string(name) + "': preset " + FormatOptionValue(it->second) +
+                      "; valid presets: " + JoinNames(PresetNames()));
+      return nullptr;
+    }
+    preset = *s;
+  }
+  const bool paper = preset == "paper";
+  if (name == "firefly" || name == "cfa") {
+    const bool crossover = name == "cfa";
+    FireflyOptions o = paper ? (crossover ? FireflyOptions::PaperCfa() : FireflyOptions::Paper())
+                             : (crossover ? FireflyOptions::KinetuneCfa()
+                                          : FireflyOptions::Kinetune());
+    if (!Configure(&o, "FireflyOptions", options, error)) return nullptr;
+    return std::make_unique<FireflySolver>(std::move(o), std::string(name));
+  }
+  if (name == "abc") {
+    AbcOptions o = paper ? AbcOptions::Paper() : AbcOptions::Kinetune();
+    if (!Configure(&o, "AbcOptions", options, error)) return nullptr;
+    return std::make_unique<AbcSolver>(std::move(o));
+  }
+  if (name == "cfa_abc") {
+    CfaAbcOptions o = paper ? CfaAbcOptions::Paper() : CfaAbcOptions::Kinetune();
+    if (!Configure(&o, "CfaAbcOptions", options, error)) return nullptr;
+    return std::make_unique<CfaAbcSolver>(std::move(o));
+  }
+  Fail(error, "unknown solver '" + std::string(name) + "'; valid solvers: " +
+                  JoinNames(SolverNames()));
+  return nullptr;
+}
+
+std::vector<OptionDoc> SolverOptionDocs(std::string_view name) {
+  if (name == "firefly") return Docs(FireflyOptions::Paper());
+  if (name == "cfa") return Docs(FireflyOptions::PaperCfa());
+  if (name == "abc") return Docs(AbcOptions::Paper());
+  if (name == "cfa_abc") return Docs(CfaAbcOptions::Paper());
+  return {};
+}
+
+}  // namespace kinetune::solvers
