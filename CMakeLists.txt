@@ -19,6 +19,38 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+# The continuous-time integrator (SUNDIALS CVODE) and the gradient-based solvers (Ceres,
+# Ipopt) are optional components: the rest of the toolbox builds and works without them.
+option(KINETUNE_WITH_CVODE "Build the CVODE integrator (SUNDIALS)" ON)
+option(KINETUNE_WITH_CERES "Build the Ceres Solver adapter" ON)
+option(KINETUNE_WITH_IPOPT "Build the Ipopt adapter" ON)
+if(KINETUNE_WITH_CVODE)
+  find_package(SUNDIALS 6 CONFIG QUIET)
+  if(NOT SUNDIALS_FOUND)
+    message(STATUS "kinetune: SUNDIALS not found; the cvode integrator is not built")
+    set(KINETUNE_WITH_CVODE OFF)
+  endif()
+endif()
+if(KINETUNE_WITH_CERES)
+  find_package(Ceres 2.1 QUIET)
+  if(NOT Ceres_FOUND)
+    message(STATUS "kinetune: Ceres not found; the ceres solver is not built")
+    set(KINETUNE_WITH_CERES OFF)
+  endif()
+endif()
+if(KINETUNE_WITH_IPOPT)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
+  endif()
+  if(NOT IPOPT_FOUND)
+    message(STATUS "kinetune: Ipopt not found; the ipopt solver is not built")
+    set(KINETUNE_WITH_IPOPT OFF)
+  endif()
+endif()
+message(STATUS "kinetune: cvode=${KINETUNE_WITH_CVODE} ceres=${KINETUNE_WITH_CERES} "
+               "ipopt=${KINETUNE_WITH_IPOPT}")
+
 # Compile options of our own targets only, never of the consumers of the package: warnings,
 # and no FMA contraction, so that a result does not depend on which instruction set the
 # compiler or a run-time dispatch picked (bit-identical results are a promise of the toolbox).

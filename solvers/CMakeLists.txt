@@ -21,3 +21,11 @@ target_include_directories(kinetune_solvers PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(kinetune_solvers PUBLIC Eigen3::Eigen Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
+
+# Optional gradient-based adapters, each its own library registering itself by name.
+foreach(adapter ceres ipopt)
+  string(TOUPPER ${adapter} adapter_upper)
+  if(KINETUNE_WITH_${adapter_upper} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${adapter}/CMakeLists.txt)
+    add_subdirectory(${adapter})
+  endif()
+endforeach()

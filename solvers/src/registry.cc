@@ -4,9 +4,49 @@
 #include "kinetune/solvers/cfa_abc.h"
 #include "kinetune/solvers/firefly.h"
 
+#include <algorithm>
+#include <map>
+#include <mutex>
+
 namespace kinetune::solvers {
 
-std::vector<std::string> SolverNames() { return {"abc", "cfa", "cfa_abc", "firefly"}; }
+namespace {
+
+struct Registered {
+  SolverFactory factory;
+  std::vector<OptionDoc> docs;
+};
+
+std::mutex& RegistryMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::map<std::string, Registered>& Extensions() {
+  static std::map<std::string, Registered> extensions;
+  return extensions;
+}
+
+std::vector<std::string> BuiltinNames() { return {"abc", "cfa", "cfa_abc", "firefly"}; }
+
+}  // namespace
+
+std::vector<std::string> SolverNames() {
+  std::vector<std::string> names = BuiltinNames();
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    for (const auto& [name, entry] : Extensions()) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+bool RegisterSolver(const std::string& name, SolverFactory factory, std::vector<OptionDoc> docs) {
+  const auto builtin = BuiltinNames();
+  if (!factory || std::find(builtin.begin(), builtin.end(), name) != builtin.end()) return false;
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  return Extensions().emplace(name, Registered{std::move(factory), std::move(docs)}).second;
+}
 std::vector<std::string> PresetNames() { return {"kinetune", "paper"}; }
 
 namespace {
@@ -47,6 +87,16 @@ std::vector<OptionDoc> Docs(const O& defaults) {
 
 std::unique_ptr<Solver> MakeSolver(std::string_view name, const OptionMap& options,
                                    std::string* error) {
+  {
+    SolverFactory factory;
+    {
+      std::lock_guard<std::mutex> lock(RegistryMutex());
+      if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
+        factory = it->second.factory;
+      }
+    }
+    if (factory) return factory(options, error);
+  }
   std::string preset = "paper";
   if (auto it = options.find("preset"); it != options.end()) {
     const std::string* s = std::get_if<std::string>(&it->second);
@@ -86,6 +136,10 @@ std::vector<OptionDoc> SolverOptionDocs(std::string_view name) {
   if (name == "cfa") return Docs(FireflyOptions::PaperCfa());
   if (name == "abc") return Docs(AbcOptions::Paper());
   if (name == "cfa_abc") return Docs(CfaAbcOptions::Paper());
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
+    return it->second.docs;
+  }
   return {};
 }
 

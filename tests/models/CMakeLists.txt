@@ -1,8 +1,3 @@
-kinetune_add_test_binary(models_test
-  closed_loop_test.cc
-  controllers_test.cc
-  integrators_test.cc
-  kinematics_test.cc
-  trajectories_test.cc
-  tracking_error_test.cc
-)
+# Every *_test.cc here joins the models test binary.
+file(GLOB models_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+kinetune_add_test_binary(models_test ${models_test_sources})

@@ -1,7 +1,3 @@
-kinetune_add_test_binary(toolbox_test
-  case_config_test.cc
-  cli_test.cc
-  io_test.cc
-  reference_vectors_test.cc
-  tracking_problem_test.cc
-)
+# Every *_test.cc here joins the toolbox test binary.
+file(GLOB toolbox_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+kinetune_add_test_binary(toolbox_test ${toolbox_test_sources})

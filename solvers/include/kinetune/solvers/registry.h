@@ -1,6 +1,7 @@
 #pragma once
 // Solvers by name ("firefly", "cfa", "abc", "cfa_abc"), configured from a key/value map.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -30,5 +31,16 @@ struct OptionDoc {
 };
 /// The keys a solver accepts, with documentation (empty for an unknown name).
 std::vector<OptionDoc> SolverOptionDocs(std::string_view name);
+
+/// Builds a registered solver from its options (the whole map, "preset" included); returns
+/// nullptr and fills *error on bad options.
+using SolverFactory =
+    std::function<std::unique_ptr<Solver>(const OptionMap& options, std::string* error)>;
+
+/// Adds a solver built outside this library (an optional adapter such as "ceres") to the
+/// registry, so that MakeSolver, SolverNames and SolverOptionDocs know it. Thread-safe.
+/// Returns false (and changes nothing) when the name is taken.
+bool RegisterSolver(const std::string& name, SolverFactory factory,
+                    std::vector<OptionDoc> docs = {});
 
 }  // namespace kinetune::solvers
