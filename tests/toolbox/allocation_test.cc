@@ -1,0 +1,64 @@
+// The rollout's hot path allocates nothing: one objective evaluation, after the problem is
+// built, must not call operator new. Counted by replacing the global operator new in this
+// test binary (the count is only read here).
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "kinetune/toolbox/case_builder.h"
+#include "kinetune/toolbox/tracking_metrics.h"
+#include "kinetune/toolbox/tracking_problem.h"
+#include "test_vectors.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace kinetune::toolbox {
+namespace {
+
+TEST(HotPath, EvaluateAllocatesNothing) {
+  for (const std::string integrator : {"euler", "exact_zoh"}) {
+    for (const std::string name : {"paper-circle", "paper-lemniscate"}) {
+      CaseConfig config = PresetCase(name);
+      config.integrator = integrator;
+      const TrackingProblem problem(config);
+      const auto w = testing::TestVector();
+      const double first = problem.Evaluate(w);
+      const long before = g_allocations.load();
+      double again = 0;
+      for (int i = 0; i < 10; ++i) again = problem.Evaluate(w);
+      EXPECT_EQ(g_allocations.load() - before, 0) << name << " " << integrator;
+      EXPECT_EQ(again, first);  // and it is the same number every time
+    }
+  }
+  CaseConfig kanayama = PresetCase("paper-circle");
+  kanayama.controller.type = "kanayama";
+  const TrackingProblem problem(kanayama);
+  const std::vector<double> gains = {1.0, 4.0, 2.0};
+  problem.Evaluate(gains);
+  const long before = g_allocations.load();
+  problem.Evaluate(gains);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "kanayama";
+}
+
+TEST(HotPath, CounterSeesAllocations) {  // the oracle itself works
+  const long before = g_allocations.load();
+  auto* p = new std::vector<double>(100);
+  delete p;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+}  // namespace
+}  // namespace kinetune::toolbox
