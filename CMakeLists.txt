@@ -84,7 +84,7 @@ endif()
 # Package config so that another project can find_package(kinetune).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS kinetune_models kinetune_solvers kinetune_toolbox kinetune_warnings
+install(TARGETS kinetune_models kinetune_solvers kinetune_toolbox
         EXPORT kinetuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

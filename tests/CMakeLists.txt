@@ -20,3 +20,10 @@ foreach(optional gradients cvode)
     add_subdirectory(${optional})
   endif()
 endforeach()
+
+# find_package(kinetune) from another project, against an install of this build.
+add_test(NAME package.FindPackageConsumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-check
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.cmake)
+set_tests_properties(package.FindPackageConsumer PROPERTIES TIMEOUT 300)
