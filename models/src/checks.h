@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace kinetune::models::internal {
@@ -24,8 +25,16 @@ inline bool CheckFinite(std::string* error, const std::string& field, double val
 }
 
 inline bool CheckPositive(std::string* error, const std::string& field, double value) {
-  return (std::isfinite(value) && value > 0) ||
-         Reject(error, field, value, "a finite number > 0");
+  return (std::isfinite(value) && value > 0) || Reject(error, field, value, "a finite number > 0");
+}
+
+/// `params` if params.IsValid(), else std::invalid_argument with its message; for
+/// constructors that keep their parameters const.
+template <typename Params>
+const Params& ValidatedOrThrow(const Params& params) {
+  std::string error;
+  if (!params.IsValid(&error)) throw std::invalid_argument(error);
+  return params;
 }
 
 }  // namespace kinetune::models::internal

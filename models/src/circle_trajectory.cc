@@ -15,23 +15,15 @@ bool CircleParams::IsValid(std::string* error) const {
          internal::CheckFinite(error, "trajectory.center_y_m", center_y_m);
 }
 
-namespace {
-const CircleParams& Validated(const CircleParams& params) {
-  std::string error;
-  if (!params.IsValid(&error)) throw std::invalid_argument(error);
-  return params;
-}
-}  // namespace
-
-CircleTrajectory::CircleTrajectory(const CircleParams& params) : params_(Validated(params)) {}
+CircleTrajectory::CircleTrajectory(const CircleParams& params)
+    : params_(internal::ValidatedOrThrow(params)) {}
 
 ReferenceSample CircleTrajectory::At(double t_s) const {
   const double w = params_.angular_rate_radps;
   const double phase = w * t_s;
   ReferenceSample r;
   r.pose = {params_.center_x_m + params_.radius_m * std::cos(phase),
-            params_.center_y_m + params_.radius_m * std::sin(phase),
-            std::numbers::pi / 2 + phase};
+            params_.center_y_m + params_.radius_m * std::sin(phase), std::numbers::pi / 2 + phase};
   r.twist = {params_.radius_m * w, w};
   return r;
 }

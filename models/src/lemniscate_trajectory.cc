@@ -16,16 +16,8 @@ bool LemniscateParams::IsValid(std::string* error) const {
          internal::CheckPositive(error, "trajectory.period_s", period_s);
 }
 
-namespace {
-const LemniscateParams& Validated(const LemniscateParams& params) {
-  std::string error;
-  if (!params.IsValid(&error)) throw std::invalid_argument(error);
-  return params;
-}
-}  // namespace
-
 LemniscateTrajectory::LemniscateTrajectory(const LemniscateParams& params)
-    : params_(Validated(params)) {}
+    : params_(internal::ValidatedOrThrow(params)) {}
 
 ReferenceSample LemniscateTrajectory::At(double t_s) const {
   const double w = 2 * std::numbers::pi / params_.period_s;
