@@ -15,8 +15,11 @@ namespace kinetune::toolbox {
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {
   const std::filesystem::path target(path);
-  std::string pattern =
-      (target.parent_path() / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  // Appended piecewise: GCC 12 at -O3 warns falsely (-Wrestrict) on "." + name + "...".
+  std::string hidden_name = ".";
+  hidden_name += target.filename().string();
+  hidden_name += ".tmp.XXXXXX";
+  const std::string pattern = (target.parent_path() / hidden_name).string();
   std::vector<char> name(pattern.begin(), pattern.end());
   name.push_back('\0');
   auto fail = [&](const std::string& what) {
