@@ -103,6 +103,12 @@ std::vector<std::string> JsonReader::StringList(const std::string& key,
   return list;
 }
 
+const nlohmann::json& JsonReader::Raw(const std::string& key, const std::string& rule) {
+  const nlohmann::json* value = Find(key);
+  if (value == nullptr) Fail(key, rule + " (required)");
+  return *value;
+}
+
 JsonReader JsonReader::Object(const std::string& key, bool required) {
   const nlohmann::json* value = Find(key);
   if (value == nullptr) {

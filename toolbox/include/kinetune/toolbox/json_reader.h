@@ -27,6 +27,8 @@ class JsonReader {
   std::string String(const std::string& key, std::optional<std::string> fallback = std::nullopt);
   std::vector<std::string> StringList(const std::string& key,
                                       std::optional<std::vector<std::string>> fallback = {});
+  /// The value at `key` as it is (marked as read); ConfigError when absent.
+  const nlohmann::json& Raw(const std::string& key, const std::string& rule);
   /// The nested object at `key`; an empty one when absent and `required` is false.
   JsonReader Object(const std::string& key, bool required = false);
 
