@@ -48,8 +48,17 @@ if(KINETUNE_WITH_IPOPT)
     set(KINETUNE_WITH_IPOPT OFF)
   endif()
 endif()
+# Studies across machines: `mpirun -n P kinetune study STUDY` (OpenMPI from Debian).
+option(KINETUNE_WITH_MPI "Spread studies over MPI ranks" ON)
+if(KINETUNE_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "kinetune: MPI not found; studies run on threads only")
+    set(KINETUNE_WITH_MPI OFF)
+  endif()
+endif()
 message(STATUS "kinetune: cvode=${KINETUNE_WITH_CVODE} ceres=${KINETUNE_WITH_CERES} "
-               "ipopt=${KINETUNE_WITH_IPOPT}")
+               "ipopt=${KINETUNE_WITH_IPOPT} mpi=${KINETUNE_WITH_MPI}")
 
 # Compile options of our own targets only, never of the consumers of the package: warnings,
 # and no FMA contraction, so that a result does not depend on which instruction set the

@@ -19,3 +19,14 @@ target_link_libraries(kinetune_models PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTER
 # Lets GCC turn the clamps of the exp kernel into vector selects; IEEE results are unchanged
 # (no trap is ever enabled), only the assumption that comparisons may trap is dropped.
 set_source_files_properties(src/vector_sigmoid.cc src/mlp_forward.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+
+# The continuous-time integrator "cvode" (SUNDIALS CVODE). SUNDIALS stays a private
+# dependency (the header hides it behind a pimpl); the compile definition is public because
+# integrator_registry.h, compiled in every consumer, lists "cvode" only when it is built.
+if(KINETUNE_WITH_CVODE)
+  target_sources(kinetune_models PRIVATE src/cvode_integrator.cc)
+  target_link_libraries(kinetune_models PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+                        SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
+                        SUNDIALS::sunnonlinsolfixedpoint_shared)
+  target_compile_definitions(kinetune_models PUBLIC KINETUNE_WITH_CVODE)
+endif()

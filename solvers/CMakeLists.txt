@@ -4,7 +4,10 @@ add_library(kinetune_solvers
   src/benchmarks.cc
   src/bound_handling.cc
   src/cfa_abc.cc
+  src/composite.cc
   src/firefly.cc
+  src/gradient_check.cc
+  src/local_solver.cc
   src/observers.cc
   src/option_table.cc
   src/problem.cc

@@ -6,8 +6,18 @@ add_library(kinetune_toolbox
   src/atomic_file.cc
   src/case_builder.cc
   src/case_config.cc
+  src/design.cc
+  src/design_config.cc
+  src/design_output.cc
   src/json_reader.cc
+  src/plots.cc
+  src/statistics.cc
+  src/study_config.cc
+  src/study_report.cc
+  src/study_results.cc
+  src/study_runner.cc
   src/time_series.cc
+  src/tracking_gradient.cc
   src/tracking_metrics.cc
   src/tracking_problem.cc
   src/weights_io.cc
@@ -24,8 +34,14 @@ target_link_libraries(kinetune_toolbox
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinetune/toolbox)
 
-add_executable(kinetune cli/main.cc)
+add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(KINETUNE_WITH_MPI)
+  target_sources(kinetune_toolbox PRIVATE src/study_mpi.cc)
+  target_link_libraries(kinetune_toolbox PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(kinetune_toolbox PUBLIC KINETUNE_WITH_MPI)
+endif()

@@ -50,7 +50,9 @@ const OptionTable<AbcOptions>& AbcOptions::Table() {
         "what greedy selection compares"));
     t.push_back(EnumField<O, OnlookerRule>(
         "onlooker_rule", [](auto& o) -> auto& { return o.onlooker_rule; },
-        {{"roulette", OnlookerRule::kRoulette}, {"sweep", OnlookerRule::kSweep}},
+        {{"roulette", OnlookerRule::kRoulette},
+         {"sweep", OnlookerRule::kSweep},
+         {"best", OnlookerRule::kBest}},
         "how onlookers choose sources"));
     t.push_back(EnumField<O, ScoutRule>(
         "scout_rule", [](auto& o) -> auto& { return o.scout_rule; },
@@ -64,6 +66,32 @@ const OptionTable<AbcOptions>& AbcOptions::Table() {
         "whether bees of a phase see earlier updates of the same phase"));
     t.push_back(RealField<O>("phi_max", [](auto& o) -> auto& { return o.phi_max; },
                              Rule::GreaterThan(0), "phi ~ U[-phi_max, phi_max] (eq. 36)"));
+    t.push_back(RealField<O>("modification_rate",
+                             [](auto& o) -> auto& { return o.modification_rate; },
+                             Rule::Closed(0, 1),
+                             "probability to change each coordinate, 0 = one coordinate (eq. 36)"));
+    t.push_back(RealField<O>("gbest_weight", [](auto& o) -> auto& { return o.gbest_weight; },
+                             Rule::AtLeast(0), "GABC: psi ~ U[0, gbest_weight] towards the best"));
+    t.push_back(EnumField<O, AbcStepRule>(
+        "step_rule", [](auto& o) -> auto& { return o.step_rule; },
+        {{"partner", AbcStepRule::kPartner}, {"adaptive", AbcStepRule::kAdaptive}},
+        "step of a changed coordinate: phi (x_ij - x_kj) (eq. 36) or phi sigma_ij width_j"));
+    t.push_back(RealField<O>("step_initial", [](auto& o) -> auto& { return o.step_initial; },
+                             Rule::OpenClosed(0, 1), "adaptive: initial sigma (fraction of box)"));
+    t.push_back(RealField<O>("step_expand", [](auto& o) -> auto& { return o.step_expand; },
+                             Rule::AtLeast(1), "adaptive: sigma factor after a success"));
+    t.push_back(RealField<O>("step_shrink", [](auto& o) -> auto& { return o.step_shrink; },
+                             Rule::OpenClosed(0, 1), "adaptive: sigma factor after a failure"));
+    t.push_back(RealField<O>("step_min", [](auto& o) -> auto& { return o.step_min; },
+                             Rule::GreaterThan(0), "adaptive: smallest sigma"));
+    t.push_back(RealField<O>("step_max", [](auto& o) -> auto& { return o.step_max; },
+                             Rule::GreaterThan(0), "adaptive: largest sigma"));
+    t.push_back(BoolField<O>("shared_phi", [](auto& o) -> auto& { return o.shared_phi; },
+                             "one phi per candidate instead of one per coordinate"));
+    t.push_back(EnumField<O, OnlookerWeights>(
+        "onlooker_weights", [](auto& o) -> auto& { return o.onlooker_weights; },
+        {{"fitness", OnlookerWeights::kFitness}, {"rank", OnlookerWeights::kRank}},
+        "weights of the onlookers' choice (eq. 37 uses the fitness)"));
     t.push_back(EnumField<O, BoundHandling>(
         "bound_handling", [](auto& o) -> auto& { return o.bound_handling; },
         {{"clip", BoundHandling::kClip},
@@ -117,11 +145,29 @@ int RouletteSelect(std::span<const double> weights, double u) {
   return last_positive;
 }
 
+std::vector<double> RankWeights(std::span<const double> f) {
+  const int n = static_cast<int>(f.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  // NaN never reaches here (the framework maps it to +inf); +inf sorts last.
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
+  std::vector<double> w(n);
+  for (int r = 0; r < n; ++r) w[order[r]] = static_cast<double>(n - r);
+  return w;
+}
+
 std::vector<int> SelectOnlookerSources(OnlookerRule rule, std::span<const double> fitness,
                                        int count, Rng& rng) {
   std::vector<int> sources;
   sources.reserve(count);
   const int n = static_cast<int>(fitness.size());
+  if (rule == OnlookerRule::kBest) {
+    // The highest weight, the first of equals.
+    const int best = static_cast<int>(std::max_element(fitness.begin(), fitness.end()) -
+                                      fitness.begin());
+    sources.assign(count, best);
+    return sources;
+  }
   if (rule == OnlookerRule::kRoulette) {
     for (int b = 0; b < count; ++b) sources.push_back(RouletteSelect(fitness, Uniform01(rng)));
     return sources;
@@ -155,11 +201,20 @@ class AbcRun {
     f_ = ctx_.EvaluateInitial(pop_);
     trial_.assign(sn_, 0);
     onlooker_visits_.assign(sn_, 0);
+    width_.resize(n_);
+    for (int m = 0; m < n_; ++m) width_[m] = ctx_.bounds().upper[m] - ctx_.bounds().lower[m];
+    if (o_.step_rule == AbcStepRule::kAdaptive) {
+      sigma_.assign(sn_, std::vector<double>(n_, o_.step_initial));
+    }
     while (!ctx_.stopped()) {
       bool go_on = Phase(AllSources());  // employed bees: one per source, in order
       if (go_on) {
         std::vector<double> fitness(sn_);
-        for (int i = 0; i < sn_; ++i) fitness[i] = internal::AbcFitness(f_[i]);
+        if (o_.onlooker_weights == OnlookerWeights::kRank) {
+          fitness = internal::RankWeights(f_);
+        } else {
+          for (int i = 0; i < sn_; ++i) fitness[i] = internal::AbcFitness(f_[i]);
+        }
         const std::vector<int> chosen = internal::SelectOnlookerSources(
             o_.onlooker_rule, fitness, o_.EffectiveOnlookers(), ctx_.rng());
         for (int i : chosen) ++onlooker_visits_[i];
@@ -183,16 +238,67 @@ class AbcRun {
     return all;
   }
 
-  // Eq. 36: v = x_i except v_j = x_ij + phi (x_ij - x_kj), k != i.
-  std::vector<double> Neighbour(int i) {
+  // Eq. 36: v = x_i except v_j = x_ij + phi (x_ij - x_kj), k != i; with the gbest term
+  // + psi (best_j - x_ij) (GABC) and, for a modification rate MR > 0, every coordinate changed
+  // with probability MR (at least one). With step_rule = adaptive the step of coordinate j is
+  // phi sigma_ij (upper_j - lower_j) instead of phi (x_ij - x_kj). The changed coordinates are
+  // listed in changed_[slot] for the step adaptation.
+  std::vector<double> Neighbour(int i, std::size_t slot) {
+    if (changed_.size() <= slot) changed_.resize(slot + 1);
+    std::vector<int>& changed = changed_[slot];
+    changed.clear();
     std::vector<double> v = pop_[i];
     const int j = UniformIndex(ctx_.rng(), n_);
     int k = UniformIndex(ctx_.rng(), sn_ - 1);
     if (k >= i) ++k;
-    const double phi = Uniform(ctx_.rng(), -o_.phi_max, o_.phi_max);
-    v[j] = pop_[i][j] + phi * (pop_[i][j] - pop_[k][j]);
+    if (o_.modification_rate <= 0.0) {
+      ChangeCoordinate(i, k, j, v);  // the paper's draw order: j, k, phi
+      changed.push_back(j);
+    } else {
+      if (o_.shared_phi) DrawCoefficients();
+      for (int m = 0; m < n_; ++m) {
+        if (Uniform01(ctx_.rng()) < o_.modification_rate) {
+          ChangeCoordinate(i, k, m, v);
+          changed.push_back(m);
+        }
+      }
+      if (changed.empty()) {
+        ChangeCoordinate(i, k, j, v);
+        changed.push_back(j);
+      }
+    }
     ApplyBoundHandling(o_.bound_handling, ctx_.bounds(), v, ctx_.rng());
     return v;
+  }
+
+  void DrawCoefficients() {
+    phi_ = Uniform(ctx_.rng(), -o_.phi_max, o_.phi_max);
+    if (o_.gbest_weight > 0.0) psi_ = Uniform(ctx_.rng(), 0.0, o_.gbest_weight);
+  }
+
+  void ChangeCoordinate(int i, int k, int j, std::vector<double>& v) {
+    if (!o_.shared_phi || o_.modification_rate <= 0.0) DrawCoefficients();
+    if (o_.step_rule == AbcStepRule::kPartner) {
+      v[j] = pop_[i][j] + phi_ * (pop_[i][j] - pop_[k][j]);
+    } else {
+      v[j] = pop_[i][j] + phi_ * sigma_[i][j] * width_[j];
+    }
+    if (o_.gbest_weight > 0.0 && !ctx_.best_x().empty()) {
+      v[j] += psi_ * (ctx_.best_x()[j] - pop_[i][j]);
+    }
+  }
+
+  // Adaptive steps: success widens, failure narrows the changed coordinates' steps.
+  void AdaptSteps(int i, const std::vector<int>& changed, bool success) {
+    if (o_.step_rule != AbcStepRule::kAdaptive) return;
+    const double factor = success ? o_.step_expand : o_.step_shrink;
+    for (int m : changed) {
+      sigma_[i][m] = std::clamp(sigma_[i][m] * factor, o_.step_min, o_.step_max);
+    }
+  }
+
+  void ResetSteps(int i) {
+    if (o_.step_rule == AbcStepRule::kAdaptive) sigma_[i].assign(n_, o_.step_initial);
   }
 
   bool Improves(double candidate, double current) const {
@@ -204,33 +310,35 @@ class AbcRun {
     return o_.accept_equal ? candidate <= current : candidate < current;
   }
 
-  void Greedy(int i, std::vector<double>&& v, double fv) {
-    if (Improves(fv, f_[i])) {
+  void Greedy(int i, std::vector<double>&& v, double fv, const std::vector<int>& changed) {
+    const bool success = Improves(fv, f_[i]);
+    if (success) {
       pop_[i] = std::move(v);
       f_[i] = fv;
       trial_[i] = 0;
     } else {
       ++trial_[i];
     }
+    AdaptSteps(i, changed, success);
   }
 
   // One bee per entry of `sources`; false when the budget ran out.
   bool Phase(const std::vector<int>& sources) {
     if (o_.phase_update == PhaseUpdate::kSequential) {
       for (int i : sources) {
-        std::vector<double> v = Neighbour(i);
+        std::vector<double> v = Neighbour(i, 0);
         double fv = 0.0;
         if (!ctx_.Evaluate(v, &fv)) return false;
-        Greedy(i, std::move(v), fv);
+        Greedy(i, std::move(v), fv, changed_[0]);
       }
       return true;
     }
     std::vector<std::vector<double>> candidates;
     candidates.reserve(sources.size());
-    for (int i : sources) candidates.push_back(Neighbour(i));
+    for (std::size_t b = 0; b < sources.size(); ++b) candidates.push_back(Neighbour(sources[b], b));
     std::vector<double> fc(candidates.size());
     const int k = ctx_.EvaluateBatch(candidates, fc);
-    for (int b = 0; b < k; ++b) Greedy(sources[b], std::move(candidates[b]), fc[b]);
+    for (int b = 0; b < k; ++b) Greedy(sources[b], std::move(candidates[b]), fc[b], changed_[b]);
     return k == static_cast<int>(candidates.size());
   }
 
@@ -264,6 +372,7 @@ class AbcRun {
       pop_[i] = std::move(x);
       f_[i] = fx;
       trial_[i] = 0;
+      ResetSteps(i);
       ctx_.AddCounter("scouts", 1);
     }
   }
@@ -276,6 +385,11 @@ class AbcRun {
   std::vector<double> f_;
   std::vector<int> trial_;
   std::vector<std::int64_t> onlooker_visits_;
+  std::vector<double> width_;
+  std::vector<std::vector<double>> sigma_;  // adaptive steps, fraction of the box width
+  std::vector<std::vector<int>> changed_;   // coordinates changed by each candidate of a phase
+  double phi_ = 0.0;
+  double psi_ = 0.0;
 };
 
 }  // namespace

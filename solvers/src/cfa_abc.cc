@@ -81,6 +81,12 @@ const OptionTable<CfaAbcOptions>& CfaAbcOptions::Table() {
     t.push_back(IntegerField<O>("handover", [](auto& o) -> auto& { return o.handover; },
                                 Rule::AtLeast(0),
                                 "CFA individuals (best first) seeding ABC, 0 = all it can take"));
+    t.push_back(EnumField<O, HandoverFill>(
+        "handover_fill", [](auto& o) -> auto& { return o.handover_fill; },
+        {{"uniform", HandoverFill::kUniform}, {"around_best", HandoverFill::kAroundBest}},
+        "where the food sources not handed over start"));
+    t.push_back(RealField<O>("handover_radius", [](auto& o) -> auto& { return o.handover_radius; },
+                             Rule::GreaterThan(0), "around_best radius, fraction of the box"));
     AppendNested(&t, FireflyOptions::Table(), &O::cfa, "cfa", kInherited);
     AppendNested(&t, AbcOptions::Table(), &O::abc, "abc", kInherited);
     return t;
@@ -170,6 +176,25 @@ void CfaAbcSolver::Run(SolverContext& context) const {
       handover.points.pop_back();
       handover.values.pop_back();
     }
+  }
+
+  if (o.handover_fill == HandoverFill::kAroundBest && !handover.points.empty()) {
+    // The rest of the colony around CFA's best, from an engine of its own (seed
+    // MixSeed(MixSeed(seed)), independent of both stages'). A Start carries values for all of
+    // its points or none, so ABC re-evaluates the handed-over ones too (one extra evaluation
+    // for handover = 1).
+    const Bounds& b = context.bounds();
+    Rng fill_rng(MixSeed(MixSeed(o.seed)));
+    const std::vector<double> centre = handover.points.front();
+    while (static_cast<int>(handover.points.size()) < food) {
+      std::vector<double> x = centre;
+      for (std::size_t m = 0; m < x.size(); ++m) {
+        x[m] += Uniform(fill_rng, -1.0, 1.0) * o.handover_radius * (b.upper[m] - b.lower[m]);
+      }
+      ApplyBoundHandling(BoundHandling::kClip, b, x, fill_rng);
+      handover.points.push_back(std::move(x));
+    }
+    handover.values.clear();
   }
 
   // ---- stage 2: ABC with what is left (steps 15-20) ----

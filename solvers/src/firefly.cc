@@ -83,6 +83,13 @@ const OptionTable<FireflyOptions>& FireflyOptions::Table() {
         "move of a firefly with no brighter one (eq. 33 for CFA)"));
     t.push_back(RealField<O>("crossover_base", [](auto& o) -> auto& { return o.crossover_base; },
                              Rule::OpenClosed(0, 1), "alpha of eq. 32: a = delta alpha^t"));
+    t.push_back(EnumField<O, CrossoverSchedule>(
+        "crossover_schedule", [](auto& o) -> auto& { return o.crossover_schedule; },
+        {{"iteration", CrossoverSchedule::kIteration}, {"annealed", CrossoverSchedule::kAnnealed}},
+        "how the bound of the crossover coefficient shrinks (eq. 32)"));
+    t.push_back(RealField<O>("crossover_final", [](auto& o) -> auto& { return o.crossover_final; },
+                             Rule::OpenClosed(0, 1),
+                             "crossover bound at the end of the budget (annealed)"));
     t.push_back(EnumField<O, BoundHandling>(
         "bound_handling", [](auto& o) -> auto& { return o.bound_handling; },
         {{"clip", BoundHandling::kClip},
@@ -142,7 +149,9 @@ class FireflyRun {
     while (!ctx_.stopped()) {
       const int t = ctx_.iteration() + 1;
       alpha_t_ = AlphaAt(t);
-      crossover_scale_ = std::pow(o_.crossover_base, t);  // eq. 32 without delta
+      crossover_scale_ = o_.crossover_schedule == CrossoverSchedule::kIteration
+                             ? std::pow(o_.crossover_base, t)  // eq. 32 without delta
+                             : std::pow(o_.crossover_final, ctx_.Progress());
       if (o_.evaluation == FireflyEvaluation::kPerMove) {
         IterationPerMove();
       } else {

@@ -38,4 +38,9 @@ bool Problem::EvaluateResiduals(std::span<const double>, std::span<double>,
   throw std::logic_error("Problem '" + Name() + "' provides no residuals");
 }
 
+bool Problem::EvaluateConstraints(std::span<const double>, std::span<double>,
+                                  std::span<double>) const {
+  throw std::logic_error("Problem '" + Name() + "' provides no constraints");
+}
+
 }  // namespace kinetune::solvers

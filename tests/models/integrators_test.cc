@@ -11,6 +11,9 @@
 #include "kinetune/models/euler_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
 #include "kinetune/models/integrator_registry.h"
+#ifdef KINETUNE_WITH_CVODE
+#include "kinetune/models/cvode_integrator.h"
+#endif
 
 namespace kinetune::models {
 namespace {
@@ -50,12 +53,27 @@ Pose<double> Integrate(const Integrator<double>& integrator, Pose<double> q, Twi
   return q;
 }
 
+// Distance from the arc below which an integrator counts as exact: round-off for the
+// formulas; for CVODE (default options) its tolerance, since its error is set by rtol/atol and
+// not by dt (measured: ~1e-10 over the 3.2 m path below).
+template <typename I>
+constexpr double kExactnessFloor = 1e-13;
+#ifdef KINETUNE_WITH_CVODE
+template <>
+constexpr double kExactnessFloor<CvodeIntegrator> = 1e-9;
+#endif
+
 template <typename I>
 class IntegratorConformance : public ::testing::Test {
  protected:
   I integrator;
 };
-using Integrators = ::testing::Types<EulerIntegrator<double>, ExactZohIntegrator<double>>;
+using Integrators = ::testing::Types<EulerIntegrator<double>, ExactZohIntegrator<double>
+#ifdef KINETUNE_WITH_CVODE
+                                     ,
+                                     CvodeIntegrator
+#endif
+                                     >;
 TYPED_TEST_SUITE(IntegratorConformance, Integrators);
 
 TYPED_TEST(IntegratorConformance, StraightLineWhenOmegaIsZeroIsExact) {
@@ -78,7 +96,7 @@ TYPED_TEST(IntegratorConformance, ConvergesToTheArcAsDtShrinks) {
   const Pose<double> exact = TextbookArc(q0, u, 4.0);
   const double coarse = PositionDistance(Integrate(this->integrator, q0, u, 4.0, 100), exact);
   const double fine = PositionDistance(Integrate(this->integrator, q0, u, 4.0, 1000), exact);
-  EXPECT_LT(fine, coarse * 0.11 + 1e-13);  // at least first order
+  EXPECT_LT(fine, coarse * 0.11 + kExactnessFloor<TypeParam>);  // at least first order
 }
 
 TYPED_TEST(IntegratorConformance, NonFiniteInputPropagatesInsteadOfHanging) {
@@ -177,7 +195,11 @@ TEST(IntegratorRegistry, ByNameAndErrorListsNames) {
     MakeIntegrator<double>("rk4");
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
+#ifdef KINETUNE_WITH_CVODE
+    EXPECT_STREQ(e.what(), "integrator = \"rk4\"; must be one of: euler, exact_zoh, cvode");
+#else
     EXPECT_STREQ(e.what(), "integrator = \"rk4\"; must be one of: euler, exact_zoh");
+#endif
   }
 }
 

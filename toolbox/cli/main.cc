@@ -1,23 +1,41 @@
 // kinetune: the command-line front end of the toolbox.
 //   kinetune cases                                  list the built-in cases
 //   kinetune show-case CASE                         print a case as editable JSON
-//   kinetune evaluate --case CASE --weights FILE    J and side metrics as one JSON object
+//   kinetune designs                                list the built-in designs
+//   kinetune design CONFIG [--output DIR] [--force] [--seed N] [--budget N] [--quiet]
+//                                                   design a controller, write an output folder
+//   kinetune evaluate [--case CASE] --weights FILE [--gradient]
+//                                                   J and side metrics as one JSON object (the
+//                                                   case may come from a controller.json)
 //   kinetune simulate --case CASE --weights FILE --output FILE.csv
 // Every error is one line on stderr naming the input and what is allowed; exit status 2 for
-// bad input, 1 for a failure while running.
+// bad input, 1 for a failure while running, 130 for a design interrupted by SIGINT/SIGTERM
+// (its best-so-far controller is written all the same).
 
+#include <signal.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "stop_signal.h"
+#include "study_commands.h"
 #include "kinetune/toolbox/atomic_file.h"
 #include "kinetune/toolbox/case_builder.h"
 #include "kinetune/toolbox/case_config.h"
 #include "kinetune/toolbox/config_error.h"
+#include "kinetune/toolbox/design.h"
+#include "kinetune/toolbox/design_config.h"
+#include "kinetune/toolbox/design_output.h"
 #include "kinetune/toolbox/time_series.h"
 #include "kinetune/toolbox/tracking_metrics.h"
+#include "kinetune/toolbox/tracking_problem.h"
 #include "kinetune/toolbox/version.h"
 #include "kinetune/toolbox/weights_io.h"
 
@@ -26,16 +44,19 @@ namespace {
 using namespace kinetune;
 using kinetune::toolbox::ConfigError;
 
+constexpr int kExitInterrupted = 130;  // 128 + SIGINT, what shells report for Ctrl-C
+
 struct RolloutArgs {
-  std::string case_name;
+  std::string case_name;   // empty: the case(s) recorded in a controller JSON
   std::string weights_file;
   std::string integrator;  // empty: the case's own
 };
 
 void AddRolloutOptions(CLI::App* command, RolloutArgs& args) {
-  command->add_option("--case", args.case_name, "preset name (paper-circle, paper-lemniscate) "
-                                                "or path of a JSON case file")
-      ->required();
+  command->add_option("--case", args.case_name,
+                      "preset name (paper-circle, paper-lemniscate) or path of a JSON case "
+                      "file; optional when --weights is a controller.json written by "
+                      "'kinetune design' (its recorded case is used)");
   command->add_option("--weights", args.weights_file,
                       "controller parameters: numbers separated by spaces or commas, a JSON "
                       "array, or a controller JSON with a \"weights\" array")
@@ -45,22 +66,68 @@ void AddRolloutOptions(CLI::App* command, RolloutArgs& args) {
 }
 
 struct LoadedRollout {
-  toolbox::CaseConfig config;
-  std::shared_ptr<const models::ClosedLoop<double>> loop;
+  std::vector<toolbox::WeightedCase> cases;
+  std::vector<std::shared_ptr<const models::ClosedLoop<double>>> loops;
   std::vector<double> weights;
 };
 
+// The case(s) a controller JSON records: "case" (one) or "cases" (a weighted design).
+std::vector<toolbox::WeightedCase> RecordedCases(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError("weights file '" + file + "' cannot be opened");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  const auto first = s.find_first_not_of(" \t\r\n");
+  nlohmann::json json;
+  if (first != std::string::npos && s[first] == '{') {
+    try {
+      json = nlohmann::json::parse(s);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw ConfigError(file + ": not valid JSON: " + e.what());
+    }
+  }
+  const auto dir = std::filesystem::path(file).parent_path();
+  const std::string base = dir.empty() ? "." : dir.string();
+  std::vector<toolbox::WeightedCase> cases;
+  if (json.is_object() && json.contains("case")) {
+    cases.push_back({toolbox::ParseCaseConfig(json["case"], file + " (case)", base), 1.0});
+  } else if (json.is_object() && json.contains("cases") && json["cases"].is_array()) {
+    for (std::size_t i = 0; i < json["cases"].size(); ++i) {
+      const auto& c = json["cases"][i];
+      const std::string where = file + " (cases[" + std::to_string(i) + "])";
+      if (!c.is_object() || !c.contains("config") || !c.contains("weight") ||
+          !c["weight"].is_number()) {
+        throw ConfigError(where + ": must be an object with \"config\" and \"weight\"");
+      }
+      cases.push_back({toolbox::ParseCaseConfig(c["config"], where, base),
+                       c["weight"].get<double>()});
+    }
+  } else {
+    throw ConfigError("--case is required: '" + file +
+                      "' is not a controller JSON recording its case (\"case\" or \"cases\")");
+  }
+  return cases;
+}
+
 LoadedRollout Load(const RolloutArgs& args) {
   LoadedRollout r;
-  r.config = toolbox::LoadCaseConfig(args.case_name);
-  if (!args.integrator.empty()) r.config.integrator = args.integrator;
-  r.loop = toolbox::BuildClosedLoop<double>(r.config);
+  if (!args.case_name.empty()) {
+    r.cases.push_back({toolbox::LoadCaseConfig(args.case_name), 1.0});
+  } else {
+    r.cases = RecordedCases(args.weights_file);
+  }
   r.weights = toolbox::LoadWeightsFile(args.weights_file);
-  if (static_cast<int>(r.weights.size()) != r.loop->NumParameters()) {
-    throw ConfigError(args.weights_file + ": holds " + std::to_string(r.weights.size()) +
-                      " numbers; the " + std::string(r.loop->controller().Name()) +
-                      " controller of case '" + r.config.name + "' needs " +
-                      std::to_string(r.loop->NumParameters()));
+  for (auto& c : r.cases) {
+    if (!args.integrator.empty()) c.config.integrator = args.integrator;
+    r.loops.push_back(toolbox::BuildClosedLoop<double>(c.config));
+    const auto& loop = *r.loops.back();
+    if (static_cast<int>(r.weights.size()) != loop.NumParameters()) {
+      throw ConfigError(args.weights_file + ": holds " + std::to_string(r.weights.size()) +
+                        " numbers; the " + std::string(loop.controller().Name()) +
+                        " controller of case '" + c.config.name + "' needs " +
+                        std::to_string(loop.NumParameters()));
+    }
   }
   return r;
 }
@@ -68,38 +135,127 @@ LoadedRollout Load(const RolloutArgs& args) {
 // JSON has no NaN or infinity; a diverged rollout reports null for those fields.
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
 
-int Evaluate(const RolloutArgs& args) {
+int Evaluate(const RolloutArgs& args, bool gradient) {
   const LoadedRollout r = Load(args);
-  const toolbox::TrackingMetrics m = toolbox::ComputeMetrics(*r.loop, r.weights);
-  const bool finite = std::isfinite(m.J);
+  std::vector<toolbox::TrackingCase> tracking;
+  for (std::size_t i = 0; i < r.cases.size(); ++i) {
+    tracking.push_back({r.cases[i].config.name, r.loops[i], r.cases[i].weight});
+  }
+  toolbox::TrackingProblem problem(std::move(tracking));
+  std::string case_names;
+  for (const auto& c : r.cases) case_names += (case_names.empty() ? "" : "+") + c.config.name;
+  if (gradient && !problem.HasGradient()) {
+    throw ConfigError("--gradient: the objective of case " + case_names +
+                      " offers no gradient in this build");
+  }
+  // The objective exactly as a solver sees it (weighted mean over the cases; +infinity, null
+  // here, whenever a rollout diverged): what a design recorded as its J.
+  std::vector<double> g;
+  double J = 0;
+  if (gradient) {
+    g.assign(r.weights.size(), 0.0);
+    J = problem.EvaluateWithGradient(r.weights, g);
+  } else {
+    J = problem.Evaluate(r.weights);
+  }
+  const bool finite = std::isfinite(J);
   nlohmann::json out;
   out["kinetune_version"] = kinetune::kVersion;
-  out["case"] = r.config.name;
-  out["integrator"] = r.config.integrator;
-  out["controller"] = r.config.controller.type;
+  out["case"] = case_names;
+  out["integrator"] = r.cases.front().config.integrator;
+  out["controller"] = r.cases.front().config.controller.type;
   out["weights_file"] = args.weights_file;
-  // The objective as a solver sees it: +infinity (null here) whenever the rollout diverged.
-  out["J"] = finite ? nlohmann::json(m.J) : nlohmann::json(nullptr);
+  out["J"] = finite ? nlohmann::json(J) : nlohmann::json(nullptr);
   out["finite"] = finite;
-  out["mse_ex"] = Number(m.mse_ex);
-  out["mse_ey"] = Number(m.mse_ey);
-  out["mse_eth"] = Number(m.mse_eth);
-  out["max_pos_err"] = Number(m.max_pos_err);
-  out["final_err_pos"] = Number(m.final_err_pos);
-  out["effort_mean_sq_wheel"] = Number(m.effort_mean_sq_wheel);
-  out["max_wheel_speed"] = Number(m.max_wheel_speed);
-  out["mean_linear_speed"] = Number(m.mean_linear_speed);
-  out["q_final"] = {Number(m.q_final.x), Number(m.q_final.y), Number(m.q_final.theta)};
-  out["config"] = r.config.ToJson();
+  if (r.cases.size() == 1) {
+    const toolbox::TrackingMetrics m = toolbox::ComputeMetrics(*r.loops.front(), r.weights);
+    nlohmann::json metrics = toolbox::MetricsJson(m);
+    metrics.erase("J");
+    out.update(metrics);
+    out["config"] = r.cases.front().config.ToJson();
+  } else {
+    out["cases"] = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.cases.size(); ++i) {
+      out["cases"].push_back(
+          {{"name", r.cases[i].config.name},
+           {"weight", r.cases[i].weight},
+           {"metrics", toolbox::MetricsJson(toolbox::ComputeMetrics(*r.loops[i], r.weights))},
+           {"config", r.cases[i].config.ToJson()}});
+    }
+  }
+  if (gradient) {
+    nlohmann::json array = nlohmann::json::array();
+    for (double v : g) array.push_back(Number(v));
+    out["gradient"] = array;
+  }
   std::cout << out.dump(2) << "\n";
   return 0;
 }
 
 int Simulate(const RolloutArgs& args, const std::string& output) {
   const LoadedRollout r = Load(args);
-  const toolbox::TimeSeries series = toolbox::Simulate(*r.loop, r.weights);
-  toolbox::WriteFileAtomically(output, toolbox::ToCsv(series, r.config.timing.dt_s));
+  if (r.cases.size() != 1) {
+    throw ConfigError("simulate: '" + args.weights_file + "' records " +
+                      std::to_string(r.cases.size()) + " cases; pick one with --case");
+  }
+  const toolbox::TimeSeries series = toolbox::Simulate(*r.loops.front(), r.weights);
+  toolbox::WriteFileAtomically(output,
+                               toolbox::ToCsv(series, r.cases.front().config.timing.dt_s));
   std::cerr << "kinetune: wrote " << series.rows.size() + 1 << " rows to " << output << "\n";
+  return 0;
+}
+
+// ---- design ---------------------------------------------------------------------------------
+
+struct DesignArgs {
+  std::string config;
+  std::string output;
+  bool force = false;
+  bool quiet = false;
+  bool no_figures = false;
+  std::int64_t seed = -1;    // < 0: the config's
+  std::int64_t budget = -1;  // < 0: the config's
+};
+
+int Design(const DesignArgs& args) {
+  toolbox::DesignConfig config = toolbox::LoadDesignConfig(args.config);
+  if (args.seed >= 0) config.seed = static_cast<std::uint64_t>(args.seed);
+  if (args.budget >= 0) config.max_evaluations = args.budget;
+  if (args.seed >= 0 || args.budget >= 0) {
+    toolbox::ValidateDesignSolver(config, "command line (--seed/--budget) with " + args.config);
+  }
+  std::string output = !args.output.empty() ? args.output : config.output;
+  if (output.empty()) output = "out/" + config.name;
+  // Refuse an existing folder before the work, not after it.
+  toolbox::CheckOutputFolder(output, args.force);
+
+  // SIGINT/SIGTERM: the solver stops at the end of its current iteration and the design is
+  // written with what it found.
+  const std::atomic<bool>& stop_requested = kinetune::cli::InstallStopHandlers();
+  toolbox::DesignRunOptions run;
+  run.progress = args.quiet ? nullptr : &std::cerr;
+  run.stop_flag = &stop_requested;
+  const toolbox::DesignResult result = toolbox::RunDesign(config, run);
+  if (!result.Ok()) {
+    std::cerr << "kinetune: error: design '" << config.name << "' failed: "
+              << solvers::TerminationReasonName(result.summary.termination) << ": "
+              << result.summary.message << "\n";
+    return 1;
+  }
+  toolbox::DesignOutputOptions write;
+  write.force = args.force;
+  write.figures = !args.no_figures;
+  const toolbox::DesignOutputSummary written = toolbox::WriteDesignOutput(result, output, write);
+  for (const std::string& w : written.warnings) std::cerr << "kinetune: warning: " << w << "\n";
+  std::cout << "design " << config.name << ": J = " << result.J << "  ("
+            << result.summary.evaluations << " evaluations, "
+            << solvers::TerminationReasonName(result.summary.termination) << ", "
+            << result.summary.wall_time_s << " s)\n"
+            << "wrote " << written.folder << "/report.md\n";
+  if (result.UserStopped() && stop_requested.load()) {
+    std::cerr << "kinetune: interrupted; the best controller found so far was written\n";
+    return kExitInterrupted;
+  }
   return 0;
 }
 
@@ -116,15 +272,48 @@ int main(int argc, char** argv) {
   auto* show = app.add_subcommand("show-case", "print a case as editable JSON");
   show->add_option("case", shown_case, "preset name or case file")->required();
 
+  auto* designs = app.add_subcommand("designs", "list the built-in designs");
+  std::string shown_design;
+  auto* show_design = app.add_subcommand("show-design", "print a design config as JSON");
+  show_design->add_option("design", shown_design, "design preset name or design file")
+      ->required();
+
+  DesignArgs design_args;
+  auto* design = app.add_subcommand(
+      "design", "design a controller: run the solver, write controller.json, time series, "
+                "history, report.md and figures to an output folder");
+  design->add_option("config", design_args.config,
+                     "design preset (kinetune designs) or path of a JSON design file")
+      ->required();
+  design->add_option("--output,-o", design_args.output,
+                     "output folder (default: the config's \"output\", else out/<name>)");
+  design->add_flag("--force", design_args.force,
+                   "replace an existing design folder (only once the new one is complete)");
+  design->add_option("--seed", design_args.seed, "override the config's seed")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 53));
+  design->add_option("--budget", design_args.budget,
+                     "override the config's budget (objective evaluations, 0 = no limit)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 53));
+  design->add_flag("--quiet,-q", design_args.quiet, "no progress line on stderr");
+  design->add_flag("--no-figures", design_args.no_figures, "do not run gnuplot");
+
   RolloutArgs eval_args;
+  bool eval_gradient = false;
   auto* evaluate = app.add_subcommand("evaluate", "J (eq. 38) and side metrics, as JSON");
   AddRolloutOptions(evaluate, eval_args);
+  evaluate->add_flag("--gradient", eval_gradient,
+                     "add the gradient of J with respect to the weights (\"gradient\")");
 
   RolloutArgs sim_args;
   std::string output;
   auto* simulate = app.add_subcommand("simulate", "the rollout's time series as CSV");
   AddRolloutOptions(simulate, sim_args);
   simulate->add_option("--output,-o", output, "CSV file to write")->required();
+
+  kinetune::cli::StudyArgs study_args;
+  auto* study = kinetune::cli::AddStudyCommand(app, study_args);
+  kinetune::cli::ReportArgs report_args;
+  auto* report = kinetune::cli::AddReportCommand(app, report_args);
 
   try {
     app.parse(argc, argv);
@@ -140,8 +329,19 @@ int main(int argc, char** argv) {
       std::cout << toolbox::LoadCaseConfig(shown_case).ToJson().dump(2) << "\n";
       return 0;
     }
-    if (*evaluate) return Evaluate(eval_args);
+    if (*designs) {
+      for (const auto& name : toolbox::DesignPresetNames()) std::cout << name << "\n";
+      return 0;
+    }
+    if (*show_design) {
+      std::cout << toolbox::LoadDesignConfig(shown_design).ToJson().dump(2) << "\n";
+      return 0;
+    }
+    if (*design) return Design(design_args);
+    if (*evaluate) return Evaluate(eval_args, eval_gradient);
     if (*simulate) return Simulate(sim_args, output);
+    if (*study) return kinetune::cli::RunStudyCommand(study_args, &argc, &argv);
+    if (*report) return kinetune::cli::RunReportCommand(report_args);
   } catch (const ConfigError& e) {
     std::cerr << "kinetune: error: " << e.what() << "\n";
     return 2;

@@ -11,12 +11,22 @@
 
 namespace kinetune::solvers {
 
+/// Where the food sources CFA does not hand over start.
+enum class HandoverFill {
+  kUniform,     ///< Uniform in the box (eq. 34): ABC's own initialisation. Paper.
+  kAroundBest,  ///< CFA's best + U[-1, 1] handover_radius (upper - lower) per coordinate
+                ///< (clipped): a colony concentrated where CFA ended, so that ABC's steps
+                ///< phi (x_ij - x_kj) have the scale of that neighbourhood.
+};
+
 struct CfaAbcOptions : SolverOptions {
   FireflyOptions cfa = FireflyOptions::PaperCfa();
   AbcOptions abc = AbcOptions::Paper();
   /// How many of CFA's best individuals seed ABC's food sources (0 = as many as ABC has); the
   /// rest are sampled in the box. The paper hands over "the best solution(s)".
   int handover = 0;
+  HandoverFill handover_fill = HandoverFill::kUniform;
+  double handover_radius = 0.05;  ///< For kAroundBest, fraction of the box width.
 
   /// Paper: CFA (100 iterations) then ABC (100 cycles), about 23,000 evaluations on S = 20.
   static CfaAbcOptions Paper();

@@ -40,6 +40,15 @@ enum class FireflyEvaluation {
                    ///< one batch (in parallel): S evaluations per iteration.
 };
 
+/// How the crossover coefficient's bound shrinks (eq. 32: a = delta * bound).
+enum class CrossoverSchedule {
+  kIteration,  ///< bound = crossover_base^t, t the 1-based iteration. Paper (100 iterations:
+               ///< 0.97^100 = 0.048 at the end). With S evaluations per iteration and a large
+               ///< budget t reaches 1,000 and the bound 1e-13: the move degenerates to x_best.
+  kAnnealed,   ///< bound = crossover_final^progress, progress in [0, 1] of the budget: the
+               ///< paper's range of a whatever the budget.
+};
+
 /// What a firefly with no brighter one does.
 enum class NoBrighterMove {
   kRandomWalk,      ///< x_i += alpha (rand - 0.5): standard FA. Paper preset of "firefly".
@@ -69,6 +78,9 @@ struct FireflyOptions : SolverOptions {
   NoBrighterMove no_brighter_move = NoBrighterMove::kRandomWalk;
   /// The "alpha" of eq. 32 (a = delta * crossover_base^iteration); the paper gives no value.
   double crossover_base = 0.97;
+  CrossoverSchedule crossover_schedule = CrossoverSchedule::kIteration;
+  /// For kAnnealed: the bound at the end of the budget (default 0.97^100, the paper's last).
+  double crossover_final = 0.047552508925;
   BoundHandling bound_handling = BoundHandling::kClip;
 
   FireflyOptions() { stop.max_iterations = 100; }  // Table 3: 100 iterations.

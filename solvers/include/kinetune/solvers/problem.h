@@ -19,14 +19,21 @@ struct Bounds {
   bool IsValid(std::string* error) const;
 };
 
+/// Bounds of general constraints lower[i] <= c_i(x) <= upper[i]; +-infinity for a side that is
+/// not bounded.
+struct ConstraintBounds {
+  std::vector<double> lower;
+  std::vector<double> upper;
+};
+
 /// A black-box minimisation problem over a flat decision vector.
 ///
 /// Evaluate must be safe to call concurrently from several threads (solvers evaluate
 /// populations in parallel). A point at which the objective is undefined (NaN weights, a
 /// diverging simulation) evaluates to +infinity, never NaN.
 ///
-/// Gradient, residuals and batch evaluation are optional capabilities: a solver asks
-/// HasGradient() / HasResiduals() before it relies on them.
+/// Gradient, residuals, constraints and batch evaluation are optional capabilities: a solver asks
+/// HasGradient() / HasResiduals() / HasConstraints() before it relies on them.
 class Problem {
  public:
   virtual ~Problem() = default;
@@ -52,6 +59,19 @@ class Problem {
   /// Only called when HasResiduals(); the default throws std::logic_error.
   virtual bool EvaluateResiduals(std::span<const double> x, std::span<double> residuals,
                                  std::span<double> jacobian) const;
+
+  /// Optional general constraints lower_i <= c_i(x) <= upper_i (bounds may be infinite; equal
+  /// bounds make an equality). Only solvers that can enforce them (ipopt) use them; the others
+  /// either refuse the problem or say in their Summary that they ignored them.
+  virtual bool HasConstraints() const { return NumConstraints() > 0; }
+  virtual int NumConstraints() const { return 0; }
+  /// The constraints' bounds, NumConstraints() entries each (only when HasConstraints()).
+  virtual ConstraintBounds GetConstraintBounds() const { return {}; }
+  /// c(x) in `values`, and its Jacobian (row-major, NumConstraints() x Dimension()) when
+  /// `jacobian` is non-empty. Returns false where the constraints are not finite.
+  /// Only called when HasConstraints(); the default throws std::logic_error.
+  virtual bool EvaluateConstraints(std::span<const double> x, std::span<double> values,
+                                   std::span<double> jacobian) const;
 };
 
 }  // namespace kinetune::solvers

@@ -1,0 +1,28 @@
+# Smoke test of a design: cmake -DKINETUNE=<cli> -DRUN=<command;args> -DOUTPUT=<folder> -P this
+# Runs the command, then checks the output folder and that `kinetune evaluate` on its
+# controller.json gives the recorded J exactly (same text: same double).
+execute_process(COMMAND ${RUN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "design failed (${status}):\n${out}\n${err}")
+endif()
+foreach(file controller.json timeseries.csv history.csv report.md)
+  if(NOT EXISTS ${OUTPUT}/${file})
+    message(FATAL_ERROR "${OUTPUT}/${file} is missing")
+  endif()
+endforeach()
+file(READ ${OUTPUT}/controller.json controller)
+string(JSON recorded_j GET "${controller}" J)
+string(JSON evaluations GET "${controller}" evaluations)
+if(NOT evaluations EQUAL 300)
+  message(FATAL_ERROR "controller.json records ${evaluations} evaluations; the budget was 300")
+endif()
+execute_process(COMMAND ${KINETUNE} evaluate --weights ${OUTPUT}/controller.json
+                RESULT_VARIABLE status OUTPUT_VARIABLE evaluated ERROR_VARIABLE err)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "kinetune evaluate failed (${status}): ${err}")
+endif()
+string(JSON evaluated_j GET "${evaluated}" J)
+if(NOT recorded_j STREQUAL evaluated_j)
+  message(FATAL_ERROR "J recorded ${recorded_j}, re-evaluated ${evaluated_j}")
+endif()
+message(STATUS "J = ${recorded_j} reproduced; folder complete")

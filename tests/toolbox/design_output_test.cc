@@ -1,0 +1,287 @@
+// The design pipeline in-process: RunDesign's result and the output folder it writes.
+
+#include "kinetune/toolbox/design_output.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "kinetune/toolbox/plots.h"
+#include "kinetune/toolbox/tracking_metrics.h"
+#include "kinetune/toolbox/version.h"
+
+namespace kinetune::toolbox {
+namespace {
+
+namespace fs = std::filesystem;
+
+DesignConfig Tiny(const std::string& preset = "paper-circle-cfa-abc", std::int64_t budget = 300,
+                  std::uint64_t seed = 1) {
+  DesignConfig d = PresetDesign(preset);
+  d.max_evaluations = budget;
+  d.seed = seed;
+  return d;
+}
+
+std::string Read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class DesignOutput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("kinetune-design-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+            std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // Entries of the test folder: a failed or finished write leaves no temporary sibling.
+  std::vector<std::string> Entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+TEST(Design, RespectsTheBudgetAndReportsTheObjectiveItMinimised) {
+  const DesignResult r = RunDesign(Tiny());
+  ASSERT_TRUE(r.Ok()) << r.summary.message;
+  EXPECT_EQ(r.summary.evaluations, 300);
+  EXPECT_EQ(r.summary.termination, solvers::TerminationReason::kBudgetExhausted);
+  // Independent re-evaluations of the best point: the problem again, and the metrics' rollout.
+  EXPECT_EQ(r.J, r.summary.best_f);
+  ASSERT_EQ(r.cases.size(), 1u);
+  EXPECT_EQ(r.cases[0].metrics.J, r.J);
+  EXPECT_EQ(r.cases[0].series.rows.size(), 126u);
+  EXPECT_EQ(r.iteration_stage.front(), "cfa");
+  EXPECT_EQ(std::get<double>(r.solver_options.at("max_evaluations")), 300.0);
+  EXPECT_LT(r.J, r.summary.initial_f);
+}
+
+TEST(Design, SameSeedSameControllerDifferentSeedDifferent) {
+  const DesignResult a = RunDesign(Tiny("paper-lemniscate-cfa-abc-kinetune", 400, 5));
+  const DesignResult b = RunDesign(Tiny("paper-lemniscate-cfa-abc-kinetune", 400, 5));
+  const DesignResult c = RunDesign(Tiny("paper-lemniscate-cfa-abc-kinetune", 400, 6));
+  EXPECT_EQ(a.summary.best_x, b.summary.best_x);  // bit-identical
+  EXPECT_EQ(a.J, b.J);
+  EXPECT_NE(a.summary.best_x, c.summary.best_x);
+  // The thread count changes nothing either.
+  DesignConfig serial = Tiny("paper-lemniscate-cfa-abc-kinetune", 400, 5);
+  serial.solver_options["parallel"] = false;
+  EXPECT_EQ(RunDesign(serial).summary.best_x, a.summary.best_x);
+}
+
+TEST(Design, AStopFlagEndsTheRunWithItsBestSoFar) {
+  std::atomic<bool> stop{true};  // as if SIGINT arrived at once
+  DesignRunOptions options;
+  options.stop_flag = &stop;
+  const DesignResult r = RunDesign(Tiny("paper-circle-cfa-abc", 0), options);
+  ASSERT_TRUE(r.Ok());
+  EXPECT_TRUE(r.UserStopped());
+  EXPECT_EQ(r.summary.iterations, 1);
+  EXPECT_EQ(r.J, r.summary.best_f);
+}
+
+TEST(Design, SeveralCasesMinimiseTheWeightedMean) {
+  DesignConfig d = Tiny("paper-circle-cfa-abc-kinetune", 200);
+  d.cases.push_back({PresetCase("paper-lemniscate"), 3.0});
+  const DesignResult r = RunDesign(d);
+  ASSERT_TRUE(r.Ok());
+  ASSERT_EQ(r.cases.size(), 2u);
+  const double by_hand = (1.0 * r.cases[0].metrics.J + 3.0 * r.cases[1].metrics.J) / 4.0;
+  EXPECT_NEAR(r.J, by_hand, 1e-15 * by_hand);
+}
+
+TEST(Design, PaperJOnlyForThePapersCases) {
+  EXPECT_EQ(PaperJ(PresetCase("paper-circle")), 0.0063);
+  EXPECT_EQ(PaperJ(PresetCase("paper-lemniscate")), 0.0066);
+  CaseConfig changed = PresetCase("paper-circle");
+  changed.integrator = "exact_zoh";
+  EXPECT_EQ(PaperJ(changed), 0.0);
+}
+
+TEST_F(DesignOutput, WritesACompleteFolderThatReproducesTheDesign) {
+  const DesignResult r = RunDesign(Tiny());
+  const fs::path out = dir_ / "design";
+  const DesignOutputSummary written = WriteDesignOutput(r, out.string());
+  EXPECT_EQ(Entries(), std::vector<std::string>{"design"});
+  for (const char* f : {"controller.json", "timeseries.csv", "history.csv", "report.md"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  }
+  const auto c = nlohmann::json::parse(Read(out / "controller.json"));
+  EXPECT_EQ(c["weights"].get<std::vector<double>>(), r.summary.best_x);  // exact round trip
+  EXPECT_EQ(c["J"].get<double>(), r.J);
+  EXPECT_EQ(c["metrics"]["J"].get<double>(), r.J);
+  EXPECT_EQ(c["evaluations"], 300);
+  EXPECT_EQ(c["seed"], 1);
+  EXPECT_EQ(c["termination"], "budget_exhausted");
+  EXPECT_EQ(c["solver"]["name"], "cfa_abc");
+  EXPECT_EQ(c["solver"]["options"]["cfa.gamma"], 1.0);
+  EXPECT_TRUE(c["solver"]["options"]["target_f"].is_null());  // -inf has no JSON spelling
+  EXPECT_EQ(c["kinetune_version"], kinetune::kVersion);
+  EXPECT_TRUE(c["wall_time_s"].is_number());
+  // Re-simulating anywhere: the recorded case and weights give J again, bit for bit.
+  const CaseConfig recorded = ParseCaseConfig(c["case"], "controller.json");
+  EXPECT_EQ(recorded.ToJson(), PresetCase("paper-circle").ToJson());
+  EXPECT_EQ(TrackingProblem(recorded).Evaluate(c["weights"].get<std::vector<double>>()), r.J);
+  EXPECT_EQ(ParseDesignConfig(c["design_config"], "x").ToJson(), r.config.ToJson());
+
+  // history.csv: the initial population and every iteration, best-so-far non-increasing.
+  std::istringstream history(Read(out / "history.csv"));
+  std::string line;
+  std::getline(history, line);
+  EXPECT_EQ(line, "iteration,stage,evaluations,best_f,elapsed_s");
+  int rows = 0;
+  double previous = INFINITY, last = 0;
+  while (std::getline(history, line)) {
+    std::istringstream fields(line);
+    std::string it, stage, evals, best;
+    std::getline(fields, it, ',');
+    std::getline(fields, stage, ',');
+    std::getline(fields, evals, ',');
+    std::getline(fields, best, ',');
+    EXPECT_EQ(std::stoi(it), rows);
+    EXPECT_EQ(stage, "cfa");  // 300 evaluations end inside the CFA stage
+    last = std::stod(best);
+    EXPECT_LE(last, previous);
+    previous = last;
+    ++rows;
+  }
+  EXPECT_EQ(rows, static_cast<int>(r.summary.history.size()));
+  EXPECT_EQ(last, r.J);
+
+  const std::string csv = Read(out / "timeseries.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 126 + 1);  // header, N rows, q[N]
+
+  const std::string report = Read(out / "report.md");
+  EXPECT_NE(report.find("| J (eq. 38) | "), std::string::npos);
+  EXPECT_NE(report.find(" 0.0063 |"), std::string::npos);  // the paper's value beside ours
+  EXPECT_NE(report.find("| evaluations | 300 (budget 300) |"), std::string::npos);
+  EXPECT_NE(report.find("| cfa.gamma | 1 |"), std::string::npos);
+  for (const std::string& f : written.files) EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST_F(DesignOutput, FiguresAreDrawnWhenGnuplotIsThere) {
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+  const DesignResult r = RunDesign(Tiny("paper-lemniscate-cfa-abc", 300));
+  const fs::path out = dir_ / "design";
+  const DesignOutputSummary written = WriteDesignOutput(r, out.string());
+  EXPECT_TRUE(written.warnings.empty()) << written.warnings.front();
+  const std::string report = Read(out / "report.md");
+  for (const char* png : {"path.png", "pose.png", "errors.png", "wheels.png", "twist.png",
+                          "convergence.png"}) {
+    EXPECT_GT(fs::file_size(out / png), 1000u) << png;
+    EXPECT_NE(report.find(std::string("](") + png + ")"), std::string::npos) << png;
+    // A PNG file starts with its signature.
+    EXPECT_EQ(Read(out / png).substr(1, 3), "PNG") << png;
+  }
+  EXPECT_FALSE(fs::exists(out / "gnuplot.log"));
+}
+
+TEST_F(DesignOutput, MissingGnuplotIsAWarningNotAFailure) {
+  const DesignResult r = RunDesign(Tiny());
+  DesignOutputOptions options;
+  options.gnuplot = "/nonexistent/gnuplot";
+  const DesignOutputSummary written = WriteDesignOutput(r, (dir_ / "d").string(), options);
+  ASSERT_EQ(written.warnings.size(), 1u);
+  EXPECT_NE(written.warnings[0].find("figures skipped"), std::string::npos);
+  EXPECT_NE(Read(dir_ / "d/report.md").find("figures skipped"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "d/controller.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "d/path.png"));
+}
+
+TEST_F(DesignOutput, NeverOverwritesWithoutForce) {
+  const DesignResult first = RunDesign(Tiny("paper-circle-cfa-abc", 300, 1));
+  const DesignResult second = RunDesign(Tiny("paper-circle-cfa-abc", 300, 2));
+  DesignOutputOptions no_figures;
+  no_figures.figures = false;
+  const fs::path out = dir_ / "d";
+  WriteDesignOutput(first, out.string(), no_figures);
+  const std::string before = Read(out / "controller.json");
+  try {
+    WriteDesignOutput(second, out.string(), no_figures);
+    FAIL() << "overwrote without force";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("exists; choose another one or pass --force"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(Read(out / "controller.json"), before);
+  EXPECT_EQ(Entries(), std::vector<std::string>{"d"});
+
+  no_figures.force = true;
+  WriteDesignOutput(second, out.string(), no_figures);
+  const auto c = nlohmann::json::parse(Read(out / "controller.json"));
+  EXPECT_EQ(c["seed"], 2);
+  EXPECT_EQ(Entries(), std::vector<std::string>{"d"});  // the old folder is gone too
+
+  // --force replaces design folders only, never an arbitrary one.
+  fs::create_directories(dir_ / "notes");
+  std::ofstream(dir_ / "notes/todo.txt") << "keep me";
+  EXPECT_THROW(WriteDesignOutput(second, (dir_ / "notes").string(), no_figures), ConfigError);
+  EXPECT_EQ(Read(dir_ / "notes/todo.txt"), "keep me");
+}
+
+TEST_F(DesignOutput, AFailedWriteLeavesNothingBehind) {
+  const DesignResult r = RunDesign(Tiny());
+  std::ofstream(dir_ / "file") << "x";
+  EXPECT_THROW(WriteDesignOutput(r, (dir_ / "file/design").string()), ConfigError);
+  EXPECT_EQ(Entries(), std::vector<std::string>{"file"});
+  EXPECT_EQ(Read(dir_ / "file"), "x");
+  // A regular file at the target itself is refused even with force.
+  DesignOutputOptions force;
+  force.force = true;
+  EXPECT_THROW(WriteDesignOutput(r, (dir_ / "file").string(), force), ConfigError);
+  EXPECT_EQ(Entries(), std::vector<std::string>{"file"});
+}
+
+TEST_F(DesignOutput, SeveralCasesGetOneTimeSeriesEach) {
+  DesignConfig d = Tiny("paper-circle-cfa-abc-kinetune", 200);
+  d.cases.push_back({PresetCase("paper-lemniscate"), 1.0});
+  const DesignResult r = RunDesign(d);
+  DesignOutputOptions no_figures;
+  no_figures.figures = false;
+  WriteDesignOutput(r, (dir_ / "d").string(), no_figures);
+  EXPECT_TRUE(fs::exists(dir_ / "d/timeseries.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "d/case2-timeseries.csv"));
+  const auto c = nlohmann::json::parse(Read(dir_ / "d/controller.json"));
+  ASSERT_EQ(c["cases"].size(), 2u);
+  EXPECT_EQ(c["cases"][1]["name"], "paper-lemniscate");
+  EXPECT_EQ(c["cases"][1]["metrics"]["J"].get<double>(), r.cases[1].metrics.J);
+  EXPECT_FALSE(c.contains("case"));
+}
+
+TEST(Plots, ScriptDrawsEveryFigureFromTheCsvColumns) {
+  PlotRequest request;
+  request.cases = {{"paper-circle", "timeseries.csv", ""}, {"other", "t2.csv", "case2-"}};
+  request.history_csv = "history.csv";
+  request.stage_starts = {101};
+  request.paper_J = 0.0063;
+  std::vector<std::string> files, titles;
+  const std::string gp = PlotScript(request, &files, &titles);
+  EXPECT_EQ(files.size(), 11u);  // 5 per case and the convergence plot
+  EXPECT_EQ(files.back(), "convergence.png");
+  EXPECT_EQ(files[5], "case2-path.png");
+  EXPECT_NE(gp.find("using 6:7"), std::string::npos);    // xr, yr
+  EXPECT_NE(gp.find("using 2:15"), std::string::npos);   // VR(t)
+  EXPECT_NE(gp.find("set logscale y"), std::string::npos);
+  EXPECT_NE(gp.find("set arrow from 101"), std::string::npos);
+  EXPECT_NE(gp.find("paper J = 0.0063"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace kinetune::toolbox

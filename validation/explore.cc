@@ -1,0 +1,136 @@
+// explore: any solver configurations on the paper cases (or benchmarks) over many seeds, one
+// summary table. The tool behind the tuning log in validation/TUNING.md: every number there
+// is the output of a command of this program.
+//
+//   explore --problems circle,lemniscate --seeds 15 --set preset=kinetune
+//           --set max_evaluations=44000 --variant "base" --variant "g3 cfa.gamma=3"
+//
+// A variant is "LABEL key=value ..." (a key solver=NAME picks the solver, default cfa_abc);
+// --set assignments apply to every variant first.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "kinetune/solvers/benchmarks.h"
+#include "baselines.h"
+#include "study.h"
+
+namespace kv = kinetune::validation;
+
+namespace {
+
+kv::NamedProblem ProblemByName(const std::string& name) {
+  if (name == "circle") return kv::PaperCase("paper-circle");
+  if (name == "lemniscate") return kv::PaperCase("paper-lemniscate");
+  // benchmark-dimension, e.g. rastrigin-30
+  const std::size_t dash = name.rfind('-');
+  std::string error;
+  if (dash != std::string::npos) {
+    const int n = std::stoi(name.substr(dash + 1));
+    auto b = kinetune::solvers::MakeBenchmark(name.substr(0, dash), n, &error);
+    if (b) return {name, std::shared_ptr<const kinetune::solvers::Problem>(std::move(b))};
+  }
+  throw std::invalid_argument("problem '" + name +
+                              "': expected circle, lemniscate or BENCHMARK-N (" + error + ")");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run solver variants on the paper cases over many seeds"};
+  std::string problems_arg = "circle,lemniscate";
+  int num_seeds = 15;
+  int first_seed = 1;
+  int threads = 2;
+  std::vector<std::string> sets, variant_args;
+  std::string out;
+  bool quiet = false;
+  std::string trace_arg;
+  app.add_option("--problems", problems_arg, "comma list: circle, lemniscate, sphere-30, ...");
+  app.add_option("--seeds", num_seeds, "number of seeds");
+  app.add_option("--first-seed", first_seed, "first seed");
+  app.add_option("--threads", threads, "worker threads");
+  app.add_option("--set", sets, "key=value for every variant");
+  app.add_option("--variant", variant_args, "\"LABEL key=value ...\"");
+  app.add_option("--out", out, "also write the table (Markdown) to this file");
+  app.add_flag("--quiet", quiet, "no per-run progress");
+  app.add_option("--trace", trace_arg,
+                 "comma list of evaluation counts: median best-so-far at each");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    kv::RegisterBaselines();
+    std::vector<kv::NamedProblem> problems;
+    std::stringstream ps(problems_arg);
+    for (std::string p; std::getline(ps, p, ',');) problems.push_back(ProblemByName(p));
+    if (variant_args.empty()) variant_args.push_back("base");
+    std::vector<kv::Variant> variants;
+    for (const std::string& arg : variant_args) {
+      std::stringstream vs(arg);
+      kv::Variant v;
+      vs >> v.label;
+      v.solver = "cfa_abc";
+      for (const std::string& s : sets) kv::ParseAssignment(s, &v.options);
+      for (std::string a; vs >> a;) kv::ParseAssignment(a, &v.options);
+      if (auto it = v.options.find("solver"); it != v.options.end()) {
+        v.solver = std::get<std::string>(it->second);
+        v.options.erase(it);
+      }
+      variants.push_back(std::move(v));
+    }
+    const auto seeds = kv::Seeds(num_seeds, static_cast<std::uint64_t>(first_seed));
+    const auto records = kv::RunGrid(variants, problems, seeds, {threads, !quiet});
+    std::vector<std::string> header{"variant"};
+    for (const auto& p : problems) {
+      header.push_back(p.name + " median");
+      header.push_back("q1..q3");
+      header.push_back("best..worst");
+    }
+    header.push_back("evals");
+    kv::Table table(header);
+    for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+      std::vector<std::string> row{variants[v].label};
+      double evals = 0;
+      for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
+        const kv::Stats s = kv::Summarize(kv::Cell(records, v, p));
+        row.push_back(kv::Fmt(s.median, 4));
+        row.push_back(kv::Fmt(s.q1) + ".." + kv::Fmt(s.q3));
+        row.push_back(kv::Fmt(s.best) + ".." + kv::Fmt(s.worst));
+        evals = std::max(evals, s.median_evaluations);
+      }
+      row.push_back(kv::Fmt(evals, 5));
+      table.AddRow(row);
+    }
+    std::ostringstream os;
+    if (!trace_arg.empty()) {
+      std::vector<std::int64_t> at;
+      std::stringstream ts(trace_arg);
+      for (std::string t; std::getline(ts, t, ',');) at.push_back(std::stoll(t));
+      std::vector<std::string> th{"variant", "problem"};
+      for (std::int64_t e : at) th.push_back(std::to_string(e));
+      kv::Table trace(th);
+      for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+        for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
+          std::vector<std::string> row{variants[v].label, problems[p].name};
+          for (std::int64_t e : at) row.push_back(kv::Fmt(kv::MedianBestAt(kv::Cell(records, v, p), e)));
+          trace.AddRow(row);
+        }
+      }
+      os << "Median best-so-far against evaluations:\n\n" << trace.Markdown() << "\n";
+    }
+    os << "`";
+    for (int i = 0; i < argc; ++i) os << (i ? " " : "") << argv[i];
+    os << "`\n\n" << table.Markdown();
+    std::cout << os.str() << std::flush;
+    if (!out.empty()) {
+      kv::WriteResult(".", out, os.str() + "\n" + kv::RunsCsv(records, variants, problems));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "explore: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
