@@ -182,3 +182,31 @@ TEST_F(StudyTest, ReportHasTablesAndFigures) {
 
 }  // namespace
 }  // namespace kinetune::toolbox
+
+namespace kinetune::toolbox {
+namespace {
+
+// Every shipped study reads; those that name optional solvers (ceres, ipopt) or integrators
+// (cvode) may fail only because this test binary has them not linked in.
+TEST(ShippedStudies, AllParse) {
+  const std::filesystem::path dir = std::filesystem::path(KINETUNE_SOURCE_DIR) / "examples/studies";
+  int parsed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    try {
+      const StudyConfig study = LoadStudyConfig(entry.path().string());
+      EXPECT_FALSE(EnumerateRuns(study).empty());
+      ++parsed;
+    } catch (const ConfigError& e) {
+      const std::string message = e.what();
+      EXPECT_TRUE(message.find("unknown solver 'ceres'") != std::string::npos ||
+                  message.find("unknown solver 'ipopt'") != std::string::npos ||
+                  message.find("\"cvode\"") != std::string::npos)
+          << entry.path() << ": " << message;
+    }
+  }
+  EXPECT_GE(parsed, 2);
+}
+
+}  // namespace
+}  // namespace kinetune::toolbox
