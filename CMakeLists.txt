@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 include(CTest)  # defines BUILD_TESTING (ON by default)
+include(GNUInstallDirs)  # before the rooms: their install rules use CMAKE_INSTALL_*DIR
 option(KINETUNE_BUILD_EXAMPLES "Build the example design programs" ON)
 option(KINETUNE_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 option(KINETUNE_WERROR "Treat warnings as errors" OFF)
@@ -91,7 +92,6 @@ if(KINETUNE_BUILD_BENCH)
 endif()
 
 # Package config so that another project can find_package(kinetune).
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS kinetune_models kinetune_solvers kinetune_toolbox
         EXPORT kinetuneTargets
