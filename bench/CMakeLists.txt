@@ -11,3 +11,7 @@ if(KINETUNE_WITH_CVODE)
   add_executable(cvode_bench cvode_bench.cc)
   target_link_libraries(cvode_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)
 endif()
+
+# Cost of J's gradient and of the residual Jacobian vs one rollout (issue 4). Run: build/bench/gradient_bench
+add_executable(gradient_bench gradient_bench.cc)
+target_link_libraries(gradient_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)

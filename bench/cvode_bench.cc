@@ -7,17 +7,17 @@
 //   build/bench/cvode_bench [--benchmark_filter=...]
 // The ratios are printed after the table.
 
+#include <benchmark/benchmark.h>
+
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
-#include <random>
-#include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/toolbox/case_builder.h"
@@ -50,8 +50,7 @@ std::vector<double> BoxWeights(std::uint64_t seed) {
   return w;
 }
 
-std::shared_ptr<const kinetune::models::Integrator<double>> IntegratorFor(
-    const std::string& name) {
+std::shared_ptr<const kinetune::models::Integrator<double>> IntegratorFor(const std::string& name) {
   if (name == "cvode_bdf") {
     CvodeOptions o;
     o.method = "bdf";
@@ -62,19 +61,19 @@ std::shared_ptr<const kinetune::models::Integrator<double>> IntegratorFor(
 
 TrackingProblem MakeProblem(const std::string& case_name, const std::string& integrator) {
   const CaseConfig c = PresetCase(case_name);
-  return TrackingProblem({{case_name,
-                           std::make_shared<kinetune::models::ClosedLoop<double>>(
-                               c.robot, kinetune::toolbox::MakeController<double>(c),
-                               IntegratorFor(integrator), kinetune::toolbox::SampleCaseReference(c),
-                               c.initial_pose, c.timing),
-                           1.0}});
+  return TrackingProblem(
+      {{case_name,
+        std::make_shared<kinetune::models::ClosedLoop<double>>(
+            c.robot, kinetune::toolbox::MakeController<double>(c), IntegratorFor(integrator),
+            kinetune::toolbox::SampleCaseReference(c), c.initial_pose, c.timing),
+        1.0}});
 }
 
 // Time per control sample (printed with its unit, e.g. "14.5us").
 void SetStepCounter(benchmark::State& state, int horizon) {
-  state.counters["per_sample"] =
-      benchmark::Counter(static_cast<double>(horizon),
-                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_sample"] = benchmark::Counter(
+      static_cast<double>(horizon),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 // One objective evaluation: the rollout and its J. `box` = false: the gentle 0.2 w vector;
@@ -95,8 +94,8 @@ void BM_Rollout(benchmark::State& state, const std::string& case_name,
     i = (i + 1) % ws.size();
   }
   SetStepCounter(state, PresetCase(case_name).timing.horizon);
-  if (const auto* cvode = dynamic_cast<const CvodeIntegrator*>(
-          &problem.cases().front().loop->integrator())) {
+  if (const auto* cvode =
+          dynamic_cast<const CvodeIntegrator*>(&problem.cases().front().loop->integrator())) {
     const auto stats = cvode->Stats();
     state.counters["cvode_steps_per_sample"] =
         static_cast<double>(stats.steps) / static_cast<double>(stats.advances);
@@ -140,8 +139,8 @@ void BM_RolloutFreshIntegrator(benchmark::State& state) {
   const std::vector<double> w = Weights();
   for (auto _ : state) {
     const kinetune::models::ClosedLoop<double> loop(c.robot, controller,
-                                                    std::make_shared<CvodeIntegrator>(),
-                                                    reference, c.initial_pose, c.timing);
+                                                    std::make_shared<CvodeIntegrator>(), reference,
+                                                    c.initial_pose, c.timing);
     benchmark::DoNotOptimize(kinetune::toolbox::TrackingCost<double>(loop, w));
   }
   SetStepCounter(state, c.timing.horizon);
@@ -164,6 +163,20 @@ void BM_CvodeSample(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CvodeSample)->Unit(benchmark::kMicrosecond)->Threads(1)->Threads(2)->UseRealTime();
+
+// The same sample with its Jacobian by CVODES forward sensitivities (3 parameters).
+void BM_CvodeSampleWithJacobian(benchmark::State& state) {
+  const CvodeIntegrator& cvode = SharedIntegrator();
+  kinetune::models::Pose<double> q{1.1, -0.5, 1.5707963267948966};
+  const kinetune::models::Twist<double> u{0.12, 0.09};
+  kinetune::models::StepJacobian j;
+  for (auto _ : state) {
+    q = cvode.AdvanceWithJacobian(q, u, 0.5, &j);
+    benchmark::DoNotOptimize(q);
+    benchmark::DoNotOptimize(j);
+  }
+}
+BENCHMARK(BM_CvodeSampleWithJacobian)->Unit(benchmark::kMicrosecond);
 
 // Keeps every run's time so that the ratios can be printed after the table.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -188,8 +201,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
         const auto [real, t] = FindBoth("BM_Rollout/" + c + "_" + other);
         if (euler > 0 && t > 0) {
           std::printf("  %-14s %-9s / euler = %7.1f [%7.1f]   (%.4g ms vs %.4g us CPU)\n",
-                      c.c_str(), other.c_str(), t / euler, real / euler_real, t * 1e3,
-                      euler * 1e6);
+                      c.c_str(), other.c_str(), t / euler, real / euler_real, t * 1e3, euler * 1e6);
         }
       }
     }
@@ -202,6 +214,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
     }
     if (fresh > 0 && rollout > 0) {
       std::printf("  rollout with a fresh integrator / reused = %.3f\n", fresh / rollout);
+    }
+    const double sample = Find("BM_CvodeSample/real_time/threads:1");
+    const double with_jacobian = Find("BM_CvodeSampleWithJacobian");
+    if (sample > 0 && with_jacobian > 0) {
+      std::printf("  one sample with its CVODES Jacobian / without = %.2f\n",
+                  with_jacobian / sample);
     }
   }
 

@@ -20,12 +20,14 @@ target_link_libraries(kinetune_models PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTER
 # (no trap is ever enabled), only the assumption that comparisons may trap is dropped.
 set_source_files_properties(src/vector_sigmoid.cc src/mlp_forward.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 
-# The continuous-time integrator "cvode" (SUNDIALS CVODE). SUNDIALS stays a private
+# The continuous-time integrator "cvode" (SUNDIALS CVODE/CVODES). SUNDIALS stays a private
 # dependency (the header hides it behind a pimpl); the compile definition is public because
 # integrator_registry.h, compiled in every consumer, lists "cvode" only when it is built.
 if(KINETUNE_WITH_CVODE)
   target_sources(kinetune_models PRIVATE src/cvode_integrator.cc)
-  target_link_libraries(kinetune_models PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  # CVODES, not CVODE: the same solver plus forward sensitivities (the two libraries export the
+  # same symbols and must never be linked together).
+  target_link_libraries(kinetune_models PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared
                         SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
                         SUNDIALS::sunnonlinsolfixedpoint_shared)
   target_compile_definitions(kinetune_models PUBLIC KINETUNE_WITH_CVODE)

@@ -10,6 +10,7 @@ add_library(kinetune_toolbox
   src/design_config.cc
   src/design_output.cc
   src/json_reader.cc
+  src/open_loop_bound.cc
   src/plots.cc
   src/statistics.cc
   src/study_config.cc
@@ -38,6 +39,14 @@ add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The gradient-based solvers join the CLI's registry when they were built.
+foreach(adapter ceres ipopt)
+  if(TARGET kinetune::solvers_${adapter})
+    string(TOUPPER ${adapter} adapter_upper)
+    target_link_libraries(kinetune PRIVATE kinetune::solvers_${adapter})
+    target_compile_definitions(kinetune PRIVATE KINETUNE_CLI_WITH_${adapter_upper})
+  endif()
+endforeach()
 install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(KINETUNE_WITH_MPI)

@@ -7,8 +7,16 @@ target_include_directories(kinetune_validation_study PUBLIC ${CMAKE_CURRENT_SOUR
 target_compile_definitions(kinetune_validation_study PRIVATE
   KINETUNE_VALIDATION_RESULTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/results")
 
-foreach(program explore)
+foreach(program explore case_studies equal_evaluations floor)
   add_executable(${program} ${program}.cc)
   target_link_libraries(${program} PRIVATE kinetune_validation_study CLI11::CLI11
                         kinetune_warnings)
 endforeach()
+
+# Studies of the optional components, each in its own folder.
+if(KINETUNE_WITH_CVODE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cvode/CMakeLists.txt)
+  add_subdirectory(cvode)
+endif()
+if(KINETUNE_WITH_CERES AND KINETUNE_WITH_IPOPT AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bound/CMakeLists.txt)
+  add_subdirectory(bound)
+endif()

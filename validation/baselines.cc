@@ -1,6 +1,7 @@
 #include "baselines.h"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <vector>
 
@@ -157,6 +158,119 @@ void PsoSolver::Run(solvers::SolverContext& ctx) const {
   ctx.SetFinalPopulation(std::move(p), std::move(fp));
 }
 
+const OptionTable<GaOptions>& GaOptions::Table() {
+  using O = GaOptions;
+  static const OptionTable<O> table = [] {
+    OptionTable<O> t;
+    solvers::AppendSolverOptionFields(&t);
+    t.push_back(IntegerField<O>("population_size", [](auto& o) -> auto& { return o.population_size; },
+                                Rule::AtLeast(4), "individuals (even)"));
+    t.push_back(IntegerField<O>("tournament", [](auto& o) -> auto& { return o.tournament; },
+                                Rule::AtLeast(1), "tournament size"));
+    t.push_back(RealField<O>("crossover_rate", [](auto& o) -> auto& { return o.crossover_rate; },
+                             Rule::Closed(0, 1), "probability of SBX for a pair"));
+    t.push_back(RealField<O>("sbx_eta", [](auto& o) -> auto& { return o.sbx_eta; },
+                             Rule::AtLeast(0), "SBX distribution index"));
+    t.push_back(RealField<O>("mutation_eta", [](auto& o) -> auto& { return o.mutation_eta; },
+                             Rule::AtLeast(0), "polynomial mutation index"));
+    t.push_back(RealField<O>("mutation_rate", [](auto& o) -> auto& { return o.mutation_rate; },
+                             Rule::Closed(0, 1), "per-coordinate mutation probability, 0 = 1/n"));
+    t.push_back(IntegerField<O>("elites", [](auto& o) -> auto& { return o.elites; },
+                                Rule::AtLeast(0), "best individuals kept"));
+    return t;
+  }();
+  return table;
+}
+
+bool GaOptions::IsValid(std::string* why) const {
+  if (!solvers::CheckOptionFields(*this, Table(), "GaOptions", why)) return false;
+  if (population_size % 2 != 0 || elites >= population_size || tournament > population_size) {
+    if (why != nullptr) {
+      *why = "GaOptions::population_size must be even and larger than elites and tournament";
+    }
+    return false;
+  }
+  if (!stop.IsBounded()) {
+    if (why != nullptr) *why = "GaOptions::max_evaluations = 0; the run needs a bound";
+    return false;
+  }
+  return true;
+}
+
+OptionMap GaSolver::GetOptions() const { return GetOptionFields(options_, GaOptions::Table()); }
+
+void GaSolver::Run(solvers::SolverContext& ctx) const {
+  const GaOptions& o = options_;
+  const int np = o.population_size;
+  const int n = ctx.dimension();
+  const auto& lo = ctx.bounds().lower;
+  const auto& hi = ctx.bounds().upper;
+  const double pm = o.mutation_rate > 0.0 ? o.mutation_rate : 1.0 / n;
+  auto pop = ctx.InitialPopulation(np);
+  auto f = ctx.EvaluateInitial(pop);
+  auto select = [&]() {
+    int best = UniformIndex(ctx.rng(), np);
+    for (int t = 1; t < o.tournament; ++t) {
+      const int c = UniformIndex(ctx.rng(), np);
+      if (f[c] < f[best]) best = c;
+    }
+    return best;
+  };
+  while (!ctx.stopped()) {
+    std::vector<int> order(np);
+    for (int i = 0; i < np; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
+    std::vector<std::vector<double>> children;
+    while (static_cast<int>(children.size()) < np - o.elites) {
+      std::vector<double> a = pop[select()], b = pop[select()];
+      if (Uniform01(ctx.rng()) < o.crossover_rate) {
+        for (int m = 0; m < n; ++m) {  // SBX, per coordinate with probability 1/2
+          if (Uniform01(ctx.rng()) >= 0.5) continue;
+          const double u = Uniform01(ctx.rng());
+          const double beta = u <= 0.5 ? std::pow(2.0 * u, 1.0 / (o.sbx_eta + 1.0))
+                                       : std::pow(1.0 / (2.0 * (1.0 - u)), 1.0 / (o.sbx_eta + 1.0));
+          const double c1 = 0.5 * ((1.0 + beta) * a[m] + (1.0 - beta) * b[m]);
+          const double c2 = 0.5 * ((1.0 - beta) * a[m] + (1.0 + beta) * b[m]);
+          a[m] = c1;
+          b[m] = c2;
+        }
+      }
+      for (std::vector<double>* c : {&a, &b}) {
+        for (int m = 0; m < n; ++m) {  // polynomial mutation (basic form)
+          if (Uniform01(ctx.rng()) >= pm) continue;
+          const double u = Uniform01(ctx.rng());
+          const double d = u < 0.5 ? std::pow(2.0 * u, 1.0 / (o.mutation_eta + 1.0)) - 1.0
+                                   : 1.0 - std::pow(2.0 * (1.0 - u), 1.0 / (o.mutation_eta + 1.0));
+          (*c)[m] += d * (hi[m] - lo[m]);
+        }
+        for (int m = 0; m < n; ++m) (*c)[m] = std::clamp((*c)[m], lo[m], hi[m]);
+      }
+      children.push_back(std::move(a));
+      if (static_cast<int>(children.size()) < np - o.elites) children.push_back(std::move(b));
+    }
+    std::vector<double> fc(children.size());
+    const int k = ctx.EvaluateBatch(children, fc);
+    std::vector<std::vector<double>> next;
+    std::vector<double> fnext;
+    for (int e = 0; e < o.elites; ++e) {
+      next.push_back(pop[order[e]]);
+      fnext.push_back(f[order[e]]);
+    }
+    for (int i = 0; i < k; ++i) {
+      next.push_back(std::move(children[i]));
+      fnext.push_back(fc[i]);
+    }
+    for (int i = o.elites + k; i < np; ++i) {  // budget ran out mid-generation: keep the rest
+      next.push_back(pop[order[i]]);
+      fnext.push_back(f[order[i]]);
+    }
+    pop = std::move(next);
+    f = std::move(fnext);
+    ctx.EndIteration(*std::min_element(f.begin(), f.end()));
+  }
+  ctx.SetFinalPopulation(std::move(pop), std::move(f));
+}
+
 namespace {
 template <class O, class S>
 std::unique_ptr<solvers::Solver> Make(const OptionMap& map, std::string* error,
@@ -181,6 +295,9 @@ void RegisterBaselines() {
     });
     solvers::RegisterSolver("pso", [](const OptionMap& m, std::string* e) {
       return Make<PsoOptions, PsoSolver>(m, e, "PsoOptions");
+    });
+    solvers::RegisterSolver("ga", [](const OptionMap& m, std::string* e) {
+      return Make<GaOptions, GaSolver>(m, e, "GaOptions");
     });
   });
 }

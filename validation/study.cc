@@ -84,6 +84,7 @@ std::vector<RunRecord> RunGrid(const std::vector<Variant>& variants,
       r.problem = job.problem;
       r.seed = job.seed;
       r.best_f = s.best_f;
+      r.best_x = s.best_x;
       r.evaluations = s.evaluations;
       r.iterations = s.iterations;
       r.wall_time_s = s.wall_time_s;

@@ -46,6 +46,7 @@ struct RunRecord {
   std::map<std::string, std::int64_t> counters;
   std::vector<std::int64_t> stage_evaluations;  ///< Per stage of a composite (empty otherwise).
   std::vector<double> stage_best_f;             ///< Best objective of each stage.
+  std::vector<double> best_x;                   ///< The best point (the designed controller).
   /// Best-so-far against evaluations (the Summary's history, iteration by iteration).
   std::vector<std::pair<std::int64_t, double>> history;
   bool ok = false;

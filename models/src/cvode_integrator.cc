@@ -1,5 +1,16 @@
 #include "kinetune/models/cvode_integrator.h"
 
+// CVODES, the CVODE of SUNDIALS with sensitivity analysis: the same solver and API for Advance,
+// plus the forward sensitivities AdvanceWithJacobian needs. (One library only: CVODE and
+// CVODES export the same symbols and must not be loaded together.)
+#include <cvodes/cvodes.h>
+#include <cvodes/cvodes_ls.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
 #include <array>
 #include <atomic>
 #include <charconv>
@@ -9,14 +20,6 @@
 #include <mutex>
 #include <stdexcept>
 #include <vector>
-
-#include <cvode/cvode.h>
-#include <cvode/cvode_ls.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "cvode_unicycle.h"
 
@@ -80,6 +83,11 @@ struct CvodeWorkspace {
   SUNMatrix jacobian = nullptr;
   SUNLinearSolver linear_solver = nullptr;
   SUNNonlinearSolver nonlinear_solver = nullptr;
+  // With forward sensitivities (AdvanceWithJacobian) only: s_p = d d / d p for
+  // p = (theta_k, V, Omega), and their corrector.
+  bool sensitivities = false;
+  N_Vector* sens = nullptr;
+  SUNNonlinearSolver sens_solver = nullptr;
 
   // Read by the right-hand side (cvode_unicycle.h): the twist held over the current sample
   // and the heading at its start.
@@ -101,6 +109,8 @@ struct CvodeWorkspace {
   CvodeWorkspace& operator=(const CvodeWorkspace&) = delete;
   ~CvodeWorkspace() {
     if (memory != nullptr) CVodeFree(&memory);
+    if (sens_solver != nullptr) SUNNonlinSolFree(sens_solver);
+    if (sens != nullptr) N_VDestroyVectorArray(sens, internal::kNumStepParameters);
     if (linear_solver != nullptr) SUNLinSolFree(linear_solver);
     if (nonlinear_solver != nullptr) SUNNonlinSolFree(nonlinear_solver);
     if (jacobian != nullptr) SUNMatDestroy(jacobian);
@@ -125,6 +135,16 @@ int UnicycleJacobian(realtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
   internal::UnicycleDisplacementJacobian(w->start_theta, w->twist, NV_DATA_S(y), j);
   for (sunindextype r = 0; r < 3; ++r) {
     for (sunindextype c = 0; c < 3; ++c) SM_ELEMENT_D(jac, r, c) = j[r][c];
+  }
+  return 0;
+}
+
+int UnicycleSensitivityRhs(int ns, realtype /*t*/, N_Vector y, N_Vector /*ydot*/, N_Vector* ys,
+                           N_Vector* ysdot, void* user_data, N_Vector /*tmp1*/, N_Vector /*tmp2*/) {
+  const auto* w = static_cast<const CvodeWorkspace*>(user_data);
+  for (int i = 0; i < ns; ++i) {
+    internal::UnicycleSensitivityRhs(w->start_theta, w->twist, NV_DATA_S(y), i, NV_DATA_S(ys[i]),
+                                     NV_DATA_S(ysdot[i]));
   }
   return 0;
 }
@@ -183,13 +203,20 @@ const char* FlagName(int flag) {
 // The CVLS (linear solver interface) flags overlap the CV_ ones numerically.
 const char* LinearSolverFlagName(int flag) {
   switch (flag) {
-    case CVLS_MEM_NULL: return "CVLS_MEM_NULL";
-    case CVLS_LMEM_NULL: return "CVLS_LMEM_NULL";
-    case CVLS_ILL_INPUT: return "CVLS_ILL_INPUT";
-    case CVLS_MEM_FAIL: return "CVLS_MEM_FAIL";
-    case CVLS_SUNMAT_FAIL: return "CVLS_SUNMAT_FAIL";
-    case CVLS_SUNLS_FAIL: return "CVLS_SUNLS_FAIL";
-    default: return "an unknown CVLS flag";
+    case CVLS_MEM_NULL:
+      return "CVLS_MEM_NULL";
+    case CVLS_LMEM_NULL:
+      return "CVLS_LMEM_NULL";
+    case CVLS_ILL_INPUT:
+      return "CVLS_ILL_INPUT";
+    case CVLS_MEM_FAIL:
+      return "CVLS_MEM_FAIL";
+    case CVLS_SUNMAT_FAIL:
+      return "CVLS_SUNMAT_FAIL";
+    case CVLS_SUNLS_FAIL:
+      return "CVLS_SUNLS_FAIL";
+    default:
+      return "an unknown CVLS flag";
   }
 }
 
@@ -214,8 +241,9 @@ P* CheckNotNull(P* p, const char* call) {
   return p;
 }
 
-std::unique_ptr<CvodeWorkspace> MakeWorkspace(const CvodeOptions& options) {
+std::unique_ptr<CvodeWorkspace> MakeWorkspace(const CvodeOptions& options, bool sensitivities) {
   auto w = std::make_unique<CvodeWorkspace>();
+  w->sensitivities = sensitivities;
   CheckSetup(SUNContext_Create(nullptr, &w->context), "SUNContext_Create", FlagKind::kSundials);
   w->y = CheckNotNull(N_VNew_Serial(3, w->context), "N_VNew_Serial");
   N_VConst(0.0, w->y);
@@ -237,8 +265,7 @@ std::unique_ptr<CvodeWorkspace> MakeWorkspace(const CvodeOptions& options) {
     // (h J)^2 = 0, so the iteration converges in two sweeps.)
     w->nonlinear_solver =
         CheckNotNull(SUNNonlinSol_FixedPoint(w->y, 0, w->context), "SUNNonlinSol_FixedPoint");
-    CheckSetup(CVodeSetNonlinearSolver(w->memory, w->nonlinear_solver),
-               "CVodeSetNonlinearSolver");
+    CheckSetup(CVodeSetNonlinearSolver(w->memory, w->nonlinear_solver), "CVodeSetNonlinearSolver");
   } else {
     w->jacobian = CheckNotNull(SUNDenseMatrix(3, 3, w->context), "SUNDenseMatrix");
     w->linear_solver =
@@ -247,6 +274,27 @@ std::unique_ptr<CvodeWorkspace> MakeWorkspace(const CvodeOptions& options) {
                "CVodeSetLinearSolver", FlagKind::kLinearSolver);
     CheckSetup(CVodeSetJacFn(w->memory, UnicycleJacobian), "CVodeSetJacFn",
                FlagKind::kLinearSolver);
+  }
+  if (sensitivities) {
+    // Forward sensitivities with the analytic sensitivity right-hand side, staggered
+    // corrector, and the sensitivities in the error test (so that they are as accurate as
+    // the state: rtol, atol on every s_p).
+    constexpr int ns = internal::kNumStepParameters;
+    w->sens = CheckNotNull(N_VCloneVectorArray(ns, w->y), "N_VCloneVectorArray");
+    for (int i = 0; i < ns; ++i) N_VConst(0.0, w->sens[i]);
+    CheckSetup(CVodeSensInit(w->memory, ns, CV_STAGGERED, UnicycleSensitivityRhs, w->sens),
+               "CVodeSensInit");
+    realtype abstol[ns];
+    for (double& a : abstol) a = options.atol;
+    CheckSetup(CVodeSensSStolerances(w->memory, options.rtol, abstol), "CVodeSensSStolerances");
+    CheckSetup(CVodeSetSensErrCon(w->memory, SUNTRUE), "CVodeSetSensErrCon");
+    if (adams) {
+      w->sens_solver = CheckNotNull(SUNNonlinSol_FixedPointSens(ns, w->y, 0, w->context),
+                                    "SUNNonlinSol_FixedPointSens");
+      CheckSetup(CVodeSetNonlinearSolverSensStg(w->memory, w->sens_solver),
+                 "CVodeSetNonlinearSolverSensStg");
+    }
+    // BDF: CVODES' default Newton corrector for the sensitivities, on the linear solver above.
   }
   return w;
 }
@@ -260,39 +308,48 @@ struct CvodeIntegrator::Impl {
 
   mutable std::mutex mutex;  // guards every member below
   mutable std::vector<std::unique_ptr<CvodeWorkspace>> all;
-  mutable std::vector<CvodeWorkspace*> free;  // capacity >= all.size(): Release never allocates
+  // Free workspaces without [0] and with [1] sensitivities; capacity >= all.size(), so that
+  // Release never allocates.
+  mutable std::array<std::vector<CvodeWorkspace*>, 2> free;
   mutable std::array<char, 1024> first_failure{};
   mutable std::array<char, 1024> last_failure{};
   mutable std::int64_t input_failures = 0;  // non-finite input, caught before CVODE
 
   // A workspace for the calling thread's exclusive use. Creates one only when every
-  // existing one is in use (may throw: SUNDIALS setup or memory).
-  CvodeWorkspace* Acquire() const {
+  // existing one of its kind is in use (may throw: SUNDIALS setup or memory).
+  CvodeWorkspace* Acquire(bool sensitivities) const {
+    std::vector<CvodeWorkspace*>& pool = free[sensitivities ? 1 : 0];
     {
       std::lock_guard<std::mutex> lock(mutex);
-      if (!free.empty()) {
-        CvodeWorkspace* w = free.back();
-        free.pop_back();
+      if (!pool.empty()) {
+        CvodeWorkspace* w = pool.back();
+        pool.pop_back();
         return w;
       }
     }
-    std::unique_ptr<CvodeWorkspace> created = MakeWorkspace(options);  // outside the lock
+    std::unique_ptr<CvodeWorkspace> created = MakeWorkspace(options, sensitivities);  // unlocked
     CvodeWorkspace* w = created.get();
     std::lock_guard<std::mutex> lock(mutex);
     all.push_back(std::move(created));
-    free.reserve(all.size());
+    for (auto& f : free) f.reserve(all.size());
     return w;
   }
 
   void Release(CvodeWorkspace* w) const {
     std::lock_guard<std::mutex> lock(mutex);
-    free.push_back(w);  // never reallocates (see Acquire)
+    free[w->sensitivities ? 1 : 0].push_back(w);  // never reallocates (see Acquire)
   }
+
+  // One sample from `pose` with `twist` held for dt_s > 0 (finite inputs); with `jacobian`,
+  // also its derivatives. NaN pose (and Jacobian) on any failure, recorded. Never throws.
+  Pose<double> Sample(const Pose<double>& pose, const Twist<double>& twist, double dt_s,
+                      StepJacobian* jacobian) const;
 
   // Gives the workspace back to the pool on every path out of Advance.
   class Lease {
    public:
-    explicit Lease(const Impl& impl) : impl_(impl), workspace_(impl.Acquire()) {}
+    Lease(const Impl& impl, bool sensitivities)
+        : impl_(impl), workspace_(impl.Acquire(sensitivities)) {}
     ~Lease() { impl_.Release(workspace_); }
     Lease(const Lease&) = delete;
     Lease& operator=(const Lease&) = delete;
@@ -316,31 +373,33 @@ CvodeIntegrator::CvodeIntegrator(CvodeOptions options) {
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
   impl_ = std::make_unique<Impl>(std::move(options));
   // Set up the first workspace now: a setup problem is an error here, not a NaN later.
-  impl_->Release(impl_->Acquire());
+  impl_->Release(impl_->Acquire(false));
 }
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
 const CvodeOptions& CvodeIntegrator::options() const { return impl_->options; }
 
-Pose<double> CvodeIntegrator::Advance(const Pose<double>& pose,
-                                      const HeadingTrig<double>& /*trig*/,
-                                      const Twist<double>& twist, double dt_s) const {
-  const bool finite = std::isfinite(pose.x) && std::isfinite(pose.y) &&
-                      std::isfinite(pose.theta) && std::isfinite(twist.v) &&
-                      std::isfinite(twist.omega) && std::isfinite(dt_s);
-  if (!finite || dt_s < 0) {
-    impl_->RecordFailure(
-        "%s: pose (%.17g, %.17g, %.17g), twist (%.17g, %.17g), dt_s %.17g",
-        finite ? "dt_s < 0" : "non-finite input", pose.x, pose.y, pose.theta, twist.v,
-        twist.omega, dt_s);
-    std::lock_guard<std::mutex> lock(impl_->mutex);
-    ++impl_->input_failures;
-    return NanPose();
-  }
-  if (dt_s == 0) return pose;
+namespace {
+
+bool AllFinite(const Pose<double>& pose, const Twist<double>& twist, double dt_s) {
+  return std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.theta) &&
+         std::isfinite(twist.v) && std::isfinite(twist.omega) && std::isfinite(dt_s);
+}
+
+void FillNan(StepJacobian* jacobian) {
+  if (jacobian == nullptr) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (auto& row : jacobian->d_pose) row.fill(nan);
+  for (auto& row : jacobian->d_twist) row.fill(nan);
+}
+
+}  // namespace
+
+Pose<double> CvodeIntegrator::Impl::Sample(const Pose<double>& pose, const Twist<double>& twist,
+                                           double dt_s, StepJacobian* jacobian) const {
   try {
-    Impl::Lease lease(*impl_);
+    Lease lease(*this, jacobian != nullptr);
     CvodeWorkspace& w = *lease;
     w.advances.store(w.advances.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     w.twist = twist;
@@ -354,6 +413,12 @@ Pose<double> CvodeIntegrator::Advance(const Pose<double>& pose,
     // Nordsieck history must not span the jump.
     int flag = CVodeReInit(w.memory, 0.0, w.y);
     const char* call = "CVodeReInit";
+    if (flag >= 0 && w.sensitivities) {
+      // d(0) = 0 whatever theta_k, V and Omega are: the sensitivities start at zero.
+      for (int i = 0; i < internal::kNumStepParameters; ++i) N_VConst(0.0, w.sens[i]);
+      call = "CVodeSensReInit";
+      flag = CVodeSensReInit(w.memory, CV_STAGGERED, w.sens);
+    }
     if (flag >= 0) {
       call = "CVodeSetStopTime";
       flag = CVodeSetStopTime(w.memory, dt_s);
@@ -363,6 +428,11 @@ Pose<double> CvodeIntegrator::Advance(const Pose<double>& pose,
       call = "CVode";
       flag = CVode(w.memory, dt_s, w.y, &t, CV_NORMAL);
     }
+    realtype t_sens = t;
+    if (flag >= 0 && w.sensitivities) {
+      call = "CVodeGetSens";
+      flag = CVodeGetSens(w.memory, &t_sens, w.sens);
+    }
     long steps = 0;
     long rhs = 0;
     if (CVodeGetNumSteps(w.memory, &steps) >= 0 && CVodeGetNumRhsEvals(w.memory, &rhs) >= 0) {
@@ -371,54 +441,104 @@ Pose<double> CvodeIntegrator::Advance(const Pose<double>& pose,
                               std::memory_order_relaxed);
     }
     const Pose<double> next{pose.x + d[0], pose.y + d[1], pose.theta + d[2]};
+    // Properties every solution has, checked because CVODE can report success on a sample
+    // it did not resolve (seen with |Omega| ~ 1e300: the heading did not move): theta' =
+    // Omega is constant, so d_theta = Omega dt (and d d_theta / d Omega = dt, the other
+    // heading sensitivities 0); the chord is no longer than the path, |(d_x, d_y)| <= |V| dt.
+    // The margins are 100x CVODE's own error bound.
+    const double turn = twist.omega * dt_s;
+    const double path = std::abs(twist.v) * dt_s;
+    auto slack = [this](double scale) { return 100 * (options.rtol * scale + options.atol); };
     const char* problem = nullptr;
     if (flag < 0) {
       problem = FlagName(flag);
-    } else if (t != dt_s) {  // CV_SUCCESS or CV_TSTOP_RETURN must end at the stop time
+    } else if (t != dt_s || t_sens != dt_s) {  // success must end at the stop time
       problem = "an early return";
     } else if (!std::isfinite(next.x) || !std::isfinite(next.y) || !std::isfinite(next.theta)) {
       problem = "a non-finite state";
-    } else {
-      // Two properties every solution has, checked because CVODE can report success on a
-      // sample it did not resolve (seen with |Omega| ~ 1e300: the heading did not move):
-      // theta' = Omega is constant, so d_theta = Omega dt; and the chord is no longer than
-      // the path, |(d_x, d_y)| <= |V| dt. The margins are 100x CVODE's own error bound.
-      const double turn = twist.omega * dt_s;
-      const double path = std::abs(twist.v) * dt_s;
-      const double slack_turn = 100 * (impl_->options.rtol * std::abs(turn) + impl_->options.atol);
-      const double slack_path = 100 * (impl_->options.rtol * path + impl_->options.atol);
-      if (!(std::abs(d[2] - turn) <= slack_turn)) {
-        problem = "a heading change that is not Omega dt (the sample was not resolved)";
-      } else if (!(std::hypot(d[0], d[1]) <= path + slack_path)) {
-        problem = "a chord longer than the path |V| dt (the sample was not resolved)";
+    } else if (!(std::abs(d[2] - turn) <= slack(std::abs(turn)))) {
+      problem = "a heading change that is not Omega dt (the sample was not resolved)";
+    } else if (!(std::hypot(d[0], d[1]) <= path + slack(path))) {
+      problem = "a chord longer than the path |V| dt (the sample was not resolved)";
+    } else if (w.sensitivities) {
+      const realtype* s_theta = NV_DATA_S(w.sens[internal::kStartHeading]);
+      const realtype* s_v = NV_DATA_S(w.sens[internal::kSpeed]);
+      const realtype* s_omega = NV_DATA_S(w.sens[internal::kTurnRate]);
+      bool finite = true;
+      for (int i = 0; i < 3; ++i) {
+        finite = finite && std::isfinite(s_theta[i]) && std::isfinite(s_v[i]) &&
+                 std::isfinite(s_omega[i]);
+      }
+      if (!finite) {
+        problem = "a non-finite sensitivity";
+      } else if (!(std::abs(s_omega[2] - dt_s) <= slack(dt_s)) ||
+                 !(std::abs(s_theta[2]) <= slack(1.0)) || !(std::abs(s_v[2]) <= slack(1.0))) {
+        problem = "heading sensitivities that are not (0, 0, dt) (the sample was not resolved)";
+      } else {
+        // q[k+1] = q[k] + d(theta_k, V, Omega): x_k and y_k enter only through the sum.
+        jacobian->d_pose = {
+            {{1.0, 0.0, s_theta[0]}, {0.0, 1.0, s_theta[1]}, {0.0, 0.0, 1.0 + s_theta[2]}}};
+        for (int i = 0; i < 3; ++i) jacobian->d_twist[i] = {s_v[i], s_omega[i]};
       }
     }
     if (problem == nullptr) return next;
     w.failures.store(w.failures.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    impl_->RecordFailure(
+    RecordFailure(
         "%s returned %s (flag %d) at t = %.17g of dt_s = %.17g, after %ld steps; pose (%.17g, "
         "%.17g, %.17g), twist (%.17g, %.17g)%s%s",
         call, problem, flag, static_cast<double>(t), dt_s, steps, pose.x, pose.y, pose.theta,
         twist.v, twist.omega, w.error_text[0] != '\0' ? ": " : "", w.error_text.data());
-    return NanPose();
   } catch (const std::exception& e) {
-    impl_->RecordFailure("%s", e.what());
+    RecordFailure("%s", e.what());
   } catch (...) {
-    impl_->RecordFailure("%s", "unknown exception");
+    RecordFailure("%s", "unknown exception");
   }
+  FillNan(jacobian);
   return NanPose();
+}
+
+Pose<double> CvodeIntegrator::Advance(const Pose<double>& pose, const HeadingTrig<double>& /*trig*/,
+                                      const Twist<double>& twist, double dt_s) const {
+  return AdvanceWithJacobian(pose, twist, dt_s, nullptr);
+}
+
+Pose<double> CvodeIntegrator::AdvanceWithJacobian(const Pose<double>& pose,
+                                                  const Twist<double>& twist, double dt_s,
+                                                  StepJacobian* jacobian) const {
+  const bool finite = AllFinite(pose, twist, dt_s);
+  if (!finite || dt_s < 0) {
+    impl_->RecordFailure("%s: pose (%.17g, %.17g, %.17g), twist (%.17g, %.17g), dt_s %.17g",
+                         finite ? "dt_s < 0" : "non-finite input", pose.x, pose.y, pose.theta,
+                         twist.v, twist.omega, dt_s);
+    {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      ++impl_->input_failures;
+    }
+    FillNan(jacobian);
+    return NanPose();
+  }
+  if (dt_s == 0) {
+    if (jacobian != nullptr) {
+      jacobian->d_pose = {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}};
+      for (auto& row : jacobian->d_twist) row = {0.0, 0.0};
+    }
+    return pose;
+  }
+  return impl_->Sample(pose, twist, dt_s, jacobian);
 }
 
 void CvodeIntegrator::Reserve(int workspaces) const {
   for (;;) {
     {
       std::lock_guard<std::mutex> lock(impl_->mutex);
-      if (static_cast<int>(impl_->all.size()) >= workspaces) return;
+      int plain = 0;
+      for (const auto& w : impl_->all) plain += w->sensitivities ? 0 : 1;
+      if (plain >= workspaces) return;
     }
-    std::unique_ptr<CvodeWorkspace> created = MakeWorkspace(impl_->options);
+    std::unique_ptr<CvodeWorkspace> created = MakeWorkspace(impl_->options, false);
     std::lock_guard<std::mutex> lock(impl_->mutex);
-    impl_->free.reserve(impl_->all.size() + 1);
-    impl_->free.push_back(created.get());
+    for (auto& f : impl_->free) f.reserve(impl_->all.size() + 1);
+    impl_->free[0].push_back(created.get());
     impl_->all.push_back(std::move(created));
   }
 }

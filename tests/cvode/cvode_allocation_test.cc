@@ -3,13 +3,13 @@
 // C allocation functions in this binary (ELF interposition: the SUNDIALS shared libraries
 // call these too); they forward to glibc's implementations.
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstddef>
 #include <memory>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/toolbox/case_builder.h"
@@ -70,13 +70,12 @@ TEST(CvodeHotPath, EvaluateAllocatesNothingAfterWarmUp) {
       CaseConfig c = PresetCase(name);
       models::CvodeOptions options;
       options.method = method;
-      const TrackingProblem problem(
-          {{name,
-            std::make_shared<models::ClosedLoop<double>>(
-                c.robot, MakeController<double>(c),
-                std::make_shared<models::CvodeIntegrator>(options), SampleCaseReference(c),
-                c.initial_pose, c.timing),
-            1.0}});
+      const TrackingProblem problem({{name,
+                                      std::make_shared<models::ClosedLoop<double>>(
+                                          c.robot, MakeController<double>(c),
+                                          std::make_shared<models::CvodeIntegrator>(options),
+                                          SampleCaseReference(c), c.initial_pose, c.timing),
+                                      1.0}});
       const auto w = ScaledTestVector();
       const double first = problem.Evaluate(w);
       const long before = g_allocations.load();
@@ -85,6 +84,21 @@ TEST(CvodeHotPath, EvaluateAllocatesNothingAfterWarmUp) {
       EXPECT_EQ(g_allocations.load() - before, 0) << name << " " << method;
       EXPECT_EQ(again, first);
     }
+  }
+}
+
+TEST(CvodeHotPath, SensitivitiesAllocateNothingAfterWarmUp) {
+  for (const std::string method : {"adams", "bdf"}) {
+    models::CvodeOptions options;
+    options.method = method;
+    const models::CvodeIntegrator cvode(options);
+    models::StepJacobian j;
+    cvode.AdvanceWithJacobian({0.1, 0.2, 0.3}, {0.3, 0.4}, 0.5, &j);  // makes its workspace
+    const long before = g_allocations.load();
+    for (int k = 0; k < 50; ++k) {
+      cvode.AdvanceWithJacobian({0.1, 0.2, 0.01 * k}, {0.3, 0.4 - 0.01 * k}, 0.5, &j);
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << method;
   }
 }
 

@@ -3,6 +3,8 @@
 // failures becoming +infinity, and concurrent evaluation from several threads giving the
 // serial numbers bit for bit.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,8 +12,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
@@ -42,7 +42,9 @@ struct Design {
   std::vector<double> params;
 };
 
-std::vector<Design> Designs() { return {{"mlp", ScaledTestVector()}, {"kanayama", kKanayamaGains}}; }
+std::vector<Design> Designs() {
+  return {{"mlp", ScaledTestVector()}, {"kanayama", kKanayamaGains}};
+}
 
 CaseConfig Case(const std::string& name, const std::string& controller) {
   CaseConfig c = PresetCase(name);
@@ -91,8 +93,8 @@ TEST_P(CvodeRollout, WholeRolloutsMatchTheExactArc) {
   const auto cvode = std::make_shared<CvodeIntegrator>(tight);
   for (const Design& d : Designs()) {
     const CaseConfig c = Case(case_name, d.controller);
-    const auto exact = Poses(*LoopWith(c, std::make_shared<models::ExactZohIntegrator<double>>()),
-                             d.params);
+    const auto exact =
+        Poses(*LoopWith(c, std::make_shared<models::ExactZohIntegrator<double>>()), d.params);
     const auto continuous = Poses(*LoopWith(c, cvode), d.params);
     ASSERT_EQ(continuous.size(), static_cast<std::size_t>(c.timing.horizon + 1));
     const double worst = WorstPoseDifference(continuous, exact);
@@ -117,10 +119,10 @@ TEST(CvodeRollout, LongHorizonTenRevolutions) {
   CvodeOptions tight;
   tight.rtol = 1e-12;
   tight.atol = 1e-14;
-  const auto exact = Poses(*LoopWith(c, std::make_shared<models::ExactZohIntegrator<double>>()),
-                           kKanayamaGains);
-  const auto continuous = Poses(*LoopWith(c, std::make_shared<CvodeIntegrator>(tight)),
-                                kKanayamaGains);
+  const auto exact =
+      Poses(*LoopWith(c, std::make_shared<models::ExactZohIntegrator<double>>()), kKanayamaGains);
+  const auto continuous =
+      Poses(*LoopWith(c, std::make_shared<CvodeIntegrator>(tight)), kKanayamaGains);
   EXPECT_LT(WorstPoseDifference(continuous, exact), 1e-8);
   EXPECT_GT(continuous.back().theta, 2 * 3.14159 * 10);  // ten laps, heading never wrapped
 }
@@ -169,8 +171,7 @@ TEST(CvodeTrackingProblem, SolverFailureScoresInfinity) {
   EXPECT_GE(cvode->Stats().failures, 1);
   const models::CvodeStats stats = cvode->Stats();
   // The root cause is kept; the samples after it fail on their NaN input.
-  EXPECT_NE(stats.first_failure.find("CV_TOO_MUCH_WORK"), std::string::npos)
-      << stats.first_failure;
+  EXPECT_NE(stats.first_failure.find("CV_TOO_MUCH_WORK"), std::string::npos) << stats.first_failure;
   EXPECT_NE(stats.last_failure.find("non-finite input"), std::string::npos) << stats.last_failure;
 }
 

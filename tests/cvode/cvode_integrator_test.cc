@@ -3,18 +3,19 @@
 // the analytic Jacobian against finite differences, and the failure paths. The conformance
 // properties shared by every integrator run in tests/models/integrators_test.cc.
 
+#include "kinetune/models/cvode_integrator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <random>
 #include <string>
 #include <tuple>
-#include <algorithm>
-
-#include <gtest/gtest.h>
 
 #include "cvode_unicycle.h"
-#include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
 #include "kinetune/models/integrator_registry.h"
 
@@ -206,10 +207,10 @@ TEST(CvodeIntegrator, TighterToleranceGivesSmallerError) {
     EXPECT_LT(error, 100 * rtol) << rtol;
     previous = error;
   }
-  EXPECT_GT(MaxAbsDifference(
-                CvodeIntegrator(CvodeOptions{.rtol = 1e-4, .atol = 1e-6}).Advance(q, u, 0.5),
-                exact),
-            1e-12);  // a loose tolerance is visibly inexact: the oracle can tell them apart
+  EXPECT_GT(
+      MaxAbsDifference(CvodeIntegrator(CvodeOptions{.rtol = 1e-4, .atol = 1e-6}).Advance(q, u, 0.5),
+                       exact),
+      1e-12);  // a loose tolerance is visibly inexact: the oracle can tell them apart
 }
 
 TEST(CvodeIntegrator, ZeroDtIsTheIdentityAndNegativeDtFails) {
@@ -237,8 +238,7 @@ TEST(CvodeIntegrator, NonFiniteInputGivesNanAndSaysWhy) {
   }
   const CvodeStats stats = cvode.Stats();
   EXPECT_EQ(stats.failures, 5);
-  EXPECT_NE(stats.last_failure.find("non-finite input"), std::string::npos)
-      << stats.last_failure;
+  EXPECT_NE(stats.last_failure.find("non-finite input"), std::string::npos) << stats.last_failure;
   // Still usable afterwards.
   EXPECT_FALSE(std::isnan(cvode.Advance({0, 0, 0}, {0.1, 0.1}, 0.5).x));
 }

@@ -1,28 +1,24 @@
-# Derivatives of the closed loop, the gradient checker and the gradient-based solvers (issue 4).
-# The Jet cross-check needs Ceres' headers; the solver tests need the adapters that were built.
-set(gradient_test_sources tracking_gradient_test.cc local_solver_conformance_test.cc)
-if(KINETUNE_WITH_CERES)
+# Derivatives of the closed loop, the gradient checker, the open-loop problem and the
+# gradient-based solvers (issue 4). The Jet cross-check needs Ceres' headers; the solver tests
+# need the adapters that were built.
+set(gradient_test_sources
+  derivative_allocation_test.cc
+  local_solver_conformance_test.cc
+  open_loop_bound_test.cc
+  solver_composites_test.cc
+  tracking_gradient_test.cc)
+if(TARGET kinetune::solvers_ceres)
   list(APPEND gradient_test_sources ceres_solver_test.cc)
 endif()
-if(KINETUNE_WITH_IPOPT)
+if(TARGET kinetune::solvers_ipopt)
   list(APPEND gradient_test_sources ipopt_solver_test.cc)
 endif()
-list(APPEND gradient_test_sources solver_composites_test.cc)
-set(existing_sources "")
-foreach(source ${gradient_test_sources})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${source})
-    list(APPEND existing_sources ${source})
-  endif()
-endforeach()
-kinetune_add_test_binary(gradients_test ${existing_sources})
+kinetune_add_test_binary(gradients_test ${gradient_test_sources})
 if(TARGET kinetune::solvers_ceres)
   target_link_libraries(gradients_test PRIVATE kinetune::solvers_ceres)
+  target_compile_definitions(gradients_test PRIVATE KINETUNE_TEST_WITH_CERES)
 endif()
 if(TARGET kinetune::solvers_ipopt)
   target_link_libraries(gradients_test PRIVATE kinetune::solvers_ipopt)
   target_compile_definitions(gradients_test PRIVATE KINETUNE_TEST_WITH_IPOPT)
-endif()
-if(KINETUNE_WITH_CERES)
-  target_link_libraries(gradients_test PRIVATE Ceres::ceres)
-  target_compile_definitions(gradients_test PRIVATE KINETUNE_TEST_WITH_CERES)
 endif()

@@ -13,7 +13,10 @@
 
 #include <gtest/gtest.h>
 
+#if __has_include(<ceres/jet.h>)
+#define KINETUNE_HAVE_JETS 1
 #include "jet_rollout.h"
+#endif
 #include "kinetune/solvers/gradient_check.h"
 #include "kinetune/toolbox/case_builder.h"
 #include "kinetune/toolbox/tracking_gradient.h"
@@ -256,6 +259,7 @@ TEST(TrackingGradient, GradientIsTwiceJacobianTransposeResiduals) {
   }
 }
 
+#ifdef KINETUNE_HAVE_JETS
 // The hand-written passes against Jets flowing through the templated rollout. The Jet rollout
 // computes exp with libm, the double rollout with the vectorised kernel (within 2 ulp of each
 // other); a chaotic loop (a robot spinning far from the path) amplifies that difference, in J
@@ -298,6 +302,8 @@ TEST(TrackingGradient, AgreesWithJetsThroughTheTemplatedRollout) {
   }
   std::cout << "[jets] " << skipped << " draws skipped as ill-conditioned\n";
 }
+
+#endif  // KINETUNE_HAVE_JETS
 
 TEST(TrackingGradient, WeightedCasesScaleGradientAndResiduals) {
   const CaseConfig circle = Case("paper-circle", "exact_zoh");

@@ -25,6 +25,12 @@
 #include <nlohmann/json.hpp>
 
 #include "stop_signal.h"
+#ifdef KINETUNE_CLI_WITH_CERES
+#include "kinetune/solvers/ceres_solver.h"
+#endif
+#ifdef KINETUNE_CLI_WITH_IPOPT
+#include "kinetune/solvers/ipopt_solver.h"
+#endif
 #include "study_commands.h"
 #include "kinetune/toolbox/atomic_file.h"
 #include "kinetune/toolbox/case_builder.h"
@@ -262,6 +268,12 @@ int Design(const DesignArgs& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef KINETUNE_CLI_WITH_CERES
+  kinetune::solvers::RegisterCeresSolvers();
+#endif
+#ifdef KINETUNE_CLI_WITH_IPOPT
+  kinetune::solvers::RegisterIpoptSolvers();
+#endif
   CLI::App app{"kinetune: design and evaluate kinematic controllers for differential-drive "
                "robots (version " + std::string(kinetune::kVersion) + ")"};
   app.set_version_flag("--version", std::string(kinetune::kVersion));

@@ -17,5 +17,6 @@ add_executable(cvode_study cvode_study.cc)
 target_link_libraries(cvode_study PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # C++20 stated here too: a parent project that adds this folder may not set CMAKE_CXX_STANDARD.
 target_compile_features(cvode_study PRIVATE cxx_std_20)
+get_filename_component(_kinetune_results_dir "${CMAKE_CURRENT_SOURCE_DIR}/../results" ABSOLUTE)
 target_compile_definitions(cvode_study PRIVATE
-  KINETUNE_CVODE_RESULTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../results")
+  KINETUNE_CVODE_RESULTS_DIR="${_kinetune_results_dir}")

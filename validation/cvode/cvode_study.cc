@@ -16,6 +16,7 @@
 //   cvode-paths-*.png        pose trajectories under euler, exact_zoh and cvode (+ their CSV).
 // Every file records the kinetune version, the command and the settings.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,8 +31,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
@@ -95,9 +94,9 @@ std::string Header(const std::string& title, const StudyOptions& o) {
 }
 
 std::string OptionsText(const CvodeOptions& o) {
-  return "method " + o.method + ", rtol " + Num(o.rtol) + ", atol " + Num(o.atol) +
-         ", max_steps " + std::to_string(o.max_steps) +
-         ", max_order " + (o.max_order == 0 ? std::string("default") : std::to_string(o.max_order));
+  return "method " + o.method + ", rtol " + Num(o.rtol) + ", atol " + Num(o.atol) + ", max_steps " +
+         std::to_string(o.max_steps) + ", max_order " +
+         (o.max_order == 0 ? std::string("default") : std::to_string(o.max_order));
 }
 
 void Write(const StudyOptions& o, const std::string& name, const std::string& content) {
@@ -145,9 +144,9 @@ std::shared_ptr<const ClosedLoop<double>> Loop(const CaseConfig& c,
 std::vector<Pose<double>> Poses(const ClosedLoop<double>& loop, const std::vector<double>& w) {
   std::vector<Pose<double>> poses;
   poses.reserve(loop.timing().horizon + 1);
-  const Pose<double> last = loop.Run(
-      std::span<const double>(w),
-      [&poses](const models::StepRecord<double>& s) { poses.push_back(s.pose); });
+  const Pose<double> last =
+      loop.Run(std::span<const double>(w),
+               [&poses](const models::StepRecord<double>& s) { poses.push_back(s.pose); });
   poses.push_back(last);
   return poses;
 }
@@ -165,8 +164,8 @@ double MaxPositionGap(const std::vector<Pose<double>>& a, const std::vector<Pose
 double MaxPoseGap(const std::vector<Pose<double>>& a, const std::vector<Pose<double>>& b) {
   double worst = 0;
   for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
-    const double gap = std::max({std::abs(a[k].x - b[k].x), std::abs(a[k].y - b[k].y),
-                                 std::abs(a[k].theta - b[k].theta)});
+    const double gap = std::max(
+        {std::abs(a[k].x - b[k].x), std::abs(a[k].y - b[k].y), std::abs(a[k].theta - b[k].theta)});
     if (!std::isfinite(gap)) return kInf;
     worst = std::max(worst, gap);
   }
@@ -242,6 +241,23 @@ Design RunDesign(const std::string& case_name, const std::string& on, std::uint6
   return d;
 }
 
+// Every option of the design solver as built (the preset spelled out), so that a rerun after
+// the preset changed is seen to be a different experiment.
+std::string SolverSettings() {
+  std::string error;
+  const auto solver = solvers::MakeSolver("cfa_abc", DesignSolverOptions(1), &error);
+  if (!solver) throw std::runtime_error("cfa_abc: " + error);
+  std::ostringstream md;
+  md << "Solver `cfa_abc` as built from {preset: kinetune, seed: <seed>, parallel: false}; "
+        "every option:\n\n```\n";
+  for (const auto& [key, value] : solver->GetOptions()) {
+    if (key == "seed") continue;
+    md << key << " = " << solvers::FormatOptionValue(value) << "\n";
+  }
+  md << "```\n";
+  return md.str();
+}
+
 std::string WeightsText(const Design& d) {
   std::ostringstream os;
   os << "# CFA-ABC (preset kinetune, seed " << d.seed << ") design of " << d.case_name
@@ -277,8 +293,12 @@ std::string RunGnuplot(const StudyOptions& o, const std::string& script_name,
                               "' 2> '" + script_name + ".log'";
   const int status = std::system(command.c_str());
   std::string warning;
-  if (status != 0) warning = "gnuplot failed (status " + std::to_string(status) + "); see " +
-                             script_name + ".log";
+  if (status != 0) {
+    warning = "gnuplot failed (status " + std::to_string(status) + "); see " + script_name + ".log";
+  } else {
+    std::error_code ignored;
+    std::filesystem::remove(std::filesystem::path(o.results_dir) / (script_name + ".log"), ignored);
+  }
   for (const std::string& png : pngs) {
     const auto dir = std::filesystem::path(o.results_dir);
     std::error_code ec;
@@ -345,18 +365,18 @@ std::string PathsScript(const std::vector<PathFigure>& figures) {
        << "set multiplot layout 2,2 title \"" << f.title << "\"\n"
        << "set size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset title 'path'\n"
        << "set key below horizontal\n"
-       << "plot " << d << " skip 1 u 2:3 w l lw 2 dt 2 lc 'black' t 'reference', "
-       << d << " skip 1 u 5:6 w l lc 'red' t 'euler (paper model)', "
-       << d << " skip 1 u 8:9 w l lc 'blue' t 'exact ZOH arc', "
-       << d << " skip 1 u 11:12 w l dt 3 lc 'dark-green' t 'cvode'\n"
-       << "set size noratio\nset xlabel 't (s)'\nset key inside top right vertical\n";
+       << "plot " << d << " skip 1 u 2:3 w l lw 2 dt 2 lc 'black' t 'reference', " << d
+       << " skip 1 u 5:6 w l lc 'red' t 'euler (paper model)', " << d
+       << " skip 1 u 8:9 w l lc 'blue' t 'exact ZOH arc', " << d
+       << " skip 1 u 11:12 w l dt 3 lc 'dark-green' t 'cvode'\n"
+       << "set size noratio\nset xlabel 't (s)'\n";
     const char* names[3] = {"x (m)", "y (m)", "theta (rad)"};
     for (int i = 0; i < 3; ++i) {
       gp << "set ylabel '" << names[i] << "'\nset title '" << names[i] << " against time'\n"
          << "plot " << d << " skip 1 u 1:" << 2 + i << " w l lw 2 dt 2 lc 'black' t 'reference', "
-         << d << " skip 1 u 1:" << 5 + i << " w l lc 'red' t 'euler', "
-         << d << " skip 1 u 1:" << 8 + i << " w l lc 'blue' t 'exact ZOH', "
-         << d << " skip 1 u 1:" << 11 + i << " w l dt 3 lc 'dark-green' t 'cvode'\n";
+         << d << " skip 1 u 1:" << 5 + i << " w l lc 'red' t 'euler', " << d
+         << " skip 1 u 1:" << 8 + i << " w l lc 'blue' t 'exact ZOH', " << d
+         << " skip 1 u 1:" << 11 + i << " w l dt 3 lc 'dark-green' t 'cvode'\n";
     }
     gp << "unset multiplot\n";
   }
@@ -368,13 +388,13 @@ std::string PathsScript(const std::vector<PathFigure>& figures) {
 
 // The arc in its textbook form, in long double (independent of ExactZohIntegrator).
 Pose<double> TextbookArc(const Pose<double>& q, double v, double omega, double dt) {
-  if (omega == 0.0) return {q.x + v * dt * std::cos(q.theta), q.y + v * dt * std::sin(q.theta), q.theta};
+  if (omega == 0.0)
+    return {q.x + v * dt * std::cos(q.theta), q.y + v * dt * std::sin(q.theta), q.theta};
   const long double th0 = q.theta;
   const long double th1 = th0 + static_cast<long double>(omega) * dt;
   const long double r = static_cast<long double>(v) / omega;
   return {static_cast<double>(q.x + r * (std::sin(th1) - std::sin(th0))),
-          static_cast<double>(q.y - r * (std::cos(th1) - std::cos(th0))),
-          static_cast<double>(th1)};
+          static_cast<double>(q.y - r * (std::cos(th1) - std::cos(th0))), static_cast<double>(th1)};
 }
 
 std::string AgreementSection(const std::vector<Design>& euler_designs) {
@@ -386,8 +406,8 @@ std::string AgreementSection(const std::vector<Design>& euler_designs) {
         "evaluated in long double.\n\n"
      << "| CVODE options | max error | CVODE steps per sample | failures |\n|---|---|---|---|\n";
   double worst_tight_sample = 0;
-  for (const CvodeOptions& o : {TightCvode("adams"), TightCvode("bdf"), CvodeOptions{},
-                                CvodeOptions{.method = "bdf"}}) {
+  for (const CvodeOptions& o :
+       {TightCvode("adams"), TightCvode("bdf"), CvodeOptions{}, CvodeOptions{.method = "bdf"}}) {
     const CvodeIntegrator cvode(o);
     std::mt19937_64 rng(2024);
     std::uniform_real_distribution<double> unit(-1, 1);
@@ -412,7 +432,8 @@ std::string AgreementSection(const std::vector<Design>& euler_designs) {
         "the rollout with the exact arc (ExactZohIntegrator), same controller. \"MLP 0.2 w\" is "
         "the reference data's test vector w[i] = 0.5 sin(0.37 i + 0.1) scaled by 0.2; \"MLP "
         "(Euler design)\" the seed-1 CFA-ABC design on the Euler model of that case.\n\n"
-     << "| case | controller | CVODE adams rtol 1e-12 | CVODE bdf rtol 1e-12 | CVODE default (adams rtol 1e-10) | J_cvode(default) - J_exact_zoh |\n"
+     << "| case | controller | CVODE adams rtol 1e-12 | CVODE bdf rtol 1e-12 | CVODE default "
+        "(adams rtol 1e-10) | J_cvode(default) - J_exact_zoh |\n"
      << "|---|---|---|---|---|---|\n";
   double worst_tight_rollout = 0;
   double worst_relative_j = 0;
@@ -426,11 +447,13 @@ std::string AgreementSection(const std::vector<Design>& euler_designs) {
     for (int i = 0; i < 189; ++i) scaled[i] = 0.2 * 0.5 * std::sin(0.37 * i + 0.1);
     rows.push_back({"MLP 0.2 w", "mlp", scaled});
     for (const Design& d : euler_designs) {
-      if (d.case_name == case_name && d.seed == 1) rows.push_back({"MLP (Euler design)", "mlp", d.x});
+      if (d.case_name == case_name && d.seed == 1)
+        rows.push_back({"MLP (Euler design)", "mlp", d.x});
     }
     for (const Row& row : rows) {
       const CaseConfig c = Case(case_name, row.controller);
-      const auto exact = Poses(*Loop(c, std::make_shared<models::ExactZohIntegrator<double>>()), row.w);
+      const auto exact =
+          Poses(*Loop(c, std::make_shared<models::ExactZohIntegrator<double>>()), row.w);
       md << "| " << case_name << " | " << row.label;
       for (const CvodeOptions& o : {TightCvode("adams"), TightCvode("bdf"), CvodeOptions{}}) {
         const double gap =
@@ -466,7 +489,7 @@ struct DtPoint {
 struct DtSeries {
   std::string case_name, label, controller, key;
   std::vector<DtPoint> points;
-  double slope = std::numeric_limits<double>::quiet_NaN();  // log-log fit, the issue's dts
+  double slope = std::numeric_limits<double>::quiet_NaN();       // log-log fit, the issue's dts
   double fine_slope = std::numeric_limits<double>::quiet_NaN();  // dt = 0.05, 0.025, 0.01
 };
 
@@ -528,9 +551,11 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
         "position gap max_k |p_euler[k] - p_cvode[k]| over the horizon; the fitted slope is the "
         "least-squares slope of log(error) against log(dt) over the issue's four periods 0.5 .. "
         "0.05 s (1 = first order); dt = 0.025 and 0.01 s are added to see the asymptotic "
-        "regime (\"fine slope\": fit over 0.05, 0.025, 0.01 s). Controllers: Kanayama (1, 4, 2), and the seed-1 CFA-ABC MLP designed on the "
+        "regime (\"fine slope\": fit over 0.05, 0.025, 0.01 s). Controllers: Kanayama (1, 4, 2), "
+        "and the seed-1 CFA-ABC MLP designed on the "
         "Euler model at dt = 0.5 s (the same weights at every dt).\n\n"
-     << "| case | controller | dt (s) | N | max position gap (m) | final position gap (m) | local slope | J_euler | J_cvode |\n"
+     << "| case | controller | dt (s) | N | max position gap (m) | final position gap (m) | local "
+        "slope | J_euler | J_cvode |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
   for (const DtSeries& s : series) {
     for (std::size_t i = 0; i < s.points.size(); ++i) {
@@ -567,15 +592,16 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
   Write(o, "cvode-discretisation.csv", csv.str());
   std::ostringstream gp;
   gp << GnuplotPreamble() << "set output 'cvode-discretisation.png.tmp'\n"
-     << "set logscale xy\nset xlabel 'dt (s)'\nset ylabel 'max_k |p_{euler}[k] - p_{cvode}[k]| (m)'\n"
+     << "set logscale xy\nset xlabel 'dt (s)'\nset ylabel 'max_k |p_{euler}[k] - p_{cvode}[k]| "
+        "(m)'\n"
      << "set title \"Euler's error against the continuous robot (CVODE), closed loop, horizon "
         "fixed in seconds\"\nset key left top\nset xrange [0.04:0.6]\n"
      << "first = " << Full(series.front().points.front().max_pos_gap) << "\n"
      << "plot ";
   for (std::size_t j = 0; j < series.size(); ++j) {
-    gp << "'cvode-discretisation.csv' skip 1 u 1:" << j + 2 << " w lp pt " << 5 + 2 * j
-       << " t '" << series[j].case_name << ", " << series[j].label << " (slope "
-       << Num(series[j].slope, 3) << ", fine " << Num(series[j].fine_slope, 3) << ")', ";
+    gp << "'cvode-discretisation.csv' skip 1 u 1:" << j + 2 << " w lp pt " << 5 + 2 * j << " t '"
+       << series[j].case_name << ", " << series[j].label << " (slope " << Num(series[j].slope, 3)
+       << ", fine " << Num(series[j].fine_slope, 3) << ")', ";
   }
   gp << "first * x / 0.5 w l dt 2 lc 'black' t 'slope 1'\n";
   *warning = RunGnuplot(o, "cvode-discretisation.gp", gp.str(), {"cvode-discretisation.png"});
@@ -598,8 +624,9 @@ int Run(const StudyOptions& o) {
   }
   std::filesystem::create_directories(std::filesystem::path(o.results_dir) / "cvode-designs");
   for (const Design& d : designs) {
-    Write(o, "cvode-designs/" + d.case_name + "-on-" + d.designed_on + "-seed" +
-                 std::to_string(d.seed) + ".txt",
+    Write(o,
+          "cvode-designs/" + d.case_name + "-on-" + d.designed_on + "-seed" +
+              std::to_string(d.seed) + ".txt",
           WeightsText(d));
   }
   const double design_s = Seconds(start);
@@ -621,7 +648,8 @@ int Run(const StudyOptions& o) {
         "0.5 s) scores J_euler in that model and J_cvode on the continuous-time unicycle (eq. "
         "11-13) driven by the same sampled controller with its wheel speeds held over each "
         "sample (zero-order hold), integrated by CVODE (registry \"cvode\": "
-     << OptionsText(CvodeOptions{}) << "). J_exact_zoh is the same continuous robot solved in "
+     << OptionsText(CvodeOptions{})
+     << "). J_exact_zoh is the same continuous robot solved in "
         "closed form; it matches J_cvode to integration tolerance. J is eq. 38 (preset reading: "
         "1/(2N) sum of squared global errors, heading wrapped).\n\n"
      << "Designs: CFA-ABC, solver preset \"kinetune\" (23,000 evaluations), serial, seeds 1.."
@@ -631,7 +659,9 @@ int Run(const StudyOptions& o) {
         "seeds; every design is listed below and its weights are in cvode-designs/.\n\n";
   for (const std::string& case_name : kCases) {
     md << "## " << case_name << "\n\n"
-       << "| controller | designed on | designs | J_euler (model) | J_cvode (continuous robot) | J_cvode / J_euler | final position error, model (m) | final position error, continuous robot (m) |\n"
+       << "| controller | designed on | designs | J_euler (model) | J_cvode (continuous robot) | "
+          "J_cvode / J_euler | final position error, model (m) | final position error, continuous "
+          "robot (m) |\n"
        << "|---|---|---|---|---|---|---|---|\n";
     {
       const CaseConfig c = Case(case_name, "kanayama");
@@ -639,13 +669,14 @@ int Run(const StudyOptions& o) {
       CaseConfig ce = c, cc = c;
       ce.integrator = "euler";
       cc.integrator = "cvode";
-      const double err_e = toolbox::ComputeMetrics(*toolbox::BuildClosedLoop<double>(ce),
-                                                   kKanayamaGains).final_err_pos;
-      const double err_c = toolbox::ComputeMetrics(*toolbox::BuildClosedLoop<double>(cc),
-                                                   kKanayamaGains).final_err_pos;
-      md << "| Kanayama (1, 4, 2) | - (fixed gains) | 1 | " << Num(je) << " | " << Num(jc)
-         << " | " << Num(jc / je, 3) << " | " << Num(err_e, 3) << " | " << Num(err_c, 3)
-         << " |\n";
+      const double err_e =
+          toolbox::ComputeMetrics(*toolbox::BuildClosedLoop<double>(ce), kKanayamaGains)
+              .final_err_pos;
+      const double err_c =
+          toolbox::ComputeMetrics(*toolbox::BuildClosedLoop<double>(cc), kKanayamaGains)
+              .final_err_pos;
+      md << "| Kanayama (1, 4, 2) | - (fixed gains) | 1 | " << Num(je) << " | " << Num(jc) << " | "
+         << Num(jc / je, 3) << " | " << Num(err_e, 3) << " | " << Num(err_c, 3) << " |\n";
     }
     for (const std::string on : {"euler", "exact_zoh", "cvode"}) {
       std::vector<double> je, jc, ratio, err_e, err_c;
@@ -659,13 +690,14 @@ int Run(const StudyOptions& o) {
       }
       if (je.empty()) continue;
       md << "| MLP, CFA-ABC | " << on << " | " << je.size() << " | " << Spread(je) << " | "
-         << Spread(jc) << " | " << Spread(ratio) << " | " << Spread(err_e) << " | "
-         << Spread(err_c) << " |\n";
+         << Spread(jc) << " | " << Spread(ratio) << " | " << Spread(err_e) << " | " << Spread(err_c)
+         << " |\n";
     }
     md << "\n";
   }
   md << "## Every design\n\n"
-     << "| case | designed on | seed | solver's best J | evaluations | wall (s) | J_euler | J_exact_zoh | J_cvode | J_cvode - J_exact_zoh |\n"
+     << "| case | designed on | seed | solver's best J | evaluations | wall (s) | J_euler | "
+        "J_exact_zoh | J_cvode | J_cvode - J_exact_zoh |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Design& d : designs) {
     md << "| " << d.case_name << " | " << d.designed_on << " | " << d.seed << " | "
@@ -684,8 +716,8 @@ int Run(const StudyOptions& o) {
     std::vector<Pick> picks = {{"kanayama", "Kanayama (1, 4, 2)", "kanayama", kKanayamaGains}};
     for (const Design& d : designs) {
       if (d.case_name == case_name && d.seed == 1 && d.designed_on != "cvode") {
-        picks.push_back({"mlp-on-" + d.designed_on, "MLP designed on " + d.designed_on +
-                         " (CFA-ABC seed 1)", "mlp", d.x});
+        picks.push_back({"mlp-on-" + d.designed_on,
+                         "MLP designed on " + d.designed_on + " (CFA-ABC seed 1)", "mlp", d.x});
       }
     }
     for (const Pick& p : picks) {
@@ -696,9 +728,12 @@ int Run(const StudyOptions& o) {
       }
       const std::string stem = "cvode-paths-" + case_name + "-" + p.tag;
       Write(o, stem + ".csv", PathsCsv(c, runs));
+      // gnuplot's enhanced text reads "_" as a subscript: names are escaped.
+      std::string label;
+      for (char ch : p.title) label += ch == '_' ? std::string("\\\\_") : std::string(1, ch);
       char title[256];
       std::snprintf(title, sizeof title, "%s, %s: J_{euler} = %s, J_{cvode} = %s",
-                    case_name.c_str(), p.title.c_str(), Num(J(c, "euler", p.w)).c_str(),
+                    case_name.c_str(), label.c_str(), Num(J(c, "euler", p.w)).c_str(),
                     Num(J(c, "cvode", p.w)).c_str());
       figures.push_back({stem + ".csv", stem + ".png", title});
     }
@@ -711,7 +746,10 @@ int Run(const StudyOptions& o) {
         "and CVODE, on top of each other).\n\n";
   for (const PathFigure& f : figures) md << "![" << f.png << "](" << f.png << ")\n\n";
   if (!paths_warning.empty()) md << "Figures: " << paths_warning << "\n\n";
-  md << "Design time " << Num(design_s, 3) << " s in all.\n";
+  md << "## Settings\n\n"
+     << SolverSettings()
+     << "\nCVODE of the designs on cvode and of J_cvode: " << OptionsText(CvodeOptions{})
+     << ".\n\nDesign time " << Num(design_s, 3) << " s in all.\n";
   Write(o, "cvode-headline.md", md.str());
 
   // ---- discretisation study

@@ -366,8 +366,13 @@ std::unique_ptr<Solver> MakeCfaAbcThenCeres(const OptionMap& options, std::strin
 
 bool RegisterCeresSolvers() {
   static const bool registered = [] {
+    // Runs before main(): only this library's own tables may be used here (CfaAbcOptions'
+    // table reads globals of another translation unit, not yet initialised at this point).
     std::vector<OptionDoc> polish = Docs(PolishOptions{});
-    for (auto& d : Docs(CfaAbcOptions::Paper(), "cfa_abc.")) polish.push_back(d);
+    polish.push_back(OptionDoc{"cfa_abc.<option>",
+                               "any option of cfa_abc (SolverOptionDocs(\"cfa_abc\")), for the first "
+                               "stage; \"preset\" picks its preset",
+                               std::string("the paper preset")});
     for (auto& d : Docs(CeresOptions{}, "ceres.")) polish.push_back(d);
     const bool a = RegisterSolver("ceres", MakeCeres, Docs(CeresOptions{}));
     const bool b = RegisterSolver("cfa_abc_then_ceres", MakeCfaAbcThenCeres, polish);

@@ -13,8 +13,10 @@
 // continuous one, by a method that knows nothing of the closed-form arc, so agreement with
 // ExactZohIntegrator checks both.
 //
-// SUNDIALS types stay behind a pimpl: consumers do not need the SUNDIALS headers.
+// SUNDIALS types stay behind a pimpl: consumers do not need the SUNDIALS headers. The library
+// used is CVODES (CVODE with sensitivity analysis), for AdvanceWithJacobian.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,16 +50,23 @@ struct CvodeOptions {
 
 /// Counters of one integrator object, summed over all its workspaces.
 struct CvodeStats {
-  std::int64_t advances = 0;       ///< Advance calls (those with dt_s = 0 excluded)
-  std::int64_t failures = 0;       ///< of which failed (their pose was NaN)
-  std::int64_t steps = 0;          ///< CVODE internal steps
+  std::int64_t advances = 0;  ///< Advance calls (those with dt_s = 0 excluded)
+  std::int64_t failures = 0;  ///< of which failed (their pose was NaN)
+  std::int64_t steps = 0;     ///< CVODE internal steps
   std::int64_t rhs_evaluations = 0;
-  std::int64_t workspaces = 0;     ///< CVODE workspaces created (at most one per concurrent thread)
+  std::int64_t workspaces = 0;  ///< CVODE workspaces created (at most one per concurrent thread)
   /// What went wrong, e.g. "CVode returned CV_TOO_MUCH_WORK (flag -1) at t = 0.25 ...: <CVODE's
   /// message>", or "non-finite input: ..."; empty if nothing did. The first failure is the
   /// root cause when a failed sample makes the next ones' input NaN.
   std::string first_failure;
   std::string last_failure;
+};
+
+/// Derivatives of one sample's end pose q[k+1] (rows x, y, theta) with respect to its start
+/// pose q[k] (columns x, y, theta) and to the twist held over it (columns V, Omega).
+struct StepJacobian {
+  std::array<std::array<double, 3>, 3> d_pose;
+  std::array<std::array<double, 2>, 3> d_twist;
 };
 
 /// CVODE on the integrator interface, "cvode" in the registry. double only.
@@ -95,8 +104,19 @@ class CvodeIntegrator final : public Integrator<double> {
   Pose<double> Advance(const Pose<double>& pose, const HeadingTrig<double>& trig,
                        const Twist<double>& twist, double dt_s) const override;
 
-  /// Makes sure the pool holds at least `workspaces` workspaces, so that that many threads can
-  /// Advance at once without a first-use allocation (a parallel solver knows its thread count).
+  /// Advance and its Jacobian, by CVODES forward sensitivities of the sample's initial-value
+  /// problem with respect to (theta_k, V, Omega) (analytic sensitivity right-hand side,
+  /// staggered corrector, sensitivities in the error test with the same rtol and atol). This
+  /// is the step derivative a gradient of the continuous-time objective chains through the
+  /// controller (cvode_jet_integrator.h does it for ceres::Jet scalars). Same failure contract
+  /// as Advance (the Jacobian is then NaN, too); `jacobian` may be null. Sensitivity
+  /// workspaces are pooled apart from the plain ones; a sample with its Jacobian costs about
+  /// 3.5 plain ones (bench/cvode_bench).
+  Pose<double> AdvanceWithJacobian(const Pose<double>& pose, const Twist<double>& twist,
+                                   double dt_s, StepJacobian* jacobian) const;
+
+  /// Makes sure the pool holds at least `workspaces` plain workspaces, so that that many threads
+  /// can Advance at once without a first-use allocation (a parallel solver knows its thread count).
   /// Throws std::runtime_error when SUNDIALS cannot set one up.
   void Reserve(int workspaces) const;
 

@@ -19,12 +19,12 @@ namespace kinetune::models {
 /// Names accepted by MakeIntegrator, in the order they are listed in errors. "cvode" is
 /// listed when the toolbox was built with SUNDIALS (KINETUNE_WITH_CVODE).
 inline std::vector<std::string> IntegratorNames() {
-  return {std::string(EulerIntegrator<double>::kName),
-          std::string(ExactZohIntegrator<double>::kName),
+  std::vector<std::string> names = {std::string(EulerIntegrator<double>::kName),
+                                    std::string(ExactZohIntegrator<double>::kName)};
 #ifdef KINETUNE_WITH_CVODE
-          std::string(CvodeIntegrator::kName),
+  names.push_back(std::string(CvodeIntegrator::kName));
 #endif
-  };
+  return names;
 }
 
 /// The integrator called `name`; std::invalid_argument listing the valid names otherwise.

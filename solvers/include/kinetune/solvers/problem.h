@@ -61,8 +61,9 @@ class Problem {
                                  std::span<double> jacobian) const;
 
   /// Optional general constraints lower_i <= c_i(x) <= upper_i (bounds may be infinite; equal
-  /// bounds make an equality). Only solvers that can enforce them (ipopt) use them; the others
-  /// either refuse the problem or say in their Summary that they ignored them.
+  /// bounds make an equality). Only ipopt enforces them; ceres refuses a constrained problem
+  /// unless told to ignore the constraints; the metaheuristics see Evaluate only (a penalty in
+  /// the objective is the way to bring constraints to them).
   virtual bool HasConstraints() const { return NumConstraints() > 0; }
   virtual int NumConstraints() const { return 0; }
   /// The constraints' bounds, NumConstraints() entries each (only when HasConstraints()).

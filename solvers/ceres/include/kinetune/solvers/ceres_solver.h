@@ -49,8 +49,11 @@ struct CeresOptions : SolverOptions {
   /// Local runs from the start and from points sampled in the box (multi-start, best kept).
   int starts = 1;
   /// Sampled starts (no Start given, or multi-start) are shrunk towards the box's centre by this
-  /// factor in (0, 1]; 0.1 suits the MLP's [-1, 1] box (ShrinkSampledPoints, local_solver.h).
-  double start_scale = 1.0;
+  /// factor in (0, 1] (ShrinkSampledPoints, local_solver.h). 0.1 by default: weights uniform in
+  /// the MLP's whole [-1, 1] box make a chaotic loop (J ~ 100 on the paper's cases) from which
+  /// a local solver stalls at once; in [-0.1, 0.1] the robot barely moves (J ~ 2-4) and runs
+  /// descend (measured, validation/bound/README.md).
+  double start_scale = 0.1;
   /// A problem with general constraints is refused (Ceres cannot enforce them) unless set.
   bool ignore_constraints = false;
   /// Ceres' own per-iteration log on stdout.

@@ -36,7 +36,7 @@ struct IpoptOptions : SolverOptions {
   /// Apply the problem's general constraints (false: optimise over the box only).
   bool use_constraints = true;
   int starts = 1;                          ///< local runs (multi-start), best kept
-  double start_scale = 1.0;                ///< see CeresOptions::start_scale
+  double start_scale = 0.1;                ///< see CeresOptions::start_scale
 
   IpoptOptions() { stop.max_iterations = 1000; }
 
