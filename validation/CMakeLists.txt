@@ -7,11 +7,32 @@ target_include_directories(kinetune_validation_study PUBLIC ${CMAKE_CURRENT_SOUR
 target_compile_definitions(kinetune_validation_study PRIVATE
   KINETUNE_VALIDATION_RESULTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/results")
 
-foreach(program explore case_studies equal_evaluations floor)
+foreach(program explore case_studies equal_evaluations floor ablation table1)
   add_executable(${program} ${program}.cc)
   target_link_libraries(${program} PRIVATE kinetune_validation_study CLI11::CLI11
                         kinetune_warnings)
 endforeach()
+
+# Smoke tests: every program on a tiny budget, writing to the build tree, so that none rots.
+if(BUILD_TESTING)
+  set(smoke_dir ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+  add_test(NAME validation.case_studies_smoke
+           COMMAND case_studies --seeds 1 --threads 1 --out-dir ${smoke_dir})
+  add_test(NAME validation.equal_evaluations_smoke
+           COMMAND equal_evaluations --seeds 1 --threads 1 --evaluations 1000 --out-dir ${smoke_dir})
+  add_test(NAME validation.ablation_smoke
+           COMMAND ablation --seeds 1 --threads 2 --evaluations 500 --out-dir ${smoke_dir})
+  add_test(NAME validation.table1_smoke
+           COMMAND table1 --seeds 1 --threads 1 --dimension 5 --out-dir ${smoke_dir})
+  add_test(NAME validation.floor_smoke
+           COMMAND floor --seeds 1 --random-starts 1 --iterations 20 --threads 1 --out-dir ${smoke_dir})
+  add_test(NAME validation.explore_smoke
+           COMMAND explore --problems sphere-5,circle --seeds 2 --set max_evaluations=300
+                   --variant "p preset=paper" --variant "k preset=kinetune" --quiet)
+  set_tests_properties(validation.case_studies_smoke validation.equal_evaluations_smoke
+                       validation.ablation_smoke validation.table1_smoke validation.floor_smoke
+                       validation.explore_smoke PROPERTIES LABELS validation)
+endif()
 
 # Studies of the optional components, each in its own folder.
 if(KINETUNE_WITH_CVODE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cvode/CMakeLists.txt)

@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
          "F = 0.5, CR = 0.9; the best of NP 20 / 40 tried"},
         {"DE/rand/1/bin NP=40", "de", with_budget({}), "F = 0.5, CR = 0.9 (textbook)"},
         {"PSO (constriction) 40", "pso", with_budget({}),
-         "chi = 0.7298, c1 = c2 = 1.49618, |v| <= half the box"},
+         "chi = 0.7298, c1 = c2 = 1.49618, velocity clamped to half the box"},
         {"GA (SBX, poly. mutation) 100", "ga", with_budget({{"population_size", 100.0}}),
          "tournament 2, SBX eta 15 (p 0.9), mutation eta 20 (p 1/n), 2 elites; best of 20/40/100"},
     };

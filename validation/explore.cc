@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
   std::string out;
   bool quiet = false;
   std::string trace_arg;
+  double fail_above = 0;
+  bool stage_stats = false;
   app.add_option("--problems", problems_arg, "comma list: circle, lemniscate, sphere-30, ...");
   app.add_option("--seeds", num_seeds, "number of seeds");
   app.add_option("--first-seed", first_seed, "first seed");
@@ -57,6 +59,9 @@ int main(int argc, char** argv) {
   app.add_option("--variant", variant_args, "\"LABEL key=value ...\"");
   app.add_option("--out", out, "also write the table (Markdown) to this file");
   app.add_flag("--quiet", quiet, "no per-run progress");
+  app.add_option("--fail-above", fail_above, "also count the runs with J above this value");
+  app.add_flag("--stage-stats", stage_stats,
+               "per stage of a composite: median best J and final population spread");
   app.add_option("--trace", trace_arg,
                  "comma list of evaluation counts: median best-so-far at each");
   CLI11_PARSE(app, argc, argv);
@@ -88,6 +93,7 @@ int main(int argc, char** argv) {
       header.push_back(p.name + " median");
       header.push_back("q1..q3");
       header.push_back("best..worst");
+      if (fail_above > 0) header.push_back("runs > " + kv::Fmt(fail_above));
     }
     header.push_back("evals");
     kv::Table table(header);
@@ -99,6 +105,11 @@ int main(int argc, char** argv) {
         row.push_back(kv::Fmt(s.median, 4));
         row.push_back(kv::Fmt(s.q1) + ".." + kv::Fmt(s.q3));
         row.push_back(kv::Fmt(s.best) + ".." + kv::Fmt(s.worst));
+        if (fail_above > 0) {
+          int above = 0;
+          for (const kv::RunRecord* r : kv::Cell(records, v, p)) above += r->best_f > fail_above;
+          row.push_back(std::to_string(above) + " / " + std::to_string(s.count));
+        }
         evals = std::max(evals, s.median_evaluations);
       }
       row.push_back(kv::Fmt(evals, 5));
@@ -120,6 +131,28 @@ int main(int argc, char** argv) {
         }
       }
       os << "Median best-so-far against evaluations:\n\n" << trace.Markdown() << "\n";
+    }
+    if (stage_stats) {
+      kv::Table st({"variant", "problem", "stage", "median evaluations", "median best J",
+                    "median population spread (fraction of the box)"});
+      for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+        for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
+          const auto cell = kv::Cell(records, v, p);
+          const std::size_t stages = cell.empty() ? 0 : cell.front()->stage_best_f.size();
+          for (std::size_t i = 0; i < stages; ++i) {
+            std::vector<double> e, f, spread;
+            for (const kv::RunRecord* r : cell) {
+              e.push_back(static_cast<double>(r->stage_evaluations[i]));
+              f.push_back(r->stage_best_f[i]);
+              spread.push_back(r->stage_spread[i]);
+            }
+            st.AddRow({variants[v].label, problems[p].name, std::to_string(i + 1),
+                       kv::Fmt(kv::Median(e), 5), kv::Fmt(kv::Median(f), 4),
+                       kv::Fmt(kv::Median(spread), 3)});
+          }
+        }
+      }
+      os << "Stages:\n\n" << st.Markdown() << "\n";
     }
     os << "`";
     for (int i = 0; i < argc; ++i) os << (i ? " " : "") << argv[i];

@@ -78,7 +78,9 @@ std::vector<RunRecord> RunGrid(const std::vector<Variant>& variants,
     for (std::size_t i = next++; i < jobs.size(); i = next++) {
       const Job& job = jobs[i];
       const auto solver = Build(variants[job.variant], job.seed);
-      const solvers::Summary s = solver->Minimize(*problems[job.problem].problem);
+      const solvers::Problem& problem = *problems[job.problem].problem;
+      const solvers::Summary s = solver->Minimize(problem);
+      const solvers::Bounds bounds = problem.GetBounds();
       RunRecord& r = records[i];
       r.variant = job.variant;
       r.problem = job.problem;
@@ -93,6 +95,7 @@ std::vector<RunRecord> RunGrid(const std::vector<Variant>& variants,
       for (const solvers::Summary& stage : s.stages) {
         r.stage_evaluations.push_back(stage.evaluations);
         r.stage_best_f.push_back(stage.best_f);
+        r.stage_spread.push_back(PopulationSpread(stage.population, bounds));
       }
       for (const solvers::HistoryRecord& h : s.history) r.history.emplace_back(h.evaluations, h.best_f);
       r.ok = s.Ok();
@@ -136,6 +139,23 @@ double Quantile(std::vector<double> values, double q) {
   const std::size_t hi = std::min(values.size() - 1, lo + 1);
   const double w = pos - static_cast<double>(lo);
   return w == 0.0 ? values[lo] : values[lo] * (1.0 - w) + values[hi] * w;
+}
+
+double PopulationSpread(const std::vector<std::vector<double>>& population,
+                        const solvers::Bounds& bounds) {
+  if (population.size() < 2) return 0.0;
+  const std::size_t n = population.front().size();
+  double sum = 0.0;
+  for (std::size_t m = 0; m < n; ++m) {
+    double mean = 0.0;
+    for (const auto& x : population) mean += x[m];
+    mean /= static_cast<double>(population.size());
+    double var = 0.0;
+    for (const auto& x : population) var += (x[m] - mean) * (x[m] - mean);
+    const double width = bounds.upper[m] - bounds.lower[m];
+    if (width > 0) sum += std::sqrt(var / static_cast<double>(population.size())) / width;
+  }
+  return sum / static_cast<double>(n);
 }
 
 double MedianBestAt(const std::vector<const RunRecord*>& cell, std::int64_t evaluations) {

@@ -46,6 +46,9 @@ struct RunRecord {
   std::map<std::string, std::int64_t> counters;
   std::vector<std::int64_t> stage_evaluations;  ///< Per stage of a composite (empty otherwise).
   std::vector<double> stage_best_f;             ///< Best objective of each stage.
+  /// Spread of each stage's final population: the mean over coordinates of the standard
+  /// deviation across individuals, as a fraction of the box width (0 = collapsed).
+  std::vector<double> stage_spread;
   std::vector<double> best_x;                   ///< The best point (the designed controller).
   /// Best-so-far against evaluations (the Summary's history, iteration by iteration).
   std::vector<std::pair<std::int64_t, double>> history;
@@ -90,6 +93,9 @@ Stats Summarize(const std::vector<const RunRecord*>& cell);
 /// Median over the cell of the best-so-far after `evaluations` evaluations (each run's last
 /// history record at or before that count).
 double MedianBestAt(const std::vector<const RunRecord*>& cell, std::int64_t evaluations);
+/// Mean per-coordinate standard deviation of a population, relative to the box width.
+double PopulationSpread(const std::vector<std::vector<double>>& population,
+                        const solvers::Bounds& bounds);
 /// Median of the values (mean of the two middle ones for an even count); 0 for none.
 double Median(std::vector<double> values);
 /// Linear-interpolation quantile, q in [0, 1].

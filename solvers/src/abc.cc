@@ -17,6 +17,18 @@ AbcOptions AbcOptions::Kinetune() {
   o.limit_factor = 0.25;
   o.scout_rule = ScoutRule::kAroundBest;
   o.phase_update = PhaseUpdate::kSynchronous;
+  // Measured on the tracking problem (validation/TUNING.md): the colony's spread is the wrong
+  // scale for eq. 36's step at n = 189 (a collapsed hand-over gives steps of 1e-4, a uniform
+  // one steps of the whole box); a step per source and coordinate that adapts to successes,
+  // onlookers that all refine the best source, and about two coordinates per candidate
+  // took the circle to its floor (J = 0.001833) and the lemniscate from 0.0030 to 0.0023.
+  o.step_rule = AbcStepRule::kAdaptive;
+  o.onlooker_rule = OnlookerRule::kBest;
+  o.modification_rate = 0.01;
+  // With every onlooker on the best source its failure counter runs fastest; abandoning it
+  // restarts the refinement from a worse point (Sphere-10 inside CFA-ABC: 1.6 instead of
+  // 1e-18 at 20,000 evaluations). The tracking problem never reached the limit there.
+  o.keep_best_source = true;
   return o;
 }
 
@@ -60,6 +72,9 @@ const OptionTable<AbcOptions>& AbcOptions::Table() {
         "where a scout goes"));
     t.push_back(RealField<O>("scout_radius", [](auto& o) -> auto& { return o.scout_radius; },
                              Rule::GreaterThan(0), "around_best radius, fraction of the box"));
+    t.push_back(BoolField<O>("keep_best_source",
+                             [](auto& o) -> auto& { return o.keep_best_source; },
+                             "never abandon the source with the lowest objective"));
     t.push_back(EnumField<O, PhaseUpdate>(
         "phase_update", [](auto& o) -> auto& { return o.phase_update; },
         {{"sequential", PhaseUpdate::kSequential}, {"synchronous", PhaseUpdate::kSynchronous}},
@@ -345,7 +360,9 @@ class AbcRun {
   void Scouts(int limit) {
     // Sources whose counter reached the limit, most exhausted first (ties by index).
     std::vector<int> exhausted;
+    const int best = static_cast<int>(std::min_element(f_.begin(), f_.end()) - f_.begin());
     for (int i = 0; i < sn_; ++i) {
+      if (o_.keep_best_source && i == best) continue;
       if (trial_[i] >= limit) exhausted.push_back(i);
     }
     std::stable_sort(exhausted.begin(), exhausted.end(),

@@ -1,6 +1,7 @@
 #include "kinetune/solvers/cfa_abc.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -15,12 +16,20 @@ CfaAbcOptions CfaAbcOptions::Kinetune() {
   o.abc = AbcOptions::Kinetune();
   // The paper design's evaluation count (~23,000), so that the presets compare at equal cost.
   o.stop.max_evaluations = 23000;
+  // A quarter of the budget explores (CFA), the rest refines (ABC): CFA's gains flatten after
+  // a few thousand evaluations, ABC's continue (validation/TUNING.md).
+  o.cfa_share = 0.25;
   o.cfa.stop.max_iterations = 0;
-  o.cfa.stop.max_evaluations = 11500;
   o.abc.stop.max_iterations = 0;
-  // CFA's swarm has nearly collapsed when it hands over; ABC's step is proportional to the
-  // spread of its sources, so only the best is handed on and the rest is sampled afresh.
+  // In the hybrid the CFA stage explores: a larger random step that anneals to 0.01, not 1e-4,
+  // keeps the swarm from collapsing onto a poor controller early (lemniscate, 60 seeds of CFA
+  // at 11,000 evaluations: 3 runs stuck above J = 0.01 with 0.2 / 1e-4, none with 0.4 / 0.01).
+  o.cfa.alpha = 0.4;
+  o.cfa.alpha_final = 0.01;
+  // CFA's swarm has collapsed when it hands over; only its best is handed on, and ABC refines
+  // it with a small colony (3 sources: the onlookers work on the best, the two others explore).
   o.handover = 1;
+  o.abc.food_sources = 3;
   return o;
 }
 
@@ -71,6 +80,18 @@ bool EndsTheRun(TerminationReason r) {
          r == TerminationReason::kTargetReached || r == TerminationReason::kTimeLimit;
 }
 
+// cfa_share > 0: the stages' evaluation caps from the share, their iteration caps lifted.
+CfaAbcOptions ApplyShare(CfaAbcOptions o) {
+  if (o.cfa_share <= 0.0) return o;
+  o.cfa.stop.max_evaluations = std::max<std::int64_t>(
+      1, std::llround(o.cfa_share * static_cast<double>(o.stop.max_evaluations)));
+  o.cfa.stop.max_iterations = 0;
+  o.abc.stop.max_evaluations = 0;
+  o.abc.stop.max_iterations = 0;
+  o.cfa_share = 0.0;
+  return o;
+}
+
 }  // namespace
 
 const OptionTable<CfaAbcOptions>& CfaAbcOptions::Table() {
@@ -81,6 +102,9 @@ const OptionTable<CfaAbcOptions>& CfaAbcOptions::Table() {
     t.push_back(IntegerField<O>("handover", [](auto& o) -> auto& { return o.handover; },
                                 Rule::AtLeast(0),
                                 "CFA individuals (best first) seeding ABC, 0 = all it can take"));
+    t.push_back(RealField<O>("cfa_share", [](auto& o) -> auto& { return o.cfa_share; },
+                             Rule::Closed(0, 1),
+                             "fraction of max_evaluations for CFA, 0 = the stages' own limits"));
     t.push_back(EnumField<O, HandoverFill>(
         "handover_fill", [](auto& o) -> auto& { return o.handover_fill; },
         {{"uniform", HandoverFill::kUniform}, {"around_best", HandoverFill::kAroundBest}},
@@ -96,6 +120,16 @@ const OptionTable<CfaAbcOptions>& CfaAbcOptions::Table() {
 
 bool CfaAbcOptions::IsValid(std::string* why) const {
   if (!CheckOptionFields(*this, Table(), "CfaAbcOptions", why)) return false;
+  if (cfa_share > 0.0 && stop.max_evaluations <= 0) {
+    if (why != nullptr) {
+      std::ostringstream os;
+      os << "CfaAbcOptions::cfa_share = " << cfa_share
+         << "; needs max_evaluations > 0 (the share is of the evaluation budget)";
+      *why = os.str();
+    }
+    return false;
+  }
+  if (cfa_share > 0.0) return ApplyShare(*this).IsValid(why);
   // The stages as they will run (bounded by the composite's limits where theirs are 0).
   std::string stage_why;
   const FireflyOptions c = Inherit(cfa, *this, seed, stop.max_evaluations, stop.max_iterations,
@@ -120,7 +154,7 @@ OptionMap CfaAbcSolver::GetOptions() const {
 }
 
 void CfaAbcSolver::Run(SolverContext& context) const {
-  const CfaAbcOptions& o = options_;
+  const CfaAbcOptions o = ApplyShare(options_);
   const Problem& problem = context.problem();
 
   // ---- stage 1: CFA from the caller's start (pseudo-code steps 1-14) ----

@@ -129,6 +129,14 @@ double FireflySolver::CrossoverCoefficient(double crossover_base, int iteration,
   return delta * std::pow(crossover_base, iteration);
 }
 
+double FireflySolver::CrossoverBound(const FireflyOptions& options, int iteration,
+                                     double progress) {
+  if (options.crossover_schedule == CrossoverSchedule::kIteration) {
+    return std::pow(options.crossover_base, iteration);  // eq. 32 without delta
+  }
+  return std::pow(options.crossover_final, progress);
+}
+
 namespace {
 
 enum class MoveKind { kAttraction, kUnconditional, kGreedy };
@@ -149,9 +157,7 @@ class FireflyRun {
     while (!ctx_.stopped()) {
       const int t = ctx_.iteration() + 1;
       alpha_t_ = AlphaAt(t);
-      crossover_scale_ = o_.crossover_schedule == CrossoverSchedule::kIteration
-                             ? std::pow(o_.crossover_base, t)  // eq. 32 without delta
-                             : std::pow(o_.crossover_final, ctx_.Progress());
+      crossover_scale_ = FireflySolver::CrossoverBound(o_, t, ctx_.Progress());
       if (o_.evaluation == FireflyEvaluation::kPerMove) {
         IterationPerMove();
       } else {

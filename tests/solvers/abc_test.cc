@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -13,6 +14,7 @@ namespace kinetune::solvers {
 namespace {
 
 using internal::AbcFitness;
+using internal::RankWeights;
 using internal::RouletteSelect;
 using internal::SelectOnlookerSources;
 
@@ -115,6 +117,126 @@ TEST(Abc, AbandonmentCounterSendsScouts) {
   EXPECT_EQ(s.counters.count("scouts"), 0u);
 }
 
+TEST(Abc, RankWeightsAreLinearInTheRankAndScaleFree) {
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(RankWeights(std::vector<double>{3.0, 1.0, 2.0, inf}),
+            (std::vector<double>{2, 4, 3, 1}));
+  // Ties: the earlier source ranks first. Only the order matters, not the scale of f.
+  EXPECT_EQ(RankWeights(std::vector<double>{1e-3, 1e-3, 5e-4}), (std::vector<double>{2, 1, 3}));
+  EXPECT_EQ(RankWeights(std::vector<double>{1e3, 1e3, 5e2}), (std::vector<double>{2, 1, 3}));
+}
+
+TEST(Abc, OnlookerRuleBestSendsEveryOnlookerToTheBestSource) {
+  Rng rng(3);
+  const std::vector<double> fitness = {0.2, 0.9, 0.5, 0.9};
+  EXPECT_EQ(SelectOnlookerSources(OnlookerRule::kBest, fitness, 5, rng),
+            (std::vector<int>{1, 1, 1, 1, 1}));  // the first of the equal best
+  // End to end: with 5 sources and 5 onlookers per cycle, the best source gets them all.
+  const Sphere problem(4);
+  AbcOptions o = AbcOptions::Paper();
+  o.food_sources = 5;
+  o.onlooker_rule = OnlookerRule::kBest;
+  o.stop.max_iterations = 30;
+  const Summary s = AbcSolver(o).Minimize(problem);
+  ASSERT_TRUE(s.Ok()) << s.message;
+  EXPECT_EQ(s.counters.at("onlooker_visits"), 30 * 5);
+  EXPECT_LE(s.counters.at("onlooker_sources_visited"), 5);
+}
+
+// The minimum number of coordinates in which each point evaluated after the initial colony
+// differs from an earlier evaluated point (its source is one of them).
+std::vector<int> ChangedCoordinates(const std::vector<std::vector<double>>& points, int initial) {
+  std::vector<int> changed;
+  for (std::size_t p = initial; p < points.size(); ++p) {
+    int best = static_cast<int>(points[p].size());
+    for (std::size_t q = 0; q < p; ++q) {
+      int d = 0;
+      for (std::size_t m = 0; m < points[p].size(); ++m) d += points[p][m] != points[q][m];
+      best = std::min(best, d);
+    }
+    changed.push_back(best);
+  }
+  return changed;
+}
+
+TEST(Abc, ModificationRateChangesSeveralCoordinatesPerCandidate) {
+  // The colony starts in [-1, 1]^20 inside the box [-10, 10]^20 and phi_max = 0.1 keeps the
+  // steps short, so no coordinate is clipped (two clipped candidates could coincide).
+  const testing::ShiftedSphere inner(20, 0.3, -10.0, 10.0);
+  Rng rng(11);
+  std::vector<std::vector<double>> colony(20, std::vector<double>(20));
+  for (auto& x : colony) {
+    for (double& v : x) v = Uniform(rng, -1.0, 1.0);
+  }
+  for (double mr : {0.0, 0.5}) {
+    const testing::RecordingProblem problem(inner);
+    AbcOptions o = AbcOptions::Paper();
+    o.parallel = false;
+    o.modification_rate = mr;
+    o.phi_max = 0.1;
+    o.stop.max_iterations = 10;
+    const Summary s = AbcSolver(o).Minimize(problem, Start::Population(colony));
+    ASSERT_TRUE(s.Ok()) << s.message;
+    const std::vector<int> changed = ChangedCoordinates(problem.points(), o.food_sources);
+    ASSERT_EQ(changed.size(), 10u * 40u);
+    double mean = 0;
+    for (int c : changed) {
+      EXPECT_GE(c, 1);
+      if (mr == 0.0) {
+        EXPECT_EQ(c, 1);  // eq. 36: exactly one coordinate
+      }
+      mean += c;
+    }
+    mean /= static_cast<double>(changed.size());
+    if (mr > 0.0) {
+      EXPECT_GT(mean, 7.0);  // expected 20 * 0.5 = 10
+      EXPECT_LT(mean, 13.0);
+    }
+  }
+}
+
+TEST(Abc, AdaptiveStepsMoveAColonyWhosePartnerStepsAreZero) {
+  // All food sources at one point: eq. 36's step phi (x_ij - x_kj) is exactly zero, so the
+  // paper's ABC cannot move at all; the adaptive step (a fraction of the box) can.
+  const testing::ShiftedSphere problem(6, 0.25, -1.0, 1.0);
+  const std::vector<double> x0(6, -0.5);
+  const Start start = Start::Population(std::vector<std::vector<double>>(20, x0));
+  AbcOptions o = AbcOptions::Paper();
+  o.stop.max_iterations = 50;
+  const Summary frozen = AbcSolver(o).Minimize(problem, start);
+  ASSERT_TRUE(frozen.Ok()) << frozen.message;
+  EXPECT_EQ(frozen.best_f, frozen.initial_f);
+  o.step_rule = AbcStepRule::kAdaptive;
+  const Summary moving = AbcSolver(o).Minimize(problem, start);
+  ASSERT_TRUE(moving.Ok()) << moving.message;
+  // Measured 3.0e-3 (seed 1; seeds 1-5 at most 1.9e-2) from 3.375: the threshold, 3.4e-2,
+  // only says "moves and converges".
+  EXPECT_LT(moving.best_f, 1e-2 * moving.initial_f);
+}
+
+TEST(Abc, KeepBestSourceNeverAbandonsTheBest) {
+  // A plateau with strict acceptance: every trial fails, every counter reaches the limit.
+  const testing::ConstantProblem inner(3, 1.0);
+  for (bool keep : {false, true}) {
+    const testing::RecordingProblem problem(inner);
+    AbcOptions o = AbcOptions::Paper();
+    o.parallel = false;
+    o.accept_equal = false;
+    o.limit = 5;
+    o.max_scouts_per_cycle = 0;
+    o.keep_best_source = keep;
+    o.stop.max_iterations = 20;
+    const Summary s = AbcSolver(o).Minimize(problem);
+    ASSERT_TRUE(s.Ok()) << s.message;
+    EXPECT_GT(s.counters.at("scouts"), 0);
+    // Equal values: the best is the first source, which keeps its initial point only if kept.
+    const std::vector<double> first = problem.points().front();
+    const bool still_there =
+        std::find(s.population.begin(), s.population.end(), first) != s.population.end();
+    EXPECT_EQ(still_there, keep);
+  }
+}
+
 TEST(Abc, SphereN10ReachesItsThreshold) {
   const Sphere problem(10);
   struct Case {
@@ -123,7 +245,9 @@ TEST(Abc, SphereN10ReachesItsThreshold) {
     double threshold;
   };
   // Paper: 100 cycles, 4,020 evaluations; 15 seeds: median 1.2e-3, worst 5.8e-3.
-  // Kinetune at the same 4,000 evaluations: median 8.9e-4, worst 2.0e-2.
+  // Kinetune at the same 4,000 evaluations: median 3.8e-6, worst 2.4e-4 (explore --problems
+  // sphere-10 --set solver=abc --set preset=kinetune --set max_iterations=0
+  // --set max_evaluations=4000).
   AbcOptions kinetune = AbcOptions::Kinetune();
   kinetune.stop.max_iterations = 0;
   kinetune.stop.max_evaluations = 4000;

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "kinetune/solvers/benchmarks.h"
 #include "kinetune/solvers/cfa_abc.h"
 #include "kinetune/solvers/observers.h"
+#include "test_problems.h"
 
 namespace kinetune::solvers {
 namespace {
@@ -79,10 +82,57 @@ TEST(CfaAbc, HandoverOfOnlyTheBestSamplesTheRest) {
   EXPECT_EQ(s.stages[1].initial_f, s.stages[0].best_f);
 }
 
+TEST(CfaAbc, CfaShareSplitsTheEvaluationBudget) {
+  const Sphere problem(6);
+  CfaAbcOptions o = CfaAbcOptions::Paper();  // the paper's 100 + 100 iterations are lifted
+  o.stop.max_evaluations = 4000;
+  o.cfa_share = 0.25;
+  const Summary s = CfaAbcSolver(o).Minimize(problem);
+  ASSERT_TRUE(s.Ok()) << s.message;
+  ASSERT_EQ(s.stages.size(), 2u);
+  EXPECT_EQ(s.stages[0].evaluations, 1000);
+  EXPECT_EQ(s.stages[1].evaluations, 3000);
+  EXPECT_EQ(s.evaluations, 4000);
+  EXPECT_EQ(s.termination, TerminationReason::kBudgetExhausted);
+
+  o.stop.max_evaluations = 0;  // a share of no budget
+  o.stop.max_iterations = 50;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("cfa_share"), std::string::npos) << why;
+}
+
+TEST(CfaAbc, HandoverFillAroundBestConcentratesTheColony) {
+  const Sphere inner(5);  // box +-100
+  const testing::RecordingProblem problem(inner);
+  CfaAbcOptions o = CfaAbcOptions::Paper();
+  o.parallel = false;
+  o.cfa.stop.max_iterations = 5;
+  o.abc.stop.max_iterations = 1;
+  o.handover = 1;
+  o.handover_fill = HandoverFill::kAroundBest;
+  o.handover_radius = 0.01;  // 2 units on a box of width 200
+  const Summary s = CfaAbcSolver(o).Minimize(problem);
+  ASSERT_TRUE(s.Ok()) << s.message;
+  const auto points = problem.points();
+  const std::int64_t first_abc = s.stages[0].evaluations;
+  // The centre is CFA's best individual (the paper's CFA moves its best firefly by
+  // a x + (1 - a) x, which can shift it by an ulp from the best point evaluated).
+  const std::vector<double>& centre = s.stages[0].population.front();
+  // ABC's initial colony: that individual (re-evaluated: a Start has values for all or none)
+  // and 19 points within the radius of it.
+  ASSERT_GE(static_cast<std::int64_t>(points.size()), first_abc + 20);
+  EXPECT_EQ(points[first_abc], centre);
+  for (std::int64_t p = first_abc; p < first_abc + 20; ++p) {
+    for (int m = 0; m < 5; ++m) EXPECT_LE(std::abs(points[p][m] - centre[m]), 2.0 + 1e-12);
+  }
+  EXPECT_EQ(s.stages[1].evaluations, 20 + 40);
+}
+
 TEST(CfaAbc, SphereN10ReachesItsThreshold) {
   const Sphere problem(10);
   // 15 seeds: paper (~23,100 evaluations) median 6.3e-4, worst 9.5e-3; kinetune (23,000)
-  // median 7.2e-8, worst 5.3e-7.
+  // median 1.1e-18, worst 2.6e-18 (explore --problems sphere-10 --variant "k preset=kinetune").
   for (bool kinetune : {false, true}) {
     for (std::uint64_t seed : {1, 2, 3}) {
       CfaAbcOptions o = kinetune ? CfaAbcOptions::Kinetune() : CfaAbcOptions::Paper();

@@ -27,6 +27,19 @@ TEST(Firefly, CrossoverCoefficientDecaysWithTheIteration) {
   EXPECT_NEAR(FireflySolver::CrossoverCoefficient(0.97, 100, 1.0), 0.0476, 1e-4);
 }
 
+TEST(Firefly, AnnealedCrossoverBoundFollowsTheBudgetNotTheIteration) {
+  FireflyOptions o = FireflyOptions::PaperCfa();
+  EXPECT_DOUBLE_EQ(FireflySolver::CrossoverBound(o, 10, 0.9), std::pow(0.97, 10));
+  // Iteration schedule: after 1,000 iterations (20,000 evaluations at S = 20 per generation)
+  // the bound is 6e-14 and the crossover returns x_best itself.
+  EXPECT_LT(FireflySolver::CrossoverBound(o, 1000, 1.0), 1e-13);
+  o.crossover_schedule = CrossoverSchedule::kAnnealed;
+  EXPECT_DOUBLE_EQ(FireflySolver::CrossoverBound(o, 1000, 0.0), 1.0);
+  EXPECT_NEAR(FireflySolver::CrossoverBound(o, 1000, 1.0), std::pow(0.97, 100), 1e-15);
+  EXPECT_EQ(FireflySolver::CrossoverBound(o, 1, 1.0), FireflySolver::CrossoverBound(o, 1000, 1.0));
+  EXPECT_NEAR(FireflySolver::CrossoverBound(o, 7, 0.5), std::pow(0.97, 50), 1e-14);
+}
+
 TEST(Firefly, PerMoveEvaluationCostsAboutHalfOfSSquaredPerIteration) {
   const Sphere problem(10);
   FireflyOptions o = FireflyOptions::PaperCfa();

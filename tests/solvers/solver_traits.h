@@ -53,6 +53,7 @@ struct CfaAbcTraits {
   static Options Defaults() {
     Options o = kKinetune ? CfaAbcOptions::Kinetune() : CfaAbcOptions::Paper();
     if (kKinetune) o.stop.max_evaluations = 0;  // the tests set their own budgets
+    if (kKinetune) o.cfa_share = 0.0;           // (a share needs an evaluation budget)
     if (kKinetune) o.cfa.stop.max_iterations = 100;
     if (kKinetune) o.abc.stop.max_iterations = 100;
     return o;

@@ -75,6 +75,10 @@ struct AbcOptions : SolverOptions {
   OnlookerRule onlooker_rule = OnlookerRule::kRoulette;
   ScoutRule scout_rule = ScoutRule::kRandom;
   double scout_radius = 0.1;  ///< For kAroundBest, fraction of the box width.
+  /// true: the source with the lowest objective is never abandoned (elitist scouts). false: it
+  /// is abandoned like any other once its counter reaches the limit (Karaboga; the best point
+  /// is kept by the framework either way). Paper false.
+  bool keep_best_source = false;
   PhaseUpdate phase_update = PhaseUpdate::kSequential;
   double phi_max = 1.0;       ///< phi ~ U[-phi_max, phi_max] (eq. 36), paper 1.
   /// Coordinates a candidate changes: 0 = exactly one random coordinate (eq. 36, paper); in
@@ -101,8 +105,9 @@ struct AbcOptions : SolverOptions {
   AbcOptions() { stop.max_iterations = 100; }  // Table 3: 100 iterations.
 
   static AbcOptions Paper();
-  /// Objective-based selection, half the paper's limit (limit_factor 0.25), scouts around the best,
-  /// synchronous (parallel) phases.
+  /// Objective-based strict selection, limit_factor 0.25 with scouts around the best (the best
+  /// source kept), synchronous (parallel) phases, adaptive steps per source and coordinate,
+  /// every onlooker on the best source, modification rate 0.01 (validation/ERRATA.md).
   static AbcOptions Kinetune();
 
   /// The abandonment limit used on a problem of this dimension.

@@ -25,13 +25,19 @@ struct CfaAbcOptions : SolverOptions {
   /// How many of CFA's best individuals seed ABC's food sources (0 = as many as ABC has); the
   /// rest are sampled in the box. The paper hands over "the best solution(s)".
   int handover = 0;
+  /// > 0: the CFA stage gets round(cfa_share * max_evaluations) of the composite's evaluation
+  /// budget (max_evaluations must then be > 0) and ABC the rest, whatever the stages' own
+  /// evaluation and iteration caps; 0: the stages' own limits decide (paper: 100 CFA
+  /// iterations, then 100 ABC cycles).
+  double cfa_share = 0.0;
   HandoverFill handover_fill = HandoverFill::kUniform;
   double handover_radius = 0.05;  ///< For kAroundBest, fraction of the box width.
 
   /// Paper: CFA (100 iterations) then ABC (100 cycles), about 23,000 evaluations on S = 20.
   static CfaAbcOptions Paper();
-  /// Enhanced stages, the paper's evaluation count as the budget (23,000) split evenly, and
-  /// only CFA's best handed to ABC (handover = 1).
+  /// Enhanced stages, the paper's evaluation count as the budget (23,000), a quarter of it for
+  /// CFA (cfa_share 0.25, with alpha 0.4 annealed to 0.01), only CFA's best handed to ABC
+  /// (handover = 1), a colony of 3 food sources (validation/ERRATA.md, TUNING.md).
   static CfaAbcOptions Kinetune();
 
   bool IsValid(std::string* why) const;

@@ -80,7 +80,7 @@ struct FireflyOptions : SolverOptions {
   double crossover_base = 0.97;
   CrossoverSchedule crossover_schedule = CrossoverSchedule::kIteration;
   /// For kAnnealed: the bound at the end of the budget (default 0.97^100, the paper's last).
-  double crossover_final = 0.047552508925;
+  double crossover_final = 0.04755250792540563;
   BoundHandling bound_handling = BoundHandling::kClip;
 
   FireflyOptions() { stop.max_iterations = 100; }  // Table 3: 100 iterations.
@@ -121,6 +121,9 @@ class FireflySolver final : public Solver {
 
   /// The crossover coefficient of eq. 32, a = delta * crossover_base^iteration.
   static double CrossoverCoefficient(double crossover_base, int iteration, double delta);
+  /// The bound of the crossover coefficient (a = delta * bound) at 1-based `iteration` with
+  /// `progress` in [0, 1] of the budget used, per options.crossover_schedule.
+  static double CrossoverBound(const FireflyOptions& options, int iteration, double progress);
 
  protected:
   void Run(SolverContext& context) const override;
