@@ -4,7 +4,8 @@ if(NOT KINETUNE_WITH_CVODE)
   return()
 endif()
 
-set(cvode_test_sources cvode_integrator_test.cc cvode_closed_loop_test.cc cvode_sensitivity_test.cc)
+set(cvode_test_sources cvode_integrator_test.cc cvode_closed_loop_test.cc cvode_sensitivity_test.cc
+                       cvode_tracking_gradient_test.cc)
 if(KINETUNE_WITH_CERES)
   # The gradient through ceres::Jet scalars (models/cvode_jet_integrator.h) needs Ceres' headers.
   list(APPEND cvode_test_sources cvode_gradient_test.cc)

@@ -102,6 +102,30 @@ TEST(CvodeHotPath, SensitivitiesAllocateNothingAfterWarmUp) {
   }
 }
 
+TEST(CvodeHotPath, GradientAndResidualJacobianAllocateNothingAfterWarmUp) {
+  // The exact continuous-time derivatives (CVODES sensitivities per sample): after the first
+  // call has grown the thread's tape and made the sensitivity workspace, nothing more.
+  for (const std::string name : {"paper-circle", "paper-lemniscate"}) {
+    CaseConfig c = PresetCase(name);
+    c.integrator = "cvode";
+    const TrackingProblem problem(c);
+    const auto w = ScaledTestVector();
+    std::vector<double> g(w.size());
+    std::vector<double> r(problem.NumResiduals());
+    std::vector<double> jac(r.size() * w.size());
+    const double first = problem.EvaluateWithGradient(w, g);
+    ASSERT_TRUE(problem.EvaluateResiduals(w, r, jac));
+    const long before = g_allocations.load();
+    double again = 0;
+    for (int i = 0; i < 3; ++i) {
+      again = problem.EvaluateWithGradient(w, g);
+      problem.EvaluateResiduals(w, r, jac);
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+    EXPECT_EQ(again, first);
+  }
+}
+
 TEST(CvodeHotPath, FailurePathAllocatesNothingEither) {
   // A diverging rollout (every sample after the first is non-finite input) must not allocate
   // per step: an optimiser meets such points all the time.

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -76,6 +77,8 @@ TEST_P(CvodeSensitivity, MatchesTheArcsDerivatives) {
       for (int c = 0; c < 5; ++c) worst = std::max(worst, std::abs(Entry(j, r, c) - exact[r][c]));
     }
   }
+  std::printf("%s: largest |Jacobian entry - arc's| over 200 samples = %.3g\n",
+              GetParam().c_str(), worst);
   EXPECT_LT(worst, 1e-9) << "measured ~1e-12";
   EXPECT_EQ(cvode.Stats().failures, 0);
 }

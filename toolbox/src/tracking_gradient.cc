@@ -6,6 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#ifdef KINETUNE_WITH_CVODE
+#include "kinetune/models/cvode_integrator.h"
+#endif
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/euler_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
@@ -49,7 +52,9 @@ enum TapeField : int {
   kKanayamaSin,
   kRefSpeed,
   kRefTurnRate,
-  kTapeFixed
+  kStepJacobian,  // cvode: d q[k+1] / d q[k] (3 x 3, row-major), then d q[k+1] / d (V, Omega)
+  kStepTwistJacobian = kStepJacobian + 9,  // (3 x 2, row-major), from CVODES sensitivities
+  kTapeFixed = kStepTwistJacobian + 6
 };
 
 constexpr int kLanes = 4;  // the vectorised MLP kernel's lanes (mlp_forward.cc)
@@ -96,9 +101,18 @@ std::string RolloutDerivatives::Unsupported(const models::ClosedLoop<double>& lo
   }
   const auto& integrator = loop.integrator();
   if (dynamic_cast<const models::EulerIntegrator<double>*>(&integrator) == nullptr &&
-      dynamic_cast<const models::ExactZohIntegrator<double>*>(&integrator) == nullptr) {
-    return "exact derivatives support the 'euler' and 'exact_zoh' integrators; this loop uses '" +
-           std::string(integrator.Name()) + "'";
+      dynamic_cast<const models::ExactZohIntegrator<double>*>(&integrator) == nullptr
+#ifdef KINETUNE_WITH_CVODE
+      && dynamic_cast<const models::CvodeIntegrator*>(&integrator) == nullptr
+#endif
+  ) {
+#ifdef KINETUNE_WITH_CVODE
+    const char* supported = "'euler', 'exact_zoh' and 'cvode'";
+#else
+    const char* supported = "'euler' and 'exact_zoh' (built without SUNDIALS: no 'cvode')";
+#endif
+    return std::string("exact derivatives support the ") + supported +
+           " integrators; this loop uses '" + std::string(integrator.Name()) + "'";
   }
   return "";
 }
@@ -123,6 +137,10 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
       dynamic_cast<const models::EulerIntegrator<double>*>(&loop_->integrator()) != nullptr
           ? IntegratorKind::kEuler
           : IntegratorKind::kExactZoh;
+#ifdef KINETUNE_WITH_CVODE
+  cvode_ = dynamic_cast<const models::CvodeIntegrator*>(&loop_->integrator());
+  if (cvode_ != nullptr) integrator_kind_ = IntegratorKind::kCvode;
+#endif
   num_parameters_ = loop_->NumParameters();
   horizon_ = loop_->timing().horizon;
   lead_ = loop_->timing().reference_lead;
@@ -261,8 +279,8 @@ void RolloutDerivatives::ControllerForward(std::span<const double> params,
   t[kLeft] = left;
 }
 
-void RolloutDerivatives::Step(std::span<const double> params, int k, double* state,
-                              double* t) const {
+void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_jacobian,
+                              double* state, double* t) const {
   const models::ReferenceSample& r = loop_->reference()[k + lead_];
   const models::Pose<double> q{state[0], state[1], state[2]};
   // The operations of ClosedLoop::RunSteps, in its order.
@@ -290,7 +308,9 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, double* sta
   t[kSpeed] = twist.v;
   t[kTurnRate] = twist.omega;
   models::Pose<double> next;
-  if (integrator_kind_ == IntegratorKind::kEuler) {
+  if (integrator_kind_ == IntegratorKind::kCvode) {
+    next = CvodeStep(q, twist, with_jacobian, t);
+  } else if (integrator_kind_ == IntegratorKind::kEuler) {
     // models::EulerIntegrator::Advance.
     const double step = twist.v * dt_s_;
     next = {q.x + step * trig.cos, q.y + step * trig.sin, q.theta + twist.omega * dt_s_};
@@ -321,6 +341,34 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, double* sta
   state[7] = t[kLeft];
 }
 
+models::Pose<double> RolloutDerivatives::CvodeStep(const models::Pose<double>& q,
+                                                  const models::Twist<double>& twist,
+                                                  bool with_jacobian, double* t) const {
+#ifdef KINETUNE_WITH_CVODE
+  // The value is the very call ClosedLoop::Run makes, so J is bit-identical to Evaluate's.
+  // The Jacobian comes from a second solve of the same sample with sensitivities: they take
+  // part in CVODE's error test (that keeps them as accurate as the state), which changes the
+  // steps and so the last digits of that solve's pose, which is therefore not used. Both
+  // solves start from the same q[k] and twist, so the Jacobian is taken at the rollout's own
+  // point. A failed sample is NaN in either, which makes J or the gradient non-finite.
+  const models::Pose<double> next = cvode_->Advance(q, twist, dt_s_);
+  if (!with_jacobian) return next;
+  models::StepJacobian jacobian;
+  cvode_->AdvanceWithJacobian(q, twist, dt_s_, &jacobian);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t[kStepJacobian + 3 * r + c] = jacobian.d_pose[r][c];
+    for (int c = 0; c < 2; ++c) t[kStepTwistJacobian + 2 * r + c] = jacobian.d_twist[r][c];
+  }
+  return next;
+#else
+  (void)q;
+  (void)twist;
+  (void)with_jacobian;
+  (void)t;
+  throw std::logic_error("RolloutDerivatives: built without SUNDIALS, no cvode step");
+#endif
+}
+
 double RolloutDerivatives::CostAndGradient(std::span<const double> params, double scale,
                                            std::span<double> gradient,
                                            DerivativeWorkspace* workspace) const {
@@ -339,7 +387,7 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
   double sum_sq = 0.0;
   for (int k = 0; k < n; ++k) {
     double* t = tape + static_cast<std::size_t>(k) * block;
-    Step(params, k, state, t);
+    Step(params, k, /*with_jacobian=*/true, state, t);
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];  // as TrackingCost
   }
   const double cost = sum_sq * (0.5 / n);
@@ -352,6 +400,7 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
   const double half_axle = 0.5 * axle_length_m_;
   const double seed = scale / n;  // dJ/de[k] = e[k] / N
   const bool euler = integrator_kind_ == IntegratorKind::kEuler;
+  const bool cvode = integrator_kind_ == IntegratorKind::kCvode;
   const bool twist_output = controller_kind_ == ControllerKind::kMlp &&
                             mlp_.output == models::MlpOutput::kTwist;
   const int m = inputs_;
@@ -378,7 +427,20 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     double s_bar = 0.0;
     double v_bar = 0.0;
     double omega_bar = 0.0;
-    if (euler) {
+    if (cvode) {
+      // q[k+1] = g(q[k], V, Omega) with CVODES' step Jacobian (P = dg/dq, U = dg/d(V, Omega)):
+      // the twist's adjoint is U^T q_bar, and q[k]'s share is P^T q_bar (not the identity the
+      // explicit updates have); cos and sin of theta[k] do not enter g.
+      const double* pj = t + kStepJacobian;
+      const double* uj = t + kStepTwistJacobian;
+      double carried[3];
+      for (int i = 0; i < 3; ++i) {
+        carried[i] = pj[i] * q_bar[0] + pj[3 + i] * q_bar[1] + pj[6 + i] * q_bar[2];
+      }
+      v_bar = uj[0] * q_bar[0] + uj[2] * q_bar[1] + uj[4] * q_bar[2];
+      omega_bar = uj[1] * q_bar[0] + uj[3] * q_bar[1] + uj[5] * q_bar[2];
+      for (int i = 0; i < 3; ++i) q_bar[i] = carried[i];
+    } else if (euler) {
       const double step = t[kSpeed] * dt;
       c_bar = q_bar[0] * step;
       s_bar = q_bar[1] * step;
@@ -526,7 +588,7 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   bool finite = true;
   double sum_sq = 0.0;  // J's sum: finite residuals whose squares overflow are not finite
   for (int k = 0; k < n; ++k) {
-    Step(params, k, state, t);
+    Step(params, k, sensitivities, state, t);
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];
     if (!out.residuals.empty()) {
       out.residuals[3 * k] = residual_factor * t[kEx];
@@ -655,7 +717,22 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
     }
     // Integrator: dq[k+1]/dw.
     const double speed = t[kSpeed];
-    if (euler) {
+    if (integrator_kind_ == IntegratorKind::kCvode) {
+      // dq[k+1] = P dq[k] + U d(V, Omega), CVODES' step Jacobian.
+      const double* pj = t + kStepJacobian;
+      const double* uj = t + kStepTwistJacobian;
+      for (int j = 0; j < p; ++j) {
+        const double dv = 0.5 * (sout[0][j] + sout[1][j]);
+        const double dw = (sout[0][j] - sout[1][j]) * inv_axle;
+        const double dx = sq[0][j];
+        const double dy = sq[1][j];
+        const double dth = sq[2][j];
+        for (int r = 0; r < 3; ++r) {
+          sq[r][j] = pj[3 * r] * dx + pj[3 * r + 1] * dy + pj[3 * r + 2] * dth + uj[2 * r] * dv +
+                     uj[2 * r + 1] * dw;
+        }
+      }
+    } else if (euler) {
       const double vs = speed * s;
       const double vc = speed * c;
       for (int j = 0; j < p; ++j) {

@@ -26,9 +26,19 @@
 //     and its derivative that series' derivative; above, the derivative of sin(a)/a, by its own
 //     series up to |a| = 0.1 (no cancellation) and by (a cos a - sin a) / a^2 beyond.
 //
+//   - cvode (the continuous robot): each sample's Jacobian d q[k+1] / d (q[k], V, Omega) comes
+//     from CVODES forward sensitivities (CvodeIntegrator::AdvanceWithJacobian, one sensitivity
+//     solve per sample, the sensitivities restarting at zero at every sample); the two passes
+//     chain it exactly as they chain the closed-form steps of euler and exact_zoh. So the
+//     gradient is the exact derivative of the continuous-time J up to CVODE's tolerance. The
+//     pose comes from the plain Advance (so J is bit-identical to the plain rollout's), the
+//     Jacobian from a sensitivity solve of the same sample (whose own pose differs in the last
+//     digits: sensitivities in the error test change CVODE's steps).
+//     A failed sample makes J NaN, which TrackingProblem reports as +infinity.
+//
 // Supported: the MLP controller (every input, activation and output mode, with or without
-// saturation) and Kanayama's law; the "euler" and "exact_zoh" integrators. Other combinations
-// (e.g. the CVODE integrator) are reported by Unsupported() and make the constructor throw.
+// saturation) and Kanayama's law; the "euler", "exact_zoh" and (with SUNDIALS) "cvode"
+// integrators. Other combinations are reported by Unsupported() and make the constructor throw.
 
 #include <memory>
 #include <span>
@@ -37,6 +47,10 @@
 
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/models/mlp_structure.h"
+
+namespace kinetune::models {
+class CvodeIntegrator;
+}  // namespace kinetune::models
 
 namespace kinetune::toolbox {
 
@@ -96,7 +110,7 @@ class RolloutDerivatives {
 
  private:
   enum class ControllerKind { kMlp, kKanayama };
-  enum class IntegratorKind { kEuler, kExactZoh };
+  enum class IntegratorKind { kEuler, kExactZoh, kCvode };
 
   // Doubles of one step's tape: fixed fields, then the network's inputs, hidden values and
   // activation slopes.
@@ -106,12 +120,19 @@ class RolloutDerivatives {
   void ControllerForward(std::span<const double> params, const double* all_inputs,
                          double* t) const;
   // One control step k: `state` holds q[k], em[k-1], (VR, VL)[k-1] and becomes q[k+1], em[k],
-  // (VR, VL)[k]; the step's values go to the tape `t`.
-  void Step(std::span<const double> params, int k, double* state, double* t) const;
+  // (VR, VL)[k]; the step's values go to the tape `t` (for cvode, the step's Jacobian too when
+  // `with_jacobian`; the explicit integrators' derivatives need only the values).
+  void Step(std::span<const double> params, int k, bool with_jacobian, double* state,
+            double* t) const;
+  // cvode's q[k+1] from q[k] and the held twist, with the sample's Jacobian on the tape when
+  // asked for.
+  models::Pose<double> CvodeStep(const models::Pose<double>& q, const models::Twist<double>& twist,
+                                 bool with_jacobian, double* t) const;
 
   std::shared_ptr<const models::ClosedLoop<double>> loop_;
   ControllerKind controller_kind_ = ControllerKind::kMlp;
   IntegratorKind integrator_kind_ = IntegratorKind::kEuler;
+  const models::CvodeIntegrator* cvode_ = nullptr;  // for kCvode: the loop's integrator
   models::MlpStructure mlp_;   // for kMlp
   int inputs_ = 0;             // m
   int hidden_ = 0;             // h

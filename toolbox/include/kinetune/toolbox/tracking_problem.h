@@ -50,12 +50,14 @@ class TrackingProblem final : public solvers::Problem {
   double Evaluate(std::span<const double> x) const override;
 
   /// True when every case's controller and integrator have exact derivatives (the MLP and
-  /// Kanayama; euler and exact_zoh). GradientUnsupportedReason() says why not otherwise.
+  /// Kanayama; euler, exact_zoh and, built with SUNDIALS, cvode: CVODES sensitivities per
+  /// sample). GradientUnsupportedReason() says why not otherwise.
   bool HasGradient() const override { return derivatives_supported_; }
   const std::string& GradientUnsupportedReason() const { return unsupported_reason_; }
   /// J, bit-identical to Evaluate(x), and its exact gradient (reverse pass, about 2-3
-  /// rollouts per case). Thread-safe; allocation-free once the calling thread's workspace has
-  /// grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
+  /// rollouts per case; with cvode one sensitivity solve per sample, see bench/cvode_bench).
+  /// Thread-safe; allocation-free once the calling thread's workspace (and, with cvode, the
+  /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
   /// is not finite, returns +infinity with the gradient zeroed. Throws std::invalid_argument on
   /// wrong sizes and std::logic_error when !HasGradient().
   double EvaluateWithGradient(std::span<const double> x,
