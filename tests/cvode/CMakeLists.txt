@@ -19,3 +19,16 @@ target_include_directories(cvode_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
 
 # Its own binary: it replaces malloc to count the allocations SUNDIALS (C) would make.
 kinetune_add_test_binary(cvode_allocation_test cvode_allocation_test.cc)
+
+# "Design on cvode": the shipped example designs whose case runs on the continuous robot with a
+# gradient solver (exact continuous-time derivatives), end to end through `kinetune design` on a
+# tiny budget. They need the CLI and the gradient adapters it links.
+if(TARGET kinetune AND TARGET kinetune::solvers_ceres AND TARGET kinetune::solvers_ipopt)
+  foreach(design paper-circle-cvode-ceres paper-circle-cvode-ipopt paper-lemniscate-cvode-ceres)
+    add_test(NAME example.kinetune_design.${design}
+             COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
+                     -DCONFIG=${PROJECT_SOURCE_DIR}/examples/designs/${design}.json
+                     -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${design} -DBUDGET=300
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/design_smoke_check.cmake)
+  endforeach()
+endif()
