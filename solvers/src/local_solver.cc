@@ -9,7 +9,7 @@ namespace kinetune::solvers {
 
 TerminationReason LocalTermination(LocalOutcome outcome, bool improved) {
   switch (outcome) {
-    case LocalOutcome::kConverged: return TerminationReason::kMaxIterations;
+    case LocalOutcome::kConverged: return TerminationReason::kConverged;
     case LocalOutcome::kStalled:
       return improved ? TerminationReason::kMaxIterations : TerminationReason::kProblemError;
     case LocalOutcome::kIterationLimit: return TerminationReason::kMaxIterations;

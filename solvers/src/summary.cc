@@ -11,6 +11,7 @@ std::string_view TerminationReasonName(TerminationReason reason) {
     case TerminationReason::kBudgetExhausted: return "budget_exhausted";
     case TerminationReason::kMaxIterations: return "max_iterations";
     case TerminationReason::kTargetReached: return "target_reached";
+    case TerminationReason::kConverged: return "converged";
     case TerminationReason::kTimeLimit: return "time_limit";
     case TerminationReason::kUserStop: return "user_stop";
     case TerminationReason::kInvalidOptions: return "invalid_options";

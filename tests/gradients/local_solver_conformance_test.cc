@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "kinetune/solvers/observers.h"
+#include "kinetune/solvers/registry.h"
 #include "least_squares_problems.h"
 #ifdef KINETUNE_TEST_WITH_CERES
 #include "kinetune/solvers/ceres_solver.h"
@@ -34,6 +35,7 @@ struct CeresTraits {
   static void SetStarts(Options& o, int n) { o.starts = n; }
   static void Invalidate(Options& o) { o.function_tolerance = -1.0; }
   static constexpr const char* kBadField = "function_tolerance";
+  static constexpr const char* kRegistryName = "ceres";
   static constexpr const char* kCapability = "residuals";
   // Without residuals Ceres cannot run.
   static ChainedRosenbrock WithoutCapability(int n) { return ChainedRosenbrock(n, -2, 2, false, true); }
@@ -51,6 +53,7 @@ struct IpoptTraits {
   static void SetStarts(Options& o, int n) { o.starts = n; }
   static void Invalidate(Options& o) { o.tolerance = -1.0; }
   static constexpr const char* kBadField = "tolerance";
+  static constexpr const char* kRegistryName = "ipopt";
   static constexpr const char* kCapability = "gradient";
   static ChainedRosenbrock WithoutCapability(int n) { return ChainedRosenbrock(n, -2, 2, true, false); }
   // An Ipopt iteration may backtrack through many line-search trials.
@@ -98,8 +101,10 @@ TYPED_TEST(LocalSolverConformance, ConvergesOnRosenbrock10FromAFixedStart) {
   ASSERT_TRUE(s.Ok()) << s.message;
   EXPECT_LT(s.best_f, 1e-12) << s.message;
   for (double v : s.best_x) EXPECT_NEAR(v, 1.0, 1e-5);
-  // Converged: the local solver's natural end (no "converged" reason in the framework yet).
-  EXPECT_EQ(s.termination, TerminationReason::kMaxIterations) << s.message;
+  // Converged by the library's own tolerances: kConverged, a natural end, not a failure.
+  EXPECT_EQ(s.termination, TerminationReason::kConverged) << s.message;
+  EXPECT_EQ(TerminationReasonName(s.termination), "converged");
+  EXPECT_FALSE(IsFailure(s.termination));
   EXPECT_NE(s.message.find("converged"), std::string::npos) << s.message;
   EXPECT_EQ(s.counters.at("converged"), 1);
   EXPECT_EQ(s.initial_f, problem.Evaluate(RosenbrockStart(10)));
@@ -233,6 +238,40 @@ TYPED_TEST(LocalSolverConformance, InvalidOptionsGiveAFailureSummaryNamingTheFie
   EXPECT_EQ(problem.Total(), 0);
 }
 
+TYPED_TEST(LocalSolverConformance, RegistryOptionErrorsNameTheFieldAndNothingRuns) {
+  std::string error;
+  EXPECT_EQ(MakeSolver(TypeParam::kRegistryName, {{"no_such_option", 1.0}}, &error), nullptr);
+  EXPECT_NE(error.find("no_such_option"), std::string::npos) << error;
+  error.clear();
+  EXPECT_EQ(MakeSolver(TypeParam::kRegistryName, {{TypeParam::kBadField, -1.0}}, &error),
+            nullptr);
+  EXPECT_NE(error.find(TypeParam::kBadField), std::string::npos) << error;
+  error.clear();
+  EXPECT_EQ(MakeSolver(TypeParam::kRegistryName, {{"starts", std::string("many")}}, &error),
+            nullptr);
+  EXPECT_NE(error.find("starts"), std::string::npos) << error;
+}
+
+TYPED_TEST(LocalSolverConformance, InvalidBoundsAndStartsAreRejected) {
+  for (const ChainedRosenbrock& p :
+       {ChainedRosenbrock(3, 1.0, -1.0), ChainedRosenbrock(3, -1.0, INFINITY)}) {
+    const Spy spy(p);
+    const Summary s = TypeParam::Make(TypeParam::Defaults())->Minimize(spy);
+    EXPECT_EQ(s.termination, TerminationReason::kInvalidProblem) << s.message;
+    EXPECT_FALSE(s.message.empty());
+    EXPECT_EQ(spy.Total(), 0);
+  }
+  const ChainedRosenbrock problem(3);
+  const auto solver = TypeParam::Make(TypeParam::Defaults());
+  for (const std::vector<double>& x0 : {std::vector<double>{1.0, 1.0},
+                                         std::vector<double>{1.0, 1.0, 5.0},
+                                         std::vector<double>{1.0, NAN, 1.0}}) {
+    const Summary s = solver->Minimize(problem, Start::Point(x0));
+    EXPECT_EQ(s.termination, TerminationReason::kInvalidStart) << s.message;
+    EXPECT_EQ(s.evaluations, 0);
+  }
+}
+
 TYPED_TEST(LocalSolverConformance, MissingCapabilityIsAClearError) {
   const ChainedRosenbrock problem = TypeParam::WithoutCapability(4);
   const Summary s = TypeParam::Make(TypeParam::Defaults())->Minimize(problem);
@@ -276,10 +315,20 @@ TYPED_TEST(LocalSolverConformance, SampledStartsFollowTheSeedAndRunsAreDetermini
   const Summary a = TypeParam::Make(o)->Minimize(problem);
   const Summary b = TypeParam::Make(o)->Minimize(problem);
   ASSERT_TRUE(a.Ok()) << a.message;
+  // The same seed gives the same Summary, field by field (wall times aside).
   EXPECT_EQ(a.best_x, b.best_x);
   EXPECT_EQ(a.best_f, b.best_f);
+  EXPECT_EQ(a.initial_f, b.initial_f);
   EXPECT_EQ(a.evaluations, b.evaluations);
-  EXPECT_EQ(a.history.size(), b.history.size());
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.termination, b.termination);
+  EXPECT_EQ(a.message, b.message);
+  EXPECT_EQ(a.counters, b.counters);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < a.history.size(); ++i) {
+    EXPECT_EQ(a.history[i].best_f, b.history[i].best_f);
+    EXPECT_EQ(a.history[i].evaluations, b.history[i].evaluations);
+  }
   o.seed = 8;
   const Summary c = TypeParam::Make(o)->Minimize(problem);
   EXPECT_NE(a.initial_f, c.initial_f);  // another sampled start

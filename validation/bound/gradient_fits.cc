@@ -29,8 +29,8 @@ struct Spec {
   kinetune::solvers::OptionMap options;
 };
 
-// "converged 1, stalled 0": the local runs' own ends, summed over stages (the termination
-// reason of a converged local solver is max_iterations: the framework has no "converged").
+// "converged 1, stalled 0": the local runs' own ends, summed over stages (a multi-start or a
+// composite reports its own termination, not each local run's).
 std::string LocalEnds(const kinetune::solvers::Summary& s) {
   std::int64_t converged = 0;
   std::int64_t stalled = 0;

@@ -48,11 +48,11 @@ enum class LocalOutcome {
   kInvalidOptions,  ///< the library rejected its options
 };
 
-/// The termination reason of an outcome. The framework has no "converged" reason (yet): a
-/// converged or stalled run ends with kMaxIterations, the local solver's natural end, and the
-/// counters "converged" / "stalled" say which (kTargetReached is kept for target_f, so that a
-/// study counting targets reached is not misled). A stall that did not improve on the start is
-/// a failure (kProblemError).
+/// The termination reason of an outcome: a converged run ends with kConverged (kTargetReached
+/// is kept for target_f, so that a study counting targets reached is not misled); a stalled run
+/// that improved on its start ends with kMaxIterations, the local solver's natural end, and the
+/// counters "converged" / "stalled" say which outcome it was. A stall that did not improve on
+/// the start is a failure (kProblemError).
 TerminationReason LocalTermination(LocalOutcome outcome, bool improved);
 
 /// One local run inside Solver::Run. Not thread-safe: the library must call back on the thread

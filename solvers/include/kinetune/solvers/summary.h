@@ -14,6 +14,10 @@ enum class TerminationReason {
   kBudgetExhausted,  ///< max_evaluations reached.
   kMaxIterations,    ///< max_iterations reached.
   kTargetReached,    ///< best_f <= target_f.
+  /// A local (gradient-based) solver met one of its own convergence tolerances (Ceres'
+  /// CONVERGENCE, Ipopt's Solve_Succeeded / Solved_To_Acceptable_Level): a natural end, not a
+  /// failure, and distinct from kTargetReached (kept for target_f).
+  kConverged,
   kTimeLimit,        ///< time_limit_s reached.
   kUserStop,         ///< an observer returned ObserverAction::kStop.
   kInvalidOptions,   ///< options failed IsValid(); nothing was evaluated.

@@ -66,9 +66,8 @@ struct CeresOptions : SolverOptions {
 };
 
 /// Ceres' summary is mapped into the Summary (LocalOutcome, local_solver.h): CONVERGENCE (a
-/// tolerance met) ends with kMaxIterations, the message "converged (ceres CONVERGENCE): ..." and
-/// counter "converged" = 1 (the framework has no "converged" reason yet, and kTargetReached
-/// stays reserved for target_f); NO_CONVERGENCE with kMaxIterations or kTimeLimit; FAILURE after
+/// tolerance met) ends with kConverged, the message "converged (ceres CONVERGENCE): ..." and
+/// counter "converged" = 1 (kTargetReached stays reserved for target_f); NO_CONVERGENCE with kMaxIterations or kTimeLimit; FAILURE after
 /// consecutive invalid steps (trial points with non-finite residuals) is a stall ("stalled" = 1:
 /// kMaxIterations if the run improved on its start, kProblemError otherwise); any other FAILURE
 /// (e.g. residuals not finite at the start although the objective is) gives kProblemError with
