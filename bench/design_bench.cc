@@ -3,6 +3,8 @@
 // each paper case, serial and with the population evaluated on 2 threads. Target: < 0.5 s wall
 // per design on one core. Prints the median and the best of R repetitions (timing on shared
 // machines is noisy), and checks that the 2-thread run gives the serial run's J bit for bit.
+// Then the throughput of independent designs (seeds 1 and 2, as a study or a validation
+// program runs them): both one after the other on one core, and both at once on 2 threads.
 //
 //   design_bench [REPETITIONS=5] [PRESET=paper]
 
@@ -13,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "kinetune/toolbox/design.h"
@@ -32,6 +35,42 @@ struct Timing {
   long long evaluations = 0;
   double J = 0;
 };
+
+kinetune::toolbox::DesignConfig SerialDesign(const std::string& case_name,
+                                             const std::string& preset, int seed) {
+  using namespace kinetune;
+  toolbox::DesignConfig design;
+  design.name = case_name + "-bench";
+  design.cases = {{toolbox::PresetCase(case_name), 1.0}};
+  design.solver = "cfa_abc";
+  design.solver_options = {{"preset", preset}, {"parallel", false}};
+  design.seed = seed;
+  return design;
+}
+
+// Median wall time of two independent serial designs (seeds 1, 2), run one after the other
+// (concurrent = false) or on two threads at once.
+double MeasurePair(const std::string& case_name, const std::string& preset, bool concurrent,
+                   int repetitions) {
+  const auto first = SerialDesign(case_name, preset, 1);
+  const auto second = SerialDesign(case_name, preset, 2);
+  std::vector<double> walls;
+  for (int r = 0; r < repetitions; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    if (concurrent) {
+      std::thread other([&] { kinetune::toolbox::RunDesign(second); });
+      kinetune::toolbox::RunDesign(first);
+      other.join();
+    } else {
+      kinetune::toolbox::RunDesign(first);
+      kinetune::toolbox::RunDesign(second);
+    }
+    walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                        .count());
+  }
+  std::sort(walls.begin(), walls.end());
+  return walls[walls.size() / 2];
+}
 
 Timing Measure(const std::string& case_name, const std::string& preset, bool parallel,
                int repetitions) {
@@ -86,5 +125,15 @@ int main(int argc, char** argv) {
   }
   std::printf("\n2 threads reproduce the serial design bit for bit: %s\n",
               identical ? "yes" : "NO");
+
+  std::printf("\nTwo independent designs (seeds 1 and 2), median wall time of %d\n\n",
+              repetitions);
+  std::printf("%-17s %16s %16s %9s\n", "case", "one after one s", "both at once s", "speed-up");
+  for (const std::string case_name : {"paper-circle", "paper-lemniscate"}) {
+    const double sequential = MeasurePair(case_name, preset, false, repetitions);
+    const double concurrent = MeasurePair(case_name, preset, true, repetitions);
+    std::printf("%-17s %16.3f %16.3f %9.2f\n", case_name.c_str(), sequential, concurrent,
+                sequential / concurrent);
+  }
   return identical ? 0 : 1;
 }

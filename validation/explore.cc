@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "kinetune/solvers/benchmarks.h"
+#include "kinetune/toolbox/statistics.h"
 #include "baselines.h"
 #include "study.h"
 
@@ -35,6 +36,21 @@ kv::NamedProblem ProblemByName(const std::string& name) {
   }
   throw std::invalid_argument("problem '" + name +
                               "': expected circle, lemniscate or BENCHMARK-N (" + error + ")");
+}
+
+std::vector<double> BestValues(const std::vector<kv::RunRecord>& records, int variant,
+                               int problem) {
+  std::vector<double> f;
+  for (const kv::RunRecord* r : kv::Cell(records, variant, problem)) f.push_back(r->best_f);
+  return f;
+}
+
+// Two-sided rank-sum p of the variant's best J against the first variant's, same problem.
+std::string RankSumP(const std::vector<kv::RunRecord>& records, int variant, int problem) {
+  const auto a = BestValues(records, variant, problem);
+  const auto b = BestValues(records, 0, problem);
+  if (a.empty() || b.empty()) return "-";
+  return kv::Fmt(kinetune::toolbox::RankSumTest(a, b).p_value, 2);
 }
 
 }  // namespace
@@ -94,6 +110,8 @@ int main(int argc, char** argv) {
       header.push_back("q1..q3");
       header.push_back("best..worst");
       if (fail_above > 0) header.push_back("runs > " + kv::Fmt(fail_above));
+      // Whether a variant differs from the first one by more than the seed-to-seed spread.
+      if (variants.size() > 1) header.push_back("p vs " + variants.front().label);
     }
     header.push_back("evals");
     kv::Table table(header);
@@ -110,6 +128,7 @@ int main(int argc, char** argv) {
           for (const kv::RunRecord* r : kv::Cell(records, v, p)) above += r->best_f > fail_above;
           row.push_back(std::to_string(above) + " / " + std::to_string(s.count));
         }
+        if (variants.size() > 1) row.push_back(v == 0 ? "" : RankSumP(records, v, p));
         evals = std::max(evals, s.median_evaluations);
       }
       row.push_back(kv::Fmt(evals, 5));
