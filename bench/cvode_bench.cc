@@ -3,7 +3,10 @@
 // ratio, with the gentle test weights and with weights drawn in the box (what a design
 // evaluates). Also the setup cost of a CVODE workspace, a rollout that pays it every time (what
 // reusing the solver memory saves), and one sample from one and from two threads sharing one
-// integrator (the workspace pool's cost).
+// integrator (the workspace pool's cost). And the exact continuous-time gradient
+// (TrackingProblem::EvaluateWithGradient on cvode: the reverse pass through CVODES step
+// Jacobians) and residual Jacobian (forward sensitivities, what Ceres asks for) against one cvode
+// rollout and against the same derivatives on euler.
 //   build/bench/cvode_bench [--benchmark_filter=...]
 // The ratios are printed after the table.
 
@@ -121,6 +124,40 @@ BENCHMARK_CAPTURE(BM_Rollout, lemniscate_box_euler, "paper-lemniscate", "euler",
 BENCHMARK_CAPTURE(BM_Rollout, lemniscate_box_cvode, "paper-lemniscate", "cvode", true)
     ->Unit(benchmark::kMillisecond);
 
+// One exact gradient of J (reverse pass) or one residual Jacobian (3N x 189, forward
+// sensitivities), with the gentle weights; after warm-up, so allocation-free.
+void BM_Gradient(benchmark::State& state, const std::string& case_name,
+                 const std::string& integrator, bool jacobian) {
+  const TrackingProblem problem = MakeProblem(case_name, integrator);
+  const std::vector<double> w = Weights();
+  std::vector<double> g(w.size());
+  std::vector<double> r(problem.NumResiduals());
+  std::vector<double> jac(r.size() * w.size());
+  auto once = [&] {
+    if (jacobian) {
+      benchmark::DoNotOptimize(problem.EvaluateResiduals(w, r, jac));
+    } else {
+      benchmark::DoNotOptimize(problem.EvaluateWithGradient(w, g));
+    }
+  };
+  once();  // warm-up: the thread's tape and the sensitivity workspace
+  for (auto _ : state) {
+    once();
+    benchmark::ClobberMemory();
+  }
+  SetStepCounter(state, PresetCase(case_name).timing.horizon);
+}
+
+BENCHMARK_CAPTURE(BM_Gradient, circle_euler, "paper-circle", "euler", false);
+BENCHMARK_CAPTURE(BM_Gradient, circle_cvode, "paper-circle", "cvode", false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Gradient, lemniscate_euler, "paper-lemniscate", "euler", false);
+BENCHMARK_CAPTURE(BM_Gradient, lemniscate_cvode, "paper-lemniscate", "cvode", false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Gradient, circle_euler_jacobian, "paper-circle", "euler", true);
+BENCHMARK_CAPTURE(BM_Gradient, circle_cvode_jacobian, "paper-circle", "cvode", true)
+    ->Unit(benchmark::kMillisecond);
+
 // What one CVODE workspace costs to set up (SUNContext, vector, CVODE memory, solver).
 void BM_CvodeSetup(benchmark::State& state) {
   for (auto _ : state) {
@@ -220,6 +257,34 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (sample > 0 && with_jacobian > 0) {
       std::printf("  one sample with its CVODES Jacobian / without = %.2f\n",
                   with_jacobian / sample);
+    }
+    std::printf("\nThe exact gradient (CPU time):\n");
+    for (const std::string c : {"circle", "lemniscate"}) {
+      const double cvode_rollout = Find("BM_Rollout/" + c + "_cvode");
+      const double euler_rollout = Find("BM_Rollout/" + c + "_euler");
+      const double cvode_gradient = Find("BM_Gradient/" + c + "_cvode");
+      const double euler_gradient = Find("BM_Gradient/" + c + "_euler");
+      if (cvode_gradient > 0 && cvode_rollout > 0) {
+        std::printf("  %-10s cvode gradient = %.4g ms = %.2f cvode rollouts", c.c_str(),
+                    cvode_gradient * 1e3, cvode_gradient / cvode_rollout);
+        if (euler_gradient > 0) {
+          std::printf(" = %.0f euler gradients", cvode_gradient / euler_gradient);
+        }
+        std::printf("\n");
+      }
+      if (euler_gradient > 0 && euler_rollout > 0) {
+        std::printf("  %-10s euler gradient = %.4g us = %.2f euler rollouts\n", c.c_str(),
+                    euler_gradient * 1e6, euler_gradient / euler_rollout);
+      }
+    }
+    const double cvode_jacobian = Find("BM_Gradient/circle_cvode_jacobian");
+    const double euler_jacobian = Find("BM_Gradient/circle_euler_jacobian");
+    const double cvode_rollout = Find("BM_Rollout/circle_cvode");
+    if (cvode_jacobian > 0 && cvode_rollout > 0) {
+      std::printf("  circle     cvode residual Jacobian (378 x 189) = %.4g ms = %.2f cvode rollouts",
+                  cvode_jacobian * 1e3, cvode_jacobian / cvode_rollout);
+      if (euler_jacobian > 0) std::printf(" = %.0f euler ones", cvode_jacobian / euler_jacobian);
+      std::printf("\n");
     }
   }
 
