@@ -26,7 +26,7 @@ target_link_libraries(kinetune_solvers PUBLIC Eigen3::Eigen Threads::Threads
                       PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
 
 # Optional gradient-based adapters, each its own library registering itself by name.
-foreach(adapter ceres ipopt)
+foreach(adapter ceres ipopt pagmo)
   string(TOUPPER ${adapter} adapter_upper)
   if(KINETUNE_WITH_${adapter_upper} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${adapter}/CMakeLists.txt)
     add_subdirectory(${adapter})

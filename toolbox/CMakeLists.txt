@@ -40,7 +40,7 @@ target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_w
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The gradient-based solvers join the CLI's registry when they were built.
-foreach(adapter ceres ipopt)
+foreach(adapter ceres ipopt pagmo)
   if(TARGET kinetune::solvers_${adapter})
     string(TOUPPER ${adapter} adapter_upper)
     target_link_libraries(kinetune PRIVATE kinetune::solvers_${adapter})

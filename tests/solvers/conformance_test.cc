@@ -34,6 +34,11 @@ class SolverConformance : public ::testing::Test {
   }
 };
 
+// Another component may run this suite for its own solvers: it defines
+// KINETUNE_CONFORMANCE_TYPES as a header declaring SolverTypes and TraitsNames (tests/pagmo).
+#ifdef KINETUNE_CONFORMANCE_TYPES
+#include KINETUNE_CONFORMANCE_TYPES
+#else
 using SolverTypes =
     ::testing::Types<testing::FireflyTraits<false, false>, testing::FireflyTraits<false, true>,
                      testing::FireflyTraits<true, false>, testing::FireflyTraits<true, true>,
@@ -50,6 +55,7 @@ class TraitsNames {
     return names[i];
   }
 };
+#endif
 TYPED_TEST_SUITE(SolverConformance, SolverTypes, TraitsNames);
 
 TYPED_TEST(SolverConformance, EveryEvaluatedPointStaysInTheBox) {

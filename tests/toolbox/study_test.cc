@@ -186,7 +186,7 @@ TEST_F(StudyTest, ReportHasTablesAndFigures) {
 namespace kinetune::toolbox {
 namespace {
 
-// Every shipped study reads; those that name optional solvers (ceres, ipopt) or integrators
+// Every shipped study reads; those that name optional solvers (ceres, ipopt, pagmo_*) or integrators
 // (cvode) may fail only because this test binary has them not linked in.
 TEST(ShippedStudies, AllParse) {
   const std::filesystem::path dir = std::filesystem::path(KINETUNE_SOURCE_DIR) / "examples/studies";
@@ -201,6 +201,7 @@ TEST(ShippedStudies, AllParse) {
       const std::string message = e.what();
       EXPECT_TRUE(message.find("unknown solver 'ceres'") != std::string::npos ||
                   message.find("unknown solver 'ipopt'") != std::string::npos ||
+                  message.find("unknown solver 'pagmo_") != std::string::npos ||
                   message.find("\"cvode\"") != std::string::npos)
           << entry.path() << ": " << message;
     }

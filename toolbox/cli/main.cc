@@ -31,6 +31,9 @@
 #ifdef KINETUNE_CLI_WITH_IPOPT
 #include "kinetune/solvers/ipopt_solver.h"
 #endif
+#ifdef KINETUNE_CLI_WITH_PAGMO
+#include "kinetune/solvers/pagmo_solvers.h"
+#endif
 #include "study_commands.h"
 #include "kinetune/toolbox/atomic_file.h"
 #include "kinetune/toolbox/case_builder.h"
@@ -273,6 +276,9 @@ int main(int argc, char** argv) {
 #endif
 #ifdef KINETUNE_CLI_WITH_IPOPT
   kinetune::solvers::RegisterIpoptSolvers();
+#endif
+#ifdef KINETUNE_CLI_WITH_PAGMO
+  kinetune::solvers::RegisterPagmoSolvers();
 #endif
   CLI::App app{"kinetune: design and evaluate kinematic controllers for differential-drive "
                "robots (version " + std::string(kinetune::kVersion) + ")"};

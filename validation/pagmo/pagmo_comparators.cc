@@ -1,0 +1,131 @@
+// pagmo_comparators: the algorithms the field already trusts, as pagmo2 implements them (de,
+// sade, pso, cmaes, sga, xnes, bee_colony; pagmo's defaults, population 20), beside kinetune's
+// CFA-ABC (kinetune preset) on both paper cases at equal evaluations.
+//
+//   build/validation/pagmo/pagmo_comparators [--seeds 15] [--threads 2] [--evaluations 44000]
+//                                            [--cmaes-seeds 15]
+//
+// pagmo's cmaes costs about a minute of CPU per 44,000-evaluation run at n = 189 (docs/pagmo.md),
+// so its seeds can be fewer (the table says how many). Run with
+// GLIBC_TUNABLES=glibc.malloc.mmap_threshold=67108864:glibc.malloc.trim_threshold=268435456 to
+// cut that by about half (same results); the results file records the variable.
+//
+// Writes pagmo-comparators.md and pagmo-comparators.csv.
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "kinetune/solvers/pagmo_solvers.h"
+#include "kinetune/toolbox/statistics.h"
+#include "study.h"
+
+namespace kv = kinetune::validation;
+using kinetune::solvers::OptionMap;
+
+int main(int argc, char** argv) {
+  CLI::App app{"pagmo's population methods beside CFA-ABC at equal evaluations"};
+  int num_seeds = 15;
+  int cmaes_seeds = 15;
+  int threads = 2;
+  double evaluations = 44000;
+  std::string out_dir = kv::DefaultResultsDir();
+  app.add_option("--seeds", num_seeds, "seeds 1..N");
+  app.add_option("--threads", threads, "worker threads (runs in parallel)");
+  app.add_option("--evaluations", evaluations, "objective evaluations per run");
+  app.add_option("--cmaes-seeds", cmaes_seeds, "seeds 1..N for pagmo_cmaes (slow at n = 189)");
+  app.add_option("--out-dir", out_dir,
+                 "where pagmo-comparators.md and pagmo-comparators.csv are written");
+  CLI11_PARSE(app, argc, argv);
+  kinetune::solvers::RegisterPagmoSolvers();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    auto budget = [&](OptionMap m) {
+      m["max_evaluations"] = evaluations;
+      m["max_iterations"] = 0.0;
+      return m;
+    };
+    const std::vector<kv::Variant> variants = {
+        {"CFA-ABC kinetune", "cfa_abc", budget({{"preset", std::string("kinetune")}}),
+         "kinetune's enhanced preset"},
+        {"pagmo_de", "pagmo_de", budget({}), "rand/1/exp, F 0.8, CR 0.9"},
+        {"pagmo_sade", "pagmo_sade", budget({}), "rand/1/exp, jDE adaptation"},
+        {"pagmo_pso", "pagmo_pso", budget({}), "constriction (variant 5), lbest 4"},
+        {"pagmo_cmaes", "pagmo_cmaes", budget({}), "sigma0 0.5, automatic rates, clipped"},
+        {"pagmo_sga", "pagmo_sga", budget({}),
+         "exponential crossover 0.9, polynomial mutation 0.02, tournament 2"},
+        {"pagmo_xnes", "pagmo_xnes", budget({}), "automatic rates, clipped"},
+        {"pagmo_abc", "pagmo_abc", budget({}), "bee_colony, limit 20"},
+    };
+    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
+    const auto seeds = kv::Seeds(num_seeds);
+    // cmaes on its own grid (its own seed count); records renumbered to the full variant list.
+    const int cmaes = 4;
+    std::vector<kv::Variant> others;
+    for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+      if (v != cmaes) others.push_back(variants[v]);
+    }
+    std::vector<kv::RunRecord> records = kv::RunGrid(others, problems, seeds, {threads, true});
+    for (kv::RunRecord& r : records) r.variant += r.variant >= cmaes ? 1 : 0;
+    for (kv::RunRecord r :
+         kv::RunGrid({variants[cmaes]}, problems, kv::Seeds(cmaes_seeds), {threads, true})) {
+      r.variant = cmaes;
+      records.push_back(r);
+    }
+    const double total_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    std::ostringstream md;
+    md << kv::HeaderMarkdown(
+        "pagmo's population methods beside CFA-ABC at " + kv::Fmt(evaluations, 5) + " evaluations",
+        std::span<char*>(argv, argc), seeds, threads);
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    md << "- pagmo_cmaes seeds: " << cmaes_seeds << " (1.." << cmaes_seeds << "); GLIBC_TUNABLES: "
+       << (tunables != nullptr ? std::string("`") + tunables + "`" : std::string("not set"))
+       << "\n\n";
+    md << "Every pagmo solver with pagmo's default parameters and a population of 20, "
+          "evaluations counted by kinetune (docs/pagmo.md). p: two-sided rank-sum test of each "
+          "row against CFA-ABC kinetune (Holm over the rows of a case); A12 < 0.5: the row "
+          "tends to be better than CFA-ABC kinetune. Wall time: median seconds per run on this "
+          "shared machine (it includes each algorithm's own overhead, e.g. cmaes' 189 x 189 "
+          "covariance updates).\n\n";
+    kv::Table t({"case", "solver", "seeds", "median J", "q1..q3", "best..worst", "p vs CFA-ABC",
+                 "A12 vs CFA-ABC", "evaluations (max)", "median wall s", "note"});
+    for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
+      auto values = [&](int v) {
+        std::vector<double> out;
+        for (const kv::RunRecord* r : kv::Cell(records, v, p)) out.push_back(r->best_f);
+        return out;
+      };
+      const std::vector<double> reference = values(0);
+      std::vector<double> pv;
+      for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+        pv.push_back(v == 0 ? 1.0 : kinetune::toolbox::RankSumTest(values(v), reference).p_value);
+      }
+      const std::vector<double> holm = kinetune::toolbox::HolmAdjust(pv);
+      for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
+        const kv::Stats st = kv::Summarize(kv::Cell(records, v, p));
+        t.AddRow(
+            {problems[p].name, variants[v].label, kv::Fmt(st.median, 4),
+             kv::Fmt(st.q1, 4) + ".." + kv::Fmt(st.q3, 4),
+             kv::Fmt(st.best, 4) + ".." + kv::Fmt(st.worst, 4), v == 0 ? "-" : kv::Fmt(holm[v], 2),
+             v == 0 ? "-" : kv::Fmt(kinetune::toolbox::VarghaDelaneyA12(values(v), reference), 2),
+             kv::Fmt(st.max_evaluations, 5), kv::Fmt(st.median_wall_s, 3), variants[v].note});
+      }
+    }
+    md << t.Markdown() << "\n";
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+       << " worker threads.\n\n";
+    md << kv::SettingsMarkdown(variants);
+    kv::WriteResult(out_dir, "pagmo-comparators.md", md.str());
+    kv::WriteResult(out_dir, "pagmo-comparators.csv", kv::RunsCsv(records, variants, problems));
+    std::cout << t.Markdown();
+  } catch (const std::exception& e) {
+    std::cerr << "pagmo_comparators: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
