@@ -22,3 +22,25 @@ if(TARGET kinetune::solvers_ipopt)
 endif()
 target_compile_definitions(gradient_fits PRIVATE
   KINETUNE_VALIDATION_RESULTS_DIR="${PROJECT_SOURCE_DIR}/validation/results")
+
+# The issue-4 comparison (15 seeds, both cases, the bound's gaps, a convergence plot) and the
+# generalisation study, on the shared validation machinery (validation/study.h).
+foreach(program gradient_comparison generalisation)
+  add_executable(${program} ${program}.cc)
+  target_link_libraries(${program} PRIVATE kinetune_validation_study CLI11::CLI11
+                        kinetune::solvers_ceres kinetune::solvers_ipopt kinetune_warnings)
+  target_compile_definitions(${program} PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# Smoke tests: tiny budgets, writing to the build tree, so that neither program rots.
+if(BUILD_TESTING)
+  set(bound_smoke_dir ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+  add_test(NAME validation.gradient_comparison_smoke
+           COMMAND gradient_comparison --seeds 1 --threads 2 --max-iterations 3 --multi-starts 2
+                   --bound-starts 1 --no-plot --out-dir ${bound_smoke_dir})
+  add_test(NAME validation.generalisation_smoke
+           COMMAND generalisation --seeds 1 --threads 2 --evaluations 300 --ceres-iterations 3
+                   --out-dir ${bound_smoke_dir})
+  set_tests_properties(validation.gradient_comparison_smoke validation.generalisation_smoke
+                       PROPERTIES LABELS validation)
+endif()
