@@ -15,6 +15,12 @@ endif()
 
 add_executable(cvode_study cvode_study.cc)
 target_link_libraries(cvode_study PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
+# The gradient designs (cfa_abc_then_ceres, on euler and on cvode) need the Ceres adapter;
+# without it the study runs the derivative-free designs only and says so.
+if(TARGET kinetune::solvers_ceres)
+  target_link_libraries(cvode_study PRIVATE kinetune::solvers_ceres)
+  target_compile_definitions(cvode_study PRIVATE KINETUNE_CVODE_STUDY_WITH_CERES)
+endif()
 # C++20 stated here too: a parent project that adds this folder may not set CMAKE_CXX_STANDARD.
 target_compile_features(cvode_study PRIVATE cxx_std_20)
 get_filename_component(_kinetune_results_dir "${CMAKE_CURRENT_SOURCE_DIR}/../results" ABSOLUTE)

@@ -2,15 +2,17 @@
 // the controller designed on the paper's forward-Euler model (eq. 17-19) drives the
 // continuous-time unicycle (eq. 11-13) with its control held over each 0.5 s sample?
 //
-//   cvode_study [--results-dir DIR] [--seeds N] [--cvode-design-seeds M] [--quick]
+//   cvode_study [--results-dir DIR] [--seeds N] [--cvode-design-seeds M]
+//               [--gradient-seeds G] [--cvode-gradient-seeds H] [--quick]
 //
 // Writes to DIR (default: the source tree's validation/results):
 //   cvode-agreement.md       CVODE against the exact zero-order-hold arc (single samples and
 //                            whole closed-loop rollouts).
 //   cvode-headline.md        J_euler (the model) against J_cvode (the continuous robot) for the
-//                            Kanayama baseline and CFA-ABC designs made on the Euler model and on
-//                            the continuous model, both paper cases; the designs' weights in
-//                            cvode-designs/.
+//                            Kanayama baseline, CFA-ABC designs and gradient designs (CFA-ABC
+//                            then Ceres, exact derivatives of the model designed on) made on the
+//                            Euler model and on the continuous model, both paper cases; the
+//                            designs' weights in cvode-designs/.
 //   cvode-discretisation.md  Euler's error against CVODE as dt goes 0.5 .. 0.05 s (first order),
 //                            with cvode-discretisation.png (log-log).
 //   cvode-paths-*.png        pose trajectories under euler, exact_zoh and cvode (+ their CSV).
@@ -63,6 +65,8 @@ struct StudyOptions {
   std::string results_dir;
   int seeds = 5;               // CFA-ABC designs per case on euler and on exact_zoh
   int cvode_design_seeds = 3;  // CFA-ABC designs per case on cvode itself (~1 min each)
+  int gradient_seeds = 3;      // CFA-ABC-then-Ceres designs per case on euler
+  int cvode_gradient_seeds = 1;  // CFA-ABC-then-Ceres designs per case on cvode (minutes each)
   std::string gnuplot = "gnuplot";
   std::string command;
 };
@@ -181,8 +185,17 @@ double J(const CaseConfig& base, const std::string& integrator, const std::vecto
 // ---------------------------------------------------------------------------------------------
 // Designs
 
+// The design solvers: the derivative-free CFA-ABC (solver preset "kinetune"), and the gradient
+// hybrid of validation/results/gradient-fits.md (the best gradient solver there): CFA-ABC at
+// the paper's budget, then Ceres from its best point with the exact derivatives of the model
+// designed on (on cvode: CVODES sensitivities).
+const std::string kDerivativeFree = "cfa_abc";
+const std::string kGradient = "cfa_abc_then_ceres";
+constexpr double kCeresIterations = 300;  // as gradient-fits.md
+
 struct Design {
   std::string case_name;
+  std::string solver;       // kDerivativeFree or kGradient
   std::string designed_on;  // integrator the solver saw
   std::uint64_t seed = 0;
   std::vector<double> x;
@@ -195,10 +208,19 @@ struct Design {
   double final_err_euler = kInf, final_err_cvode = kInf;  // |(ex, ey)| at k = N - 1
 };
 
-solvers::OptionMap DesignSolverOptions(std::uint64_t seed) {
+solvers::OptionMap DesignSolverOptions(const std::string& solver, std::uint64_t seed) {
+  if (solver == kGradient) {
+    return {{"seed", static_cast<double>(seed)},
+            {"parallel", false},
+            {"ceres.max_iterations", kCeresIterations}};
+  }
   return {{"preset", std::string("kinetune")},
           {"seed", static_cast<double>(seed)},
           {"parallel", false}};
+}
+
+std::string SolverLabel(const std::string& solver) {
+  return solver == kGradient ? "CFA-ABC then Ceres" : "CFA-ABC";
 }
 
 void Score(Design* d) {
@@ -216,17 +238,24 @@ void Score(Design* d) {
       toolbox::ComputeMetrics(*toolbox::BuildClosedLoop<double>(cc), d->x).final_err_pos;
 }
 
-Design RunDesign(const std::string& case_name, const std::string& on, std::uint64_t seed) {
+Design RunDesign(const std::string& solver_name, const std::string& case_name,
+                 const std::string& on, std::uint64_t seed) {
   CaseConfig c = Case(case_name, "mlp");
   c.integrator = on;
   const TrackingProblem problem(c);
+  if (solver_name == kGradient && !problem.HasGradient()) {
+    throw std::runtime_error(case_name + " on " + on + " has no gradient: " +
+                             problem.GradientUnsupportedReason());
+  }
   std::string error;
-  const auto solver = solvers::MakeSolver("cfa_abc", DesignSolverOptions(seed), &error);
-  if (!solver) throw std::runtime_error("cfa_abc: " + error);
+  const auto solver =
+      solvers::MakeSolver(solver_name, DesignSolverOptions(solver_name, seed), &error);
+  if (!solver) throw std::runtime_error(solver_name + ": " + error);
   const solvers::Summary s = solver->Minimize(problem);
   if (!s.Ok()) throw std::runtime_error("design failed: " + s.BriefReport());
   Design d;
   d.case_name = case_name;
+  d.solver = solver_name;
   d.designed_on = on;
   d.seed = seed;
   d.x = s.best_x;
@@ -235,21 +264,26 @@ Design RunDesign(const std::string& case_name, const std::string& on, std::uint6
   d.wall_s = s.wall_time_s;
   d.termination = std::string(solvers::TerminationReasonName(s.termination));
   Score(&d);
-  std::fprintf(stderr, "  design %s on %-9s seed %llu: J %.5g (%lld evaluations, %.1f s)\n",
-               case_name.c_str(), on.c_str(), static_cast<unsigned long long>(seed), d.best_f,
+  std::fprintf(stderr, "  %s design %s on %-9s seed %llu: J %.5g (%lld evaluations, %.1f s)\n",
+               solver_name.c_str(), case_name.c_str(), on.c_str(),
+               static_cast<unsigned long long>(seed), d.best_f,
                static_cast<long long>(d.evaluations), d.wall_s);
   return d;
 }
 
 // Every option of the design solver as built (the preset spelled out), so that a rerun after
 // the preset changed is seen to be a different experiment.
-std::string SolverSettings() {
+std::string SolverSettings(const std::string& solver_name) {
   std::string error;
-  const auto solver = solvers::MakeSolver("cfa_abc", DesignSolverOptions(1), &error);
-  if (!solver) throw std::runtime_error("cfa_abc: " + error);
+  const auto solver = solvers::MakeSolver(solver_name, DesignSolverOptions(solver_name, 1), &error);
+  if (!solver) throw std::runtime_error(solver_name + ": " + error);
   std::ostringstream md;
-  md << "Solver `cfa_abc` as built from {preset: kinetune, seed: <seed>, parallel: false}; "
-        "every option:\n\n```\n";
+  std::string given;
+  for (const auto& [key, value] : DesignSolverOptions(solver_name, 1)) {
+    given += (given.empty() ? "" : ", ") + key + ": " +
+             (key == "seed" ? std::string("<seed>") : solvers::FormatOptionValue(value));
+  }
+  md << "Solver `" << solver_name << "` as built from {" << given << "}; every option:\n\n```\n";
   for (const auto& [key, value] : solver->GetOptions()) {
     if (key == "seed") continue;
     md << key << " = " << solvers::FormatOptionValue(value) << "\n";
@@ -258,9 +292,17 @@ std::string SolverSettings() {
   return md.str();
 }
 
+bool GradientDesignsAvailable() {
+#ifdef KINETUNE_CVODE_STUDY_WITH_CERES
+  return true;
+#else
+  return false;
+#endif
+}
+
 std::string WeightsText(const Design& d) {
   std::ostringstream os;
-  os << "# CFA-ABC (preset kinetune, seed " << d.seed << ") design of " << d.case_name
+  os << "# " << d.solver << " (seed " << d.seed << ") design of " << d.case_name
      << " on integrator " << d.designed_on << "; J = " << Full(d.best_f) << "; kinetune "
      << kinetune::kVersion << "\n";
   for (double v : d.x) os << Full(v) << "\n";
@@ -614,25 +656,38 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
 int Run(const StudyOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<Design> designs;
-  std::fprintf(stderr, "designs (CFA-ABC, preset kinetune, serial)\n");
+  std::fprintf(stderr, "designs (CFA-ABC, preset kinetune; CFA-ABC then Ceres; serial)\n");
+  const bool gradient = GradientDesignsAvailable();
   for (const std::string& case_name : kCases) {
-    for (int s = 1; s <= o.seeds; ++s) designs.push_back(RunDesign(case_name, "euler", s));
-    for (int s = 1; s <= o.seeds; ++s) designs.push_back(RunDesign(case_name, "exact_zoh", s));
+    for (int s = 1; s <= o.seeds; ++s) {
+      designs.push_back(RunDesign(kDerivativeFree, case_name, "euler", s));
+    }
+    for (int s = 1; s <= o.seeds; ++s) {
+      designs.push_back(RunDesign(kDerivativeFree, case_name, "exact_zoh", s));
+    }
     for (int s = 1; s <= o.cvode_design_seeds; ++s) {
-      designs.push_back(RunDesign(case_name, "cvode", s));
+      designs.push_back(RunDesign(kDerivativeFree, case_name, "cvode", s));
+    }
+    for (int s = 1; gradient && s <= o.gradient_seeds; ++s) {
+      designs.push_back(RunDesign(kGradient, case_name, "euler", s));
+    }
+    for (int s = 1; gradient && s <= o.cvode_gradient_seeds; ++s) {
+      designs.push_back(RunDesign(kGradient, case_name, "cvode", s));
     }
   }
   std::filesystem::create_directories(std::filesystem::path(o.results_dir) / "cvode-designs");
   for (const Design& d : designs) {
     Write(o,
-          "cvode-designs/" + d.case_name + "-on-" + d.designed_on + "-seed" +
-              std::to_string(d.seed) + ".txt",
+          "cvode-designs/" + d.case_name + "-on-" + d.designed_on +
+              (d.solver == kGradient ? "-gradient" : "") + "-seed" + std::to_string(d.seed) +
+              ".txt",
           WeightsText(d));
   }
   const double design_s = Seconds(start);
+  // The CFA-ABC Euler designs: the agreement and discretisation studies' MLP.
   std::vector<Design> euler_designs;
   for (const Design& d : designs) {
-    if (d.designed_on == "euler") euler_designs.push_back(d);
+    if (d.designed_on == "euler" && d.solver == kDerivativeFree) euler_designs.push_back(d);
   }
 
   // ---- agreement
@@ -654,9 +709,39 @@ int Run(const StudyOptions& o) {
         "1/(2N) sum of squared global errors, heading wrapped).\n\n"
      << "Designs: CFA-ABC, solver preset \"kinetune\" (23,000 evaluations), serial, seeds 1.."
      << o.seeds << " on euler and on exact_zoh, seeds 1.." << o.cvode_design_seeds
-     << " on cvode. \"Designed on exact_zoh / cvode\" is designing on the continuous model (both "
+     << " on cvode; and CFA-ABC then Ceres (`" << kGradient
+     << "`: CFA-ABC at the paper's budget, then Ceres with the exact derivatives of the model "
+        "designed on, at most "
+     << kCeresIterations
+     << " iterations; on cvode the derivatives come from CVODES forward sensitivities), seeds "
+        "1.."
+     << o.gradient_seeds << " on euler and 1.." << o.cvode_gradient_seeds << " on cvode"
+     << (gradient ? "" : " (**not run**: this build has no Ceres adapter)")
+     << ". \"Designed on exact_zoh / cvode\" is designing on the continuous model (both "
         "are exact for the continuous robot under ZOH). Entries are median [min, max] over the "
         "seeds; every design is listed below and its weights are in cvode-designs/.\n\n";
+  // The headline in words, per case: the best solver's designs on the model and on the robot.
+  md << "## Headline\n\n";
+  for (const std::string& case_name : kCases) {
+    for (const std::string& solver_name : {kGradient, kDerivativeFree}) {
+      for (const std::string on : {"euler", "cvode"}) {
+        std::vector<double> je, jc;
+        for (const Design& d : designs) {
+          if (d.case_name != case_name || d.designed_on != on || d.solver != solver_name) continue;
+          je.push_back(d.j_euler);
+          jc.push_back(d.j_cvode);
+        }
+        if (je.empty()) continue;
+        md << "- " << case_name << ": a controller designed on "
+           << (on == std::string("euler") ? "the paper's Euler model" : "the continuous model (cvode)")
+           << " by " << SolverLabel(solver_name) << " (median of " << je.size()
+           << (je.size() == 1 ? " design" : " designs") << ") scores J_euler = " << Num(Median(je))
+           << " in the model and J_cvode = " << Num(Median(jc))
+           << " on the continuous robot (ratio " << Num(Median(jc) / Median(je), 3) << ").\n";
+      }
+    }
+  }
+  md << "\n";
   for (const std::string& case_name : kCases) {
     md << "## " << case_name << "\n\n"
        << "| controller | designed on | designs | J_euler (model) | J_cvode (continuous robot) | "
@@ -678,31 +763,34 @@ int Run(const StudyOptions& o) {
       md << "| Kanayama (1, 4, 2) | - (fixed gains) | 1 | " << Num(je) << " | " << Num(jc) << " | "
          << Num(jc / je, 3) << " | " << Num(err_e, 3) << " | " << Num(err_c, 3) << " |\n";
     }
-    for (const std::string on : {"euler", "exact_zoh", "cvode"}) {
-      std::vector<double> je, jc, ratio, err_e, err_c;
-      for (const Design& d : designs) {
-        if (d.case_name != case_name || d.designed_on != on) continue;
-        je.push_back(d.j_euler);
-        jc.push_back(d.j_cvode);
-        ratio.push_back(d.j_cvode / d.j_euler);
-        err_e.push_back(d.final_err_euler);
-        err_c.push_back(d.final_err_cvode);
+    for (const std::string& solver_name : {kDerivativeFree, kGradient}) {
+      for (const std::string on : {"euler", "exact_zoh", "cvode"}) {
+        std::vector<double> je, jc, ratio, err_e, err_c;
+        for (const Design& d : designs) {
+          if (d.case_name != case_name || d.designed_on != on || d.solver != solver_name) continue;
+          je.push_back(d.j_euler);
+          jc.push_back(d.j_cvode);
+          ratio.push_back(d.j_cvode / d.j_euler);
+          err_e.push_back(d.final_err_euler);
+          err_c.push_back(d.final_err_cvode);
+        }
+        if (je.empty()) continue;
+        md << "| MLP, " << SolverLabel(solver_name) << " | " << on << " | " << je.size() << " | "
+           << Spread(je) << " | " << Spread(jc) << " | " << Spread(ratio) << " | " << Spread(err_e)
+           << " | " << Spread(err_c) << " |\n";
       }
-      if (je.empty()) continue;
-      md << "| MLP, CFA-ABC | " << on << " | " << je.size() << " | " << Spread(je) << " | "
-         << Spread(jc) << " | " << Spread(ratio) << " | " << Spread(err_e) << " | " << Spread(err_c)
-         << " |\n";
     }
     md << "\n";
   }
   md << "## Every design\n\n"
-     << "| case | designed on | seed | solver's best J | evaluations | wall (s) | J_euler | "
-        "J_exact_zoh | J_cvode | J_cvode - J_exact_zoh |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| case | solver | designed on | seed | solver's best J | evaluations | wall (s) | "
+        "termination | J_euler | J_exact_zoh | J_cvode | J_cvode - J_exact_zoh |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Design& d : designs) {
-    md << "| " << d.case_name << " | " << d.designed_on << " | " << d.seed << " | "
+    md << "| " << d.case_name << " | " << d.solver << " | " << d.designed_on << " | " << d.seed
+       << " | "
        << Num(d.best_f, 5) << " | " << d.evaluations << " | " << Num(d.wall_s, 3) << " | "
-       << Num(d.j_euler, 5) << " | " << Num(d.j_exact, 5) << " | " << Num(d.j_cvode, 5) << " | "
+       << d.termination << " | " << Num(d.j_euler, 5) << " | " << Num(d.j_exact, 5) << " | " << Num(d.j_cvode, 5) << " | "
        << Num(d.j_cvode - d.j_exact, 2) << " |\n";
   }
 
@@ -715,9 +803,15 @@ int Run(const StudyOptions& o) {
     };
     std::vector<Pick> picks = {{"kanayama", "Kanayama (1, 4, 2)", "kanayama", kKanayamaGains}};
     for (const Design& d : designs) {
-      if (d.case_name == case_name && d.seed == 1 && d.designed_on != "cvode") {
+      if (d.case_name == case_name && d.seed == 1 && d.solver == kDerivativeFree &&
+          d.designed_on != "cvode") {
         picks.push_back({"mlp-on-" + d.designed_on,
                          "MLP designed on " + d.designed_on + " (CFA-ABC seed 1)", "mlp", d.x});
+      }
+      if (d.case_name == case_name && d.seed == 1 && d.solver == kGradient) {
+        picks.push_back({"mlp-gradient-on-" + d.designed_on,
+                         "MLP designed on " + d.designed_on + " (CFA-ABC then Ceres seed 1)",
+                         "mlp", d.x});
       }
     }
     for (const Pick& p : picks) {
@@ -747,7 +841,8 @@ int Run(const StudyOptions& o) {
   for (const PathFigure& f : figures) md << "![" << f.png << "](" << f.png << ")\n\n";
   if (!paths_warning.empty()) md << "Figures: " << paths_warning << "\n\n";
   md << "## Settings\n\n"
-     << SolverSettings()
+     << SolverSettings(kDerivativeFree) << "\n"
+     << (gradient ? SolverSettings(kGradient) : std::string("(no Ceres adapter: no gradient designs)\n"))
      << "\nCVODE of the designs on cvode and of J_cvode: " << OptionsText(CvodeOptions{})
      << ".\n\nDesign time " << Num(design_s, 3) << " s in all.\n";
   Write(o, "cvode-headline.md", md.str());
@@ -793,11 +888,21 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--gnuplot", o.gnuplot, "gnuplot program")->capture_default_str();
   bool quick = false;
+  app.add_option("--gradient-seeds", o.gradient_seeds,
+                 "CFA-ABC-then-Ceres designs per case on euler")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  app.add_option("--cvode-gradient-seeds", o.cvode_gradient_seeds,
+                 "CFA-ABC-then-Ceres designs per case on cvode (several minutes each)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   app.add_flag("--quick", quick, "smoke run: 1 seed, no design on cvode");
   CLI11_PARSE(app, argc, argv);
   if (quick) {
     o.seeds = 1;
     o.cvode_design_seeds = 0;
+    o.gradient_seeds = 1;
+    o.cvode_gradient_seeds = 0;
   }
   for (int i = 0; i < argc; ++i) o.command += (i ? " " : "") + std::string(argv[i]);
   try {
