@@ -18,9 +18,9 @@ AbcOptions AbcOptions::Kinetune() {
   o.scout_rule = ScoutRule::kAroundBest;
   o.phase_update = PhaseUpdate::kSynchronous;
   // Measured on the tracking problem (validation/TUNING.md): the colony's spread is the wrong
-  // scale for eq. 36's step at n = 189 (a collapsed hand-over gives steps of 1e-4, a uniform
-  // one steps of the whole box); a step per source and coordinate that adapts to successes,
-  // onlookers that all refine the best source, and about two coordinates per candidate
+  // scale for eq. 36's step at n = 189 (a collapsed hand-over gives steps of 0.004 of the box,
+  // a uniform one steps of the whole box); a step per source and coordinate that adapts to
+  // successes, onlookers that all refine the best source, and about two coordinates per candidate
   // took the circle to its floor (J = 0.001833) and the lemniscate from 0.0030 to 0.0023.
   o.step_rule = AbcStepRule::kAdaptive;
   o.onlooker_rule = OnlookerRule::kBest;
