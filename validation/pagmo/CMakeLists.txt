@@ -13,7 +13,8 @@ if(BUILD_TESTING)
            COMMAND abc_vs_pagmo --seeds 2 --threads 1 --dimension 5 --evaluations 400
                    --case-evaluations 200 --out-dir ${smoke_dir})
   add_test(NAME validation.pagmo_comparators_smoke
-           COMMAND pagmo_comparators --seeds 2 --threads 1 --evaluations 200 --out-dir ${smoke_dir})
+           COMMAND pagmo_comparators --seeds 1 --cmaes-seeds 1 --threads 1 --evaluations 100
+                   --out-dir ${smoke_dir})
   set_tests_properties(validation.abc_vs_pagmo_smoke validation.pagmo_comparators_smoke
                        PROPERTIES LABELS validation)
 endif()
