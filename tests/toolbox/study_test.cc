@@ -186,8 +186,8 @@ TEST_F(StudyTest, ReportHasTablesAndFigures) {
 namespace kinetune::toolbox {
 namespace {
 
-// Every shipped study reads; those that name optional solvers (ceres, ipopt, pagmo_*) or integrators
-// (cvode) may fail only because this test binary has them not linked in.
+// Every shipped study reads; those that name optional solvers (ceres, ipopt, pagmo_*) or
+// integrators (cvode) may fail only because this test binary has them not linked in.
 TEST(ShippedStudies, AllParse) {
   const std::filesystem::path dir = std::filesystem::path(KINETUNE_SOURCE_DIR) / "examples/studies";
   int parsed = 0;
