@@ -71,6 +71,48 @@ set title 'theta (rad) against time'
 plot 'cvode-paths-paper-circle-mlp-on-exact_zoh.csv' skip 1 u 1:4 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-on-exact_zoh.csv' skip 1 u 1:7 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-on-exact_zoh.csv' skip 1 u 1:10 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-on-exact_zoh.csv' skip 1 u 1:13 w l dt 3 lc 'dark-green' t 'cvode'
 unset multiplot
 
+set output 'cvode-paths-paper-circle-mlp-gradient-on-euler.png.tmp'
+set multiplot layout 2,2 title "paper-circle, MLP designed on euler (CFA-ABC then Ceres seed 1): J_{euler} = 0.001901, J_{cvode} = 0.01014"
+set size ratio -1
+set xlabel 'x (m)'
+set ylabel 'y (m)'
+set title 'path'
+set key below horizontal
+plot 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 2:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 5:6 w l lc 'red' t 'euler (paper model)', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 8:9 w l lc 'blue' t 'exact ZOH arc', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 11:12 w l dt 3 lc 'dark-green' t 'cvode'
+set size noratio
+set xlabel 't (s)'
+set ylabel 'x (m)'
+set title 'x (m) against time'
+plot 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:2 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:5 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:8 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:11 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'y (m)'
+set title 'y (m) against time'
+plot 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:6 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:9 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:12 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'theta (rad)'
+set title 'theta (rad) against time'
+plot 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:4 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:7 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:10 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-gradient-on-euler.csv' skip 1 u 1:13 w l dt 3 lc 'dark-green' t 'cvode'
+unset multiplot
+
+set output 'cvode-paths-paper-circle-mlp-gradient-on-cvode.png.tmp'
+set multiplot layout 2,2 title "paper-circle, MLP designed on cvode (CFA-ABC then Ceres seed 1): J_{euler} = 2.365, J_{cvode} = 0.001479"
+set size ratio -1
+set xlabel 'x (m)'
+set ylabel 'y (m)'
+set title 'path'
+set key below horizontal
+plot 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 2:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 5:6 w l lc 'red' t 'euler (paper model)', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 8:9 w l lc 'blue' t 'exact ZOH arc', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 11:12 w l dt 3 lc 'dark-green' t 'cvode'
+set size noratio
+set xlabel 't (s)'
+set ylabel 'x (m)'
+set title 'x (m) against time'
+plot 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:2 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:5 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:8 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:11 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'y (m)'
+set title 'y (m) against time'
+plot 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:6 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:9 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:12 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'theta (rad)'
+set title 'theta (rad) against time'
+plot 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:4 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:7 w l lc 'red' t 'euler', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:10 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-circle-mlp-gradient-on-cvode.csv' skip 1 u 1:13 w l dt 3 lc 'dark-green' t 'cvode'
+unset multiplot
+
 set output 'cvode-paths-paper-lemniscate-kanayama.png.tmp'
 set multiplot layout 2,2 title "paper-lemniscate, Kanayama (1, 4, 2): J_{euler} = 0.00705, J_{cvode} = 0.004716"
 set size ratio -1
@@ -132,4 +174,46 @@ plot 'cvode-paths-paper-lemniscate-mlp-on-exact_zoh.csv' skip 1 u 1:3 w l lw 2 d
 set ylabel 'theta (rad)'
 set title 'theta (rad) against time'
 plot 'cvode-paths-paper-lemniscate-mlp-on-exact_zoh.csv' skip 1 u 1:4 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-on-exact_zoh.csv' skip 1 u 1:7 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-on-exact_zoh.csv' skip 1 u 1:10 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-on-exact_zoh.csv' skip 1 u 1:13 w l dt 3 lc 'dark-green' t 'cvode'
+unset multiplot
+
+set output 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.png.tmp'
+set multiplot layout 2,2 title "paper-lemniscate, MLP designed on euler (CFA-ABC then Ceres seed 1): J_{euler} = 0.001743, J_{cvode} = 5.882"
+set size ratio -1
+set xlabel 'x (m)'
+set ylabel 'y (m)'
+set title 'path'
+set key below horizontal
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 2:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 5:6 w l lc 'red' t 'euler (paper model)', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 8:9 w l lc 'blue' t 'exact ZOH arc', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 11:12 w l dt 3 lc 'dark-green' t 'cvode'
+set size noratio
+set xlabel 't (s)'
+set ylabel 'x (m)'
+set title 'x (m) against time'
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:2 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:5 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:8 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:11 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'y (m)'
+set title 'y (m) against time'
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:6 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:9 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:12 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'theta (rad)'
+set title 'theta (rad) against time'
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:4 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:7 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:10 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-gradient-on-euler.csv' skip 1 u 1:13 w l dt 3 lc 'dark-green' t 'cvode'
+unset multiplot
+
+set output 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.png.tmp'
+set multiplot layout 2,2 title "paper-lemniscate, MLP designed on cvode (CFA-ABC then Ceres seed 1): J_{euler} = 0.03656, J_{cvode} = 0.001797"
+set size ratio -1
+set xlabel 'x (m)'
+set ylabel 'y (m)'
+set title 'path'
+set key below horizontal
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 2:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 5:6 w l lc 'red' t 'euler (paper model)', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 8:9 w l lc 'blue' t 'exact ZOH arc', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 11:12 w l dt 3 lc 'dark-green' t 'cvode'
+set size noratio
+set xlabel 't (s)'
+set ylabel 'x (m)'
+set title 'x (m) against time'
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:2 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:5 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:8 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:11 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'y (m)'
+set title 'y (m) against time'
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:3 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:6 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:9 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:12 w l dt 3 lc 'dark-green' t 'cvode'
+set ylabel 'theta (rad)'
+set title 'theta (rad) against time'
+plot 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:4 w l lw 2 dt 2 lc 'black' t 'reference', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:7 w l lc 'red' t 'euler', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:10 w l lc 'blue' t 'exact ZOH', 'cvode-paths-paper-lemniscate-mlp-gradient-on-cvode.csv' skip 1 u 1:13 w l dt 3 lc 'dark-green' t 'cvode'
 unset multiplot
