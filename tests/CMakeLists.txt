@@ -20,6 +20,13 @@ foreach(optional gradients cvode pagmo)
     add_subdirectory(${optional})
   endif()
 endforeach()
+# Fault injection (bad numbers, bad files, failing solvers, SIGINT) and replays of fuzz finds.
+add_subdirectory(faults)
+# libFuzzer targets: scripts/fuzz builds them (clang) with -DKINETUNE_FUZZ=ON.
+option(KINETUNE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(KINETUNE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # find_package(kinetune) from another project, against an install of this build.
 add_test(NAME package.FindPackageConsumer

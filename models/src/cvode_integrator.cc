@@ -444,10 +444,13 @@ Pose<double> CvodeIntegrator::Impl::Sample(const Pose<double>& pose, const Twist
     // Properties every solution has, checked because CVODE can report success on a sample
     // it did not resolve (seen with |Omega| ~ 1e300: the heading did not move): theta' =
     // Omega is constant, so d_theta = Omega dt (and d d_theta / d Omega = dt, the other
-    // heading sensitivities 0); the chord is no longer than the path, |(d_x, d_y)| <= |V| dt.
+    // heading sensitivities 0); the chord of the arc is |(d_x, d_y)| = |V| dt |sinc(Omega dt
+    // / 2)| (checked both ways: with |V| ~ 1e301 CVODE reported success without moving).
     // The margins are 100x CVODE's own error bound.
     const double turn = twist.omega * dt_s;
     const double path = std::abs(twist.v) * dt_s;
+    const double half_turn = turn / 2;
+    const double chord = half_turn == 0 ? path : path * std::abs(std::sin(half_turn) / half_turn);
     auto slack = [this](double scale) { return 100 * (options.rtol * scale + options.atol); };
     const char* problem = nullptr;
     if (flag < 0) {
@@ -458,8 +461,9 @@ Pose<double> CvodeIntegrator::Impl::Sample(const Pose<double>& pose, const Twist
       problem = "a non-finite state";
     } else if (!(std::abs(d[2] - turn) <= slack(std::abs(turn)))) {
       problem = "a heading change that is not Omega dt (the sample was not resolved)";
-    } else if (!(std::hypot(d[0], d[1]) <= path + slack(path))) {
-      problem = "a chord longer than the path |V| dt (the sample was not resolved)";
+    } else if (!(std::abs(std::hypot(d[0], d[1]) - chord) <= slack(path))) {
+      problem = "a chord that is not the arc's |V| dt sinc(Omega dt / 2) (the sample was not "
+                "resolved)";
     } else if (w.sensitivities) {
       const realtype* s_theta = NV_DATA_S(w.sens[internal::kStartHeading]);
       const realtype* s_v = NV_DATA_S(w.sens[internal::kSpeed]);

@@ -47,6 +47,17 @@ SampledTrajectory::SampledTrajectory(std::string name, std::vector<TimedPose> sa
          << "; times must be strictly increasing";
       throw std::invalid_argument(os.str());
     }
+    // Finite samples 2e308 apart would interpolate to infinities and NaN (0 * inf) at the
+    // samples themselves, and the heading unwrapping would overflow.
+    if (i > 0) {
+      const TimedPose& p = samples_[i - 1];
+      if (!std::isfinite(s.t_s - p.t_s) || !std::isfinite(s.pose.x - p.pose.x) ||
+          !std::isfinite(s.pose.y - p.pose.y) || !std::isfinite(s.pose.theta - p.pose.theta)) {
+        throw std::invalid_argument(SampleName(name_, i) + ": its difference to sample " +
+                                    std::to_string(i - 1) + " overflows a double; t, x, y " +
+                                    "and theta must be of moderate size");
+      }
+    }
   }
   UnwrapHeadings(samples_);
 }

@@ -92,7 +92,7 @@ std::vector<toolbox::WeightedCase> RecordedCases(const std::string& file) {
   if (first != std::string::npos && s[first] == '{') {
     try {
       json = nlohmann::json::parse(s);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
       throw ConfigError(file + ": not valid JSON: " + e.what());
     }
   }
@@ -336,7 +336,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version end here too (CLI11 exits 0 for them); any other parse error is
+    // bad input, exit 2 as documented, not CLI11's own codes (105, 106, 109, ...).
+    const int cli11_code = app.exit(e);
+    return cli11_code == 0 ? 0 : 2;
   }
   try {
     if (*cases) {

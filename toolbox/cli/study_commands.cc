@@ -87,8 +87,9 @@ int RunReportCommand(const ReportArgs& args) {
   const std::filesystem::path results(args.results_file);
   const std::string folder =
       args.output.empty() ? (results.parent_path() / "report").string() : args.output;
-  std::cerr << "kinetune: report in " << toolbox::WriteStudyReport(args.results_file, folder)
-            << "\n";
+  // Written first: "report in" is printed only for a report that exists.
+  const std::string written = toolbox::WriteStudyReport(args.results_file, folder);
+  std::cerr << "kinetune: report in " << written << "\n";
   return 0;
 }
 

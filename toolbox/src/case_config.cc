@@ -205,7 +205,7 @@ CaseConfig LoadCaseConfig(const std::string& name_or_path) {
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
     throw ConfigError(name_or_path + ": not valid JSON: " + e.what());
   }
   const auto dir = std::filesystem::path(name_or_path).parent_path();

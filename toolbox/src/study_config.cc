@@ -179,7 +179,7 @@ StudyConfig LoadStudyConfig(const std::string& path) {
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
     throw ConfigError(path + ": not valid JSON: " + e.what());
   }
   const auto dir = std::filesystem::path(path).parent_path();

@@ -49,6 +49,9 @@ void WriteAll(const std::string& path, const std::string& text) {
   if (fd < 0) {
     throw std::runtime_error("cannot open results file '" + path + "': " + std::strerror(errno));
   }
+  // A write that fails part-way (disk full, file size limit) would leave a torn record that
+  // the next append glues to its own: cut the file back to where this record started.
+  const off_t start = ::lseek(fd, 0, SEEK_END);
   const char* data = text.data();
   std::size_t left = text.size();
   while (left > 0) {
@@ -56,6 +59,10 @@ void WriteAll(const std::string& path, const std::string& text) {
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
       const int saved = errno;
+      if (start >= 0) {
+        // Should even this fail, a resume still drops a torn last line.
+        [[maybe_unused]] const int cut = ::ftruncate(fd, start);
+      }
       ::close(fd);
       throw std::runtime_error("cannot append to '" + path + "': " + std::strerror(saved));
     }
@@ -124,7 +131,7 @@ std::vector<nlohmann::json> StudyResultsFile::ReadRecords(const std::string& pat
   auto parse = [&](const std::string& line, std::size_t number) {
     try {
       return nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error&) {
+    } catch (const nlohmann::json::exception&) {  // also out_of_range: "1e400"
       throw ConfigError(path + ":" + std::to_string(number) +
                         ": not a JSON line; the file is not a kinetune results file");
     }
@@ -138,7 +145,7 @@ std::vector<nlohmann::json> StudyResultsFile::ReadRecords(const std::string& pat
   std::vector<nlohmann::json> records;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     nlohmann::json r = parse(lines[i], i + 1);
-    if (!r.is_object() || !r.contains("key")) {
+    if (!r.is_object() || !r.contains("key") || !r["key"].is_string()) {
       throw ConfigError(path + ":" + std::to_string(i + 1) + ": a run record needs a \"key\"");
     }
     records.push_back(std::move(r));

@@ -38,7 +38,7 @@ std::vector<double> ParseWeights(const std::string& text, const std::string& sou
     nlohmann::json json;
     try {
       json = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
       throw ConfigError(source + ": not valid JSON: " + e.what());
     }
     if (json.is_array()) return FromJsonArray(json, source, "weights");
