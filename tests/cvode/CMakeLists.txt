@@ -17,8 +17,11 @@ endif()
 # The callbacks' mathematics (models/src/cvode_unicycle.h) is checked directly.
 target_include_directories(cvode_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
 
-# Its own binary: it replaces malloc to count the allocations SUNDIALS (C) would make.
-kinetune_add_test_binary(cvode_allocation_test cvode_allocation_test.cc)
+# Its own binary: it replaces malloc to count the allocations SUNDIALS (C) would make. Not in
+# sanitizer builds (scripts/sanitize sets KINETUNE_SANITIZER): their runtime owns malloc.
+if(NOT KINETUNE_SANITIZER)
+  kinetune_add_test_binary(cvode_allocation_test cvode_allocation_test.cc)
+endif()
 
 # "Design on cvode": the shipped example designs whose case runs on the continuous robot with a
 # gradient solver (exact continuous-time derivatives), end to end through `kinetune design` on a
