@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
       for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
         const kv::Stats st = kv::Summarize(kv::Cell(records, v, p));
         t.AddRow(
-            {problems[p].name, variants[v].label, kv::Fmt(st.median, 4),
+            {problems[p].name, variants[v].label, std::to_string(st.count), kv::Fmt(st.median, 4),
              kv::Fmt(st.q1, 4) + ".." + kv::Fmt(st.q3, 4),
              kv::Fmt(st.best, 4) + ".." + kv::Fmt(st.worst, 4), v == 0 ? "-" : kv::Fmt(holm[v], 2),
              v == 0 ? "-" : kv::Fmt(kinetune::toolbox::VarghaDelaneyA12(values(v), reference), 2),
