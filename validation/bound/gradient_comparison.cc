@@ -382,8 +382,8 @@ int main(int argc, char** argv) {
        << " starts; no controller from the case's initial pose can score lower). Gaps are J / "
           "bound - 1. Evaluations count every rollout-based call (objective, gradient, "
           "residuals with or without Jacobian); the next column counts the gradient (Ipopt) or "
-          "Jacobian (Ceres) ones alone, each costing about 2-3 (gradient) or ~"
-          "dimension/8 (Jacobian, forward sensitivities) rollouts. Runs are serial inside, "
+          "Jacobian (Ceres) ones alone (a gradient is a reverse pass, a Jacobian forward "
+          "sensitivities: each costs more than one rollout). Runs are serial inside, "
        << threads << " at a time; wall times are on a machine shared with other jobs.\n\n";
     md << t.Markdown() << "\n## Targets\n\n" << targets.Markdown() << "\n";
     md << "## Best J against wall time\n\n![best J vs wall time](gradient-comparison.png)\n\n"
