@@ -46,7 +46,20 @@ TEST(DesignConfig, ShippedExamplesLoad) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     ++files;
-    const DesignConfig d = LoadDesignConfig(entry.path().string());
+    DesignConfig d;
+    try {
+      d = LoadDesignConfig(entry.path().string());
+    } catch (const ConfigError& e) {
+      // Only a solver of an optional component that was not built may be missing.
+      const std::string message = e.what();
+      EXPECT_TRUE(message.find("unknown solver 'ceres'") != std::string::npos ||
+                  message.find("unknown solver 'ipopt'") != std::string::npos ||
+                  message.find("unknown solver 'cfa_abc_then_") != std::string::npos ||
+                  message.find("unknown solver 'pagmo_") != std::string::npos ||
+                  message.find("\"cvode\"") != std::string::npos)
+          << entry.path() << ": " << message;
+      continue;
+    }
     EXPECT_EQ(d.name, entry.path().stem().string());
     EXPECT_EQ(d.output, "out/" + d.name);
     EXPECT_EQ(d.seed, std::optional<std::uint64_t>(1));
