@@ -17,6 +17,7 @@
 
 #include "kinetune/solvers/registry.h"
 #include "study.h"
+#include "study_cli.h"
 
 namespace kv = kinetune::validation;
 using kinetune::solvers::OptionMap;
@@ -97,14 +98,10 @@ OptionMap Merge(OptionMap base, const OptionMap& add) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Ablation of the kinetune preset's enhancements at equal evaluations"};
-  int num_seeds = 15;
-  int threads = 2;
+  kv::StudyCommandLine cli;
   double evaluations = 44000;
-  std::string out_dir = kv::DefaultResultsDir();
-  app.add_option("--seeds", num_seeds, "seeds 1..N");
-  app.add_option("--threads", threads, "worker threads (runs in parallel)");
   app.add_option("--evaluations", evaluations, "objective evaluations per run");
-  app.add_option("--out-dir", out_dir, "where ablation.md and ablation.csv are written");
+  kv::AddStudyOptions(app, cli, "ablation.md and ablation.csv");
   CLI11_PARSE(app, argc, argv);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -145,8 +142,8 @@ int main(int argc, char** argv) {
       variants.push_back({"- " + e.name, "cfa_abc", Merge(kinetune, e.paper), ""});
     }
     const std::vector<kv::NamedProblem> problems = kv::PaperCases();
-    const auto seeds = kv::Seeds(num_seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
+    const auto seeds = kv::Seeds(cli.seeds);
+    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, true});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -173,7 +170,7 @@ int main(int argc, char** argv) {
     std::ostringstream md;
     md << kv::HeaderMarkdown("Ablation of the kinetune preset at " + kv::Fmt(evaluations, 5) +
                                  " evaluations",
-                             std::span<char*>(argv, argc), seeds, threads);
+                             std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Every row is 15 designs per case (median J, quartiles). The paper preset gets the "
           "same budget, split as in the paper design (cfa_share 0.827: 19,120 of 23,120 "
           "evaluations are CFA's). Paper preset + all enhancements = kinetune preset, option "
@@ -184,11 +181,11 @@ int main(int argc, char** argv) {
        << block(0, 1, "variant (paper preset +)") << "\n";
     md << "## Each enhancement removed alone from the kinetune preset\n\n"
        << block(kinetune_index, kinetune_index + 1, "variant (kinetune preset -)") << "\n";
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
     md << kv::SettingsMarkdown({variants[0], variants[kinetune_index]});
-    kv::WriteResult(out_dir, "ablation.md", md.str());
-    kv::WriteResult(out_dir, "ablation.csv", kv::RunsCsv(records, variants, problems));
+    kv::WriteResult(cli.out_dir, "ablation.md", md.str());
+    kv::WriteResult(cli.out_dir, "ablation.csv", kv::RunsCsv(records, variants, problems));
     std::cout << block(0, 1, "paper +") << "\n" << block(kinetune_index, kinetune_index + 1, "kinetune -");
   } catch (const std::exception& e) {
     std::cerr << "ablation: " << e.what() << "\n";

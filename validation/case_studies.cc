@@ -19,6 +19,7 @@
 #include "kinetune/toolbox/tracking_metrics.h"
 #include "kinetune/toolbox/tracking_problem.h"
 #include "study.h"
+#include "study_cli.h"
 
 namespace kv = kinetune::validation;
 
@@ -40,12 +41,8 @@ PaperValues Paper(const std::string& name) {
 
 int main(int argc, char** argv) {
   CLI::App app{"The paper's case studies: CFA-ABC at Table 3 settings, paper and kinetune presets"};
-  int num_seeds = 15;
-  int threads = 2;
-  std::string out_dir = kv::DefaultResultsDir();
-  app.add_option("--seeds", num_seeds, "seeds 1..N");
-  app.add_option("--threads", threads, "worker threads (runs in parallel)");
-  app.add_option("--out-dir", out_dir, "where case_studies.md and .csv are written");
+  kv::StudyCommandLine cli;
+  kv::AddStudyOptions(app, cli, "case_studies.md and .csv");
   CLI11_PARSE(app, argc, argv);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -57,14 +54,14 @@ int main(int argc, char** argv) {
         {"kinetune", "cfa_abc", {{"preset", std::string("kinetune")}},
          "enhanced preset, 23,000 evaluations (the paper design's count)"},
     };
-    const auto seeds = kv::Seeds(num_seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
+    const auto seeds = kv::Seeds(cli.seeds);
+    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, true});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
     md << kv::HeaderMarkdown("Case studies 1 and 2: CFA-ABC at the paper's settings",
-                             std::span<char*>(argv, argc), seeds, threads);
+                             std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Each design: CFA-ABC on the 189 weights of the 8-17-2 network, box [-1, 1], "
           "J = 1/(2N) sum (ex^2 + ey^2 + eth^2) (paper-preset section 5). `paper`: 20 "
           "fireflies, 100 CFA iterations with every move evaluated, then 20 food sources, "
@@ -124,11 +121,11 @@ int main(int argc, char** argv) {
       }
     }
     md << m.Markdown() << "\n";
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
     md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(out_dir, "case_studies.md", md.str());
-    kv::WriteResult(out_dir, "case_studies.csv", kv::RunsCsv(records, variants, problems));
+    kv::WriteResult(cli.out_dir, "case_studies.md", md.str());
+    kv::WriteResult(cli.out_dir, "case_studies.csv", kv::RunsCsv(records, variants, problems));
     std::cout << t.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "case_studies: " << e.what() << "\n";

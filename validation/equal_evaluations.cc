@@ -18,19 +18,16 @@
 
 #include "baselines.h"
 #include "study.h"
+#include "study_cli.h"
 
 namespace kv = kinetune::validation;
 
 int main(int argc, char** argv) {
   CLI::App app{"CFA-ABC (paper, kinetune) and DE / PSO / GA at equal evaluations"};
-  int num_seeds = 15;
-  int threads = 2;
+  kv::StudyCommandLine cli;
   double evaluations = 44000;
-  std::string out_dir = kv::DefaultResultsDir();
-  app.add_option("--seeds", num_seeds, "seeds 1..N");
-  app.add_option("--threads", threads, "worker threads (runs in parallel)");
   app.add_option("--evaluations", evaluations, "objective evaluations per run");
-  app.add_option("--out-dir", out_dir, "where equal_evaluations.md and .csv are written");
+  kv::AddStudyOptions(app, cli, "equal_evaluations.md and .csv");
   CLI11_PARSE(app, argc, argv);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -57,8 +54,8 @@ int main(int argc, char** argv) {
         {"GA (SBX, poly. mutation) 100", "ga", with_budget({{"population_size", 100.0}}),
          "tournament 2, SBX eta 15 (p 0.9), mutation eta 20 (p 1/n), 2 elites; best of 20/40/100"},
     };
-    const auto seeds = kv::Seeds(num_seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
+    const auto seeds = kv::Seeds(cli.seeds);
+    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, true});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -67,7 +64,7 @@ int main(int argc, char** argv) {
     std::ostringstream md;
     md << kv::HeaderMarkdown("Equal-evaluation comparison at " + kv::Fmt(evaluations, 5) +
                                  " evaluations",
-                             std::span<char*>(argv, argc), seeds, threads);
+                             std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Issue 3 states that established population methods (DE, PSO, a GA) reach median J "
           "about 0.0018 (circle) and 0.0025 (lemniscate) at 44,000 evaluations, and asks the "
           "enhanced CFA-ABC to beat those medians. The baselines below are textbook "
@@ -118,11 +115,11 @@ int main(int argc, char** argv) {
           "descent with the exact gradient, run to convergence from every design and from random "
           "starts, stops at J = 0.001833 (validation/results/floor.md, program `floor`). The "
           "quoted 0.0018 is that floor rounded; the pass rule there is the measured baselines.\n\n";
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
     md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(out_dir, "equal_evaluations.md", md.str());
-    kv::WriteResult(out_dir, "equal_evaluations.csv", kv::RunsCsv(records, variants, problems));
+    kv::WriteResult(cli.out_dir, "equal_evaluations.md", md.str());
+    kv::WriteResult(cli.out_dir, "equal_evaluations.csv", kv::RunsCsv(records, variants, problems));
     std::cout << t.Markdown() << "\n" << pass.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "equal_evaluations: " << e.what() << "\n";

@@ -18,19 +18,16 @@
 
 #include "kinetune/solvers/benchmarks.h"
 #include "study.h"
+#include "study_cli.h"
 
 namespace kv = kinetune::validation;
 
 int main(int argc, char** argv) {
   CLI::App app{"Table 1: FA, CFA and CFA-ABC on F1-F5"};
-  int num_seeds = 15;
-  int threads = 2;
+  kv::StudyCommandLine cli;
   int dimension = 30;
-  std::string out_dir = kv::DefaultResultsDir();
-  app.add_option("--seeds", num_seeds, "seeds 1..N");
-  app.add_option("--threads", threads, "worker threads (runs in parallel)");
   app.add_option("--dimension", dimension, "n of every function");
-  app.add_option("--out-dir", out_dir, "where table1.md and table1.csv are written");
+  kv::AddStudyOptions(app, cli, "table1.md and table1.csv");
   CLI11_PARSE(app, argc, argv);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -65,15 +62,15 @@ int main(int argc, char** argv) {
          "kinetune preset, 23,000 evaluations"},
         {"CFA-ABC", "cfa_abc", {{P, std::string("kinetune")}}, "kinetune preset, 23,000"},
     };
-    const auto seeds = kv::Seeds(num_seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {threads, false});
+    const auto seeds = kv::Seeds(cli.seeds);
+    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, false});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
     md << kv::HeaderMarkdown("Table 1: FA, CFA and CFA-ABC on F1-F5 (n = " +
                                  std::to_string(dimension) + ")",
-                             std::span<char*>(argv, argc), seeds, threads);
+                             std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Boxes: Sphere +-100, Rosenbrock +-30, Rastrigin +-5.12, Griewank +-600 (cosine of "
           "x_i / sqrt(i), radians), Ackley +-32; minimum 0 for all. The paper prints one number "
           "per cell with no dimension, box, budget or seed. Its F3 entries (1,674.5 and 2,462.3) "
@@ -96,11 +93,11 @@ int main(int argc, char** argv) {
       md << t.Markdown() << "\n";
       if (preset == 0) std::cout << t.Markdown() << "\n";
     }
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
     md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(out_dir, "table1.md", md.str());
-    kv::WriteResult(out_dir, "table1.csv", kv::RunsCsv(records, variants, problems));
+    kv::WriteResult(cli.out_dir, "table1.md", md.str());
+    kv::WriteResult(cli.out_dir, "table1.csv", kv::RunsCsv(records, variants, problems));
   } catch (const std::exception& e) {
     std::cerr << "table1: " << e.what() << "\n";
     return 1;

@@ -18,6 +18,7 @@
 #include "kinetune/solvers/pagmo_solvers.h"
 #include "kinetune/toolbox/statistics.h"
 #include "study.h"
+#include "study_cli.h"
 
 namespace kv = kinetune::validation;
 using kinetune::solvers::OptionMap;
@@ -57,19 +58,15 @@ std::vector<kv::Variant> Variants(double evaluations, int dimension) {
 
 int main(int argc, char** argv) {
   CLI::App app{"kinetune's ABC against pagmo's bee_colony at equal evaluations"};
-  int num_seeds = 15;
-  int threads = 2;
+  kv::StudyCommandLine cli;
   int dimension = 30;
   double evaluations = 40000;
   double case_evaluations = 44000;
-  std::string out_dir = kv::DefaultResultsDir();
-  app.add_option("--seeds", num_seeds, "seeds 1..N");
-  app.add_option("--threads", threads, "worker threads (runs in parallel)");
   app.add_option("--dimension", dimension, "n of F1-F5");
   app.add_option("--evaluations", evaluations, "objective evaluations per run on F1-F5");
   app.add_option("--case-evaluations", case_evaluations,
                  "objective evaluations per run on the paper cases");
-  app.add_option("--out-dir", out_dir, "where pagmo-abc.md and pagmo-abc.csv are written");
+  kv::AddStudyOptions(app, cli, "pagmo-abc.md and pagmo-abc.csv");
   CLI11_PARSE(app, argc, argv);
   kinetune::solvers::RegisterPagmoSolvers();
 
@@ -84,18 +81,18 @@ int main(int argc, char** argv) {
                            std::shared_ptr<const kinetune::solvers::Problem>(std::move(b))});
     }
     const std::vector<kv::NamedProblem> cases = kv::PaperCases();
-    const auto seeds = kv::Seeds(num_seeds);
+    const auto seeds = kv::Seeds(cli.seeds);
     const auto f_variants = Variants(evaluations, dimension);
     const int case_dimension = cases.front().problem->Dimension();
     const auto c_variants = Variants(case_evaluations, case_dimension);
-    const auto f_records = kv::RunGrid(f_variants, functions, seeds, {threads, false});
-    const auto c_records = kv::RunGrid(c_variants, cases, seeds, {threads, true});
+    const auto f_records = kv::RunGrid(f_variants, functions, seeds, {cli.threads, false});
+    const auto c_records = kv::RunGrid(c_variants, cases, seeds, {cli.threads, true});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
     md << kv::HeaderMarkdown("kinetune's ABC against pagmo's bee_colony",
-                             std::span<char*>(argv, argc), seeds, threads);
+                             std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Equal evaluations, counted by kinetune for both (pagmo's fitness calls go through the "
           "SolverContext): "
        << kv::Fmt(evaluations, 5) << " per run on F1-F5 (n = " << dimension
@@ -164,7 +161,7 @@ int main(int argc, char** argv) {
           "selection/onlooker rules: where 'ABC like pagmo' and 'pagmo_abc' agree (p large), "
           "the two implementations of the same rules agree, and the difference between "
           "'ABC paper' and 'pagmo_abc' is the rules' doing, not a defect of either.\n\n";
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
     md << kv::SettingsMarkdown(c_variants);
     std::vector<kv::RunRecord> all = f_records;
@@ -175,8 +172,8 @@ int main(int argc, char** argv) {
       r.problem += static_cast<int>(functions.size());
       all.push_back(r);
     }
-    kv::WriteResult(out_dir, "pagmo-abc.md", md.str());
-    kv::WriteResult(out_dir, "pagmo-abc.csv", kv::RunsCsv(all, c_variants, all_problems));
+    kv::WriteResult(cli.out_dir, "pagmo-abc.md", md.str());
+    kv::WriteResult(cli.out_dir, "pagmo-abc.csv", kv::RunsCsv(all, c_variants, all_problems));
   } catch (const std::exception& e) {
     std::cerr << "abc_vs_pagmo: " << e.what() << "\n";
     return 1;

@@ -21,23 +21,19 @@
 #include "kinetune/solvers/pagmo_solvers.h"
 #include "kinetune/toolbox/statistics.h"
 #include "study.h"
+#include "study_cli.h"
 
 namespace kv = kinetune::validation;
 using kinetune::solvers::OptionMap;
 
 int main(int argc, char** argv) {
   CLI::App app{"pagmo's population methods beside CFA-ABC at equal evaluations"};
-  int num_seeds = 15;
+  kv::StudyCommandLine cli;
   int cmaes_seeds = 15;
-  int threads = 2;
   double evaluations = 44000;
-  std::string out_dir = kv::DefaultResultsDir();
-  app.add_option("--seeds", num_seeds, "seeds 1..N");
-  app.add_option("--threads", threads, "worker threads (runs in parallel)");
   app.add_option("--evaluations", evaluations, "objective evaluations per run");
   app.add_option("--cmaes-seeds", cmaes_seeds, "seeds 1..N for pagmo_cmaes (slow at n = 189)");
-  app.add_option("--out-dir", out_dir,
-                 "where pagmo-comparators.md and pagmo-comparators.csv are written");
+  kv::AddStudyOptions(app, cli, "pagmo-comparators.md and pagmo-comparators.csv");
   CLI11_PARSE(app, argc, argv);
   kinetune::solvers::RegisterPagmoSolvers();
 
@@ -61,17 +57,17 @@ int main(int argc, char** argv) {
         {"pagmo_abc", "pagmo_abc", budget({}), "bee_colony, limit 20"},
     };
     const std::vector<kv::NamedProblem> problems = kv::PaperCases();
-    const auto seeds = kv::Seeds(num_seeds);
+    const auto seeds = kv::Seeds(cli.seeds);
     // cmaes on its own grid (its own seed count); records renumbered to the full variant list.
     const int cmaes = 4;
     std::vector<kv::Variant> others;
     for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
       if (v != cmaes) others.push_back(variants[v]);
     }
-    std::vector<kv::RunRecord> records = kv::RunGrid(others, problems, seeds, {threads, true});
+    std::vector<kv::RunRecord> records = kv::RunGrid(others, problems, seeds, {cli.threads, true});
     for (kv::RunRecord& r : records) r.variant += r.variant >= cmaes ? 1 : 0;
     for (kv::RunRecord r :
-         kv::RunGrid({variants[cmaes]}, problems, kv::Seeds(cmaes_seeds), {threads, true})) {
+         kv::RunGrid({variants[cmaes]}, problems, kv::Seeds(cmaes_seeds), {cli.threads, true})) {
       r.variant = cmaes;
       records.push_back(r);
     }
@@ -81,7 +77,7 @@ int main(int argc, char** argv) {
     std::ostringstream md;
     md << kv::HeaderMarkdown(
         "pagmo's population methods beside CFA-ABC at " + kv::Fmt(evaluations, 5) + " evaluations",
-        std::span<char*>(argv, argc), seeds, threads);
+        std::span<char*>(argv, argc), seeds, cli.threads);
     const char* tunables = std::getenv("GLIBC_TUNABLES");
     md << "- pagmo_cmaes seeds: " << cmaes_seeds << " (1.." << cmaes_seeds << "); GLIBC_TUNABLES: "
        << (tunables != nullptr ? std::string("`") + tunables + "`" : std::string("not set"))
@@ -117,11 +113,11 @@ int main(int argc, char** argv) {
       }
     }
     md << t.Markdown() << "\n";
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
     md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(out_dir, "pagmo-comparators.md", md.str());
-    kv::WriteResult(out_dir, "pagmo-comparators.csv", kv::RunsCsv(records, variants, problems));
+    kv::WriteResult(cli.out_dir, "pagmo-comparators.md", md.str());
+    kv::WriteResult(cli.out_dir, "pagmo-comparators.csv", kv::RunsCsv(records, variants, problems));
     std::cout << t.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "pagmo_comparators: " << e.what() << "\n";
