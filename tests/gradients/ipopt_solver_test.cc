@@ -7,6 +7,10 @@
 #include <iostream>
 #include <random>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "kinetune/solvers/ipopt_solver.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/case_builder.h"
@@ -109,6 +113,79 @@ TEST(IpoptSolver, DerivativeTestOnRequest) {
   EXPECT_NE(out.find("No errors detected by derivative checker"), std::string::npos)
       << out.substr(0, 4000);
   EXPECT_TRUE(s.Ok()) << s.message;
+}
+
+// The SSE control and status word (rounding, FTZ/DAZ), where there is one.
+unsigned FpMode() {
+#if defined(__SSE__)
+  return _mm_getcsr() & 0xffc0u;  // the mode bits, not the sticky exception flags
+#else
+  return 0;
+#endif
+}
+
+// Records the bit pattern of every objective value asked for, in order: two runs that follow the
+// same path give the same trace, and the first differing entry shows where they part.
+class TracingProblem final : public Problem {
+ public:
+  explicit TracingProblem(const Problem& inner) : inner_(inner) {}
+  std::string Name() const override { return inner_.Name(); }
+  int Dimension() const override { return inner_.Dimension(); }
+  Bounds GetBounds() const override { return inner_.GetBounds(); }
+  double Evaluate(std::span<const double> x) const override {
+    return Record(inner_.Evaluate(x));
+  }
+  bool HasGradient() const override { return true; }
+  double EvaluateWithGradient(std::span<const double> x, std::span<double> g) const override {
+    return Record(inner_.EvaluateWithGradient(x, g));
+  }
+  const std::vector<double>& trace() const { return trace_; }
+
+ private:
+  double Record(double f) const {
+    trace_.push_back(f);
+    return f;
+  }
+  const Problem& inner_;
+  mutable std::vector<double> trace_;
+};
+
+// ERRATA item 16: Ipopt, its MUMPS interface and the adapter keep no state from one run to the
+// next, and leave the FP mode (MXCSR) as they found it: a run, another run, the first run again
+// give the same objective values in the same order. Not pinned here (ERRATA 16): with ATLAS the
+// run also depends on the 32-byte alignment of the vectors Ipopt hands ddot/dasum/dnrm2, which
+// the heap's state decides.
+TEST(IpoptSolver, ARunKeepsNoStateForTheNext) {
+  const toolbox::TrackingProblem problem(toolbox::PresetCase("paper-lemniscate"));
+  IpoptOptions o;
+  o.seed = 4;
+  o.parallel = false;  // the trace is not synchronised
+  o.stop.max_iterations = 150;
+  const unsigned fp_mode = FpMode();
+  const TracingProblem first_problem(problem);
+  const Summary a = IpoptSolver(o).Minimize(first_problem);
+  EXPECT_EQ(FpMode(), fp_mode);  // no FP mode (FTZ/DAZ, rounding) left behind by the library
+  IpoptOptions other = o;
+  other.seed = 1;
+  other.stop.max_iterations = 20;
+  (void)IpoptSolver(other).Minimize(problem);
+  const TracingProblem second_problem(problem);
+  const Summary b = IpoptSolver(o).Minimize(second_problem);
+  const std::vector<double>& ta = first_problem.trace();
+  const std::vector<double>& tb = second_problem.trace();
+  std::size_t same = 0;
+  while (same < std::min(ta.size(), tb.size()) && ta[same] == tb[same]) ++same;
+  EXPECT_EQ(same, std::max(ta.size(), tb.size()))
+      << "the objective values asked for part at evaluation " << same << " of " << ta.size()
+      << " / " << tb.size();
+  EXPECT_EQ(a.best_x, b.best_x);
+  EXPECT_EQ(a.best_f, b.best_f);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.message, b.message);
+  EXPECT_EQ(a.counters, b.counters);
+  std::cout << "[ipopt] seed 4, " << o.stop.max_iterations << " iterations: J " << a.best_f
+            << " / " << b.best_f << ", " << ta.size() << " / " << tb.size() << " evaluations\n";
 }
 
 TEST(IpoptSolver, IsRegisteredWithItsOptions) {
