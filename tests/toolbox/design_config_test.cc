@@ -156,7 +156,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadField{R"({"case": "paper-circle", "solver": {"options": {}}})",
                  "solver.name = (missing); must be a string (required)"},
         BadField{R"({"case": "paper-circle", "solver": {"name": "pso"}})",
-                 "solver.name = \"pso\"; must be one of: abc, cfa, cfa_abc, firefly"},
+                 // The list goes on with whatever optional adapters were linked.
+                 "solver.name = \"pso\"; must be one of: abc, "},
         BadField{R"({"case": "paper-circle", "solver": {"name": "abc", "opts": {}}})",
                  "solver.opts is not a known field; allowed here: name, options"},
         BadField{R"({"case": "paper-circle", "solver": {"name": "abc", "options": []}})",
