@@ -7,8 +7,11 @@
 
 // On x86-64 with GCC a loop marked with this is compiled twice, for the baseline (SSE2) and
 // for x86-64-v3 (AVX2), and the loader picks one per machine. FMA contraction is off for the
-// whole build, so both clones compute the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// whole build, so both clones compute the same bits. Not under ThreadSanitizer: GCC
+// instruments the clones' ifunc resolver, which the loader runs before the TSan runtime is
+// set up, so every program linking the models crashed at load (scripts/sanitize tsan).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__)
 #define KINETUNE_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define KINETUNE_VECTOR_CLONES
