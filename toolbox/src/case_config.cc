@@ -59,7 +59,8 @@ void ReadTrajectory(JsonReader in, TrajectoryConfig& t, const std::string& sourc
     std::filesystem::path file = in.String("file", t.csv_file.empty() ? std::nullopt
                                                       : std::optional<std::string>(t.csv_file));
     if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
-    if (!std::filesystem::is_regular_file(file)) {
+    std::error_code error;  // a name the system refuses (e.g. too long) is no CSV file either
+    if (!std::filesystem::is_regular_file(file, error)) {
       throw ConfigError(in.Field("file") + " = \"" + file.string() +
                         "\"; must name an existing CSV file with rows t,x,y,theta");
     }

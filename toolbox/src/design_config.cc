@@ -66,7 +66,8 @@ CaseConfig ReadCase(const nlohmann::json& value, const std::string& source,
   if (std::find(presets.begin(), presets.end(), name) != presets.end()) return PresetCase(name);
   std::filesystem::path path(name);
   if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
-  if (!std::filesystem::is_regular_file(path)) {
+  std::error_code error;  // a name the system refuses (e.g. too long) is no case file either
+  if (!std::filesystem::is_regular_file(path, error)) {
     FailField(source, field, &value,
               "a case preset name (" + JoinNames(presets) +
                   ") or the path of a readable case file (relative paths are relative to the "
