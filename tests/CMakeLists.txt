@@ -4,6 +4,7 @@ include(GoogleTest)
 function(kinetune_add_test_binary name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE kinetune::toolbox GTest::gtest_main kinetune_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     KINETUNE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

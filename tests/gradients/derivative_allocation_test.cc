@@ -10,26 +10,12 @@
 
 #include <gtest/gtest.h>
 
+#include "common/counting_new.h"
+
 #include "kinetune/toolbox/case_config.h"
 #include "kinetune/toolbox/tracking_problem.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-// The nothrow form too (std::stable_sort's buffer uses it): otherwise a sanitizer's own
-// nothrow new meets the free() above (alloc-dealloc mismatch under scripts/sanitize).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using kinetune::test_support::Allocations;
 
 namespace kinetune::toolbox {
 namespace {
@@ -48,23 +34,23 @@ TEST(DerivativeHotPath, AllocatesNothingOnceWarm) {
       problem.EvaluateWithGradient(w, g);
       problem.EvaluateResiduals(w, r, jac);
       problem.EvaluateConstraints(w, c, cjac);
-      const long before = g_allocations.load();
+      const long before = Allocations();
       for (int i = 0; i < 5; ++i) {
         problem.EvaluateWithGradient(w, g);
         problem.EvaluateResiduals(w, r, jac);
         problem.EvaluateResiduals(w, r, {});
         problem.EvaluateConstraints(w, c, cjac);
       }
-      EXPECT_EQ(g_allocations.load() - before, 0) << name << " " << integrator;
+      EXPECT_EQ(Allocations() - before, 0) << name << " " << integrator;
     }
   }
 }
 
 TEST(DerivativeHotPath, CounterSeesAllocations) {  // the oracle itself works
-  const long before = g_allocations.load();
+  const long before = Allocations();
   auto* p = new std::vector<double>(100);
   delete p;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(Allocations() - before, 2);
 }
 
 }  // namespace

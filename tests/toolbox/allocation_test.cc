@@ -8,28 +8,14 @@
 
 #include <gtest/gtest.h>
 
+#include "common/counting_new.h"
+
 #include "kinetune/toolbox/case_builder.h"
 #include "kinetune/toolbox/tracking_metrics.h"
 #include "kinetune/toolbox/tracking_problem.h"
 #include "test_vectors.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-// The nothrow form too (std::stable_sort's buffer uses it): otherwise a sanitizer's own
-// nothrow new meets the free() above (alloc-dealloc mismatch under scripts/sanitize).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using kinetune::test_support::Allocations;
 
 namespace kinetune::toolbox {
 namespace {
@@ -42,10 +28,10 @@ TEST(HotPath, EvaluateAllocatesNothing) {
       const TrackingProblem problem(config);
       const auto w = testing::TestVector();
       const double first = problem.Evaluate(w);
-      const long before = g_allocations.load();
+      const long before = Allocations();
       double again = 0;
       for (int i = 0; i < 10; ++i) again = problem.Evaluate(w);
-      EXPECT_EQ(g_allocations.load() - before, 0) << name << " " << integrator;
+      EXPECT_EQ(Allocations() - before, 0) << name << " " << integrator;
       EXPECT_EQ(again, first);  // and it is the same number every time
     }
   }
@@ -54,16 +40,16 @@ TEST(HotPath, EvaluateAllocatesNothing) {
   const TrackingProblem problem(kanayama);
   const std::vector<double> gains = {1.0, 4.0, 2.0};
   problem.Evaluate(gains);
-  const long before = g_allocations.load();
+  const long before = Allocations();
   problem.Evaluate(gains);
-  EXPECT_EQ(g_allocations.load() - before, 0) << "kanayama";
+  EXPECT_EQ(Allocations() - before, 0) << "kanayama";
 }
 
 TEST(HotPath, CounterSeesAllocations) {  // the oracle itself works
-  const long before = g_allocations.load();
+  const long before = Allocations();
   auto* p = new std::vector<double>(100);
   delete p;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(Allocations() - before, 2);
 }
 
 }  // namespace
