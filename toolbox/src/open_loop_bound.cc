@@ -18,18 +18,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// d sinc(a) / da, as in tracking_gradient.cc.
-double SincSlope(double a, double sin_a, double cos_a) {
-  const double aa = std::abs(a);
-  if (aa < 1e-4) return a * (-1.0 / 3.0) + a * a * a * (1.0 / 30.0);
-  if (aa < 0.1) {
-    const double a2 = a * a;
-    return a * (-1.0 / 3.0 +
-                a2 * (1.0 / 30.0 +
-                      a2 * (-1.0 / 840.0 + a2 * (1.0 / 45360.0 + a2 * (-1.0 / 3991680.0)))));
-  }
-  return (a * cos_a - sin_a) / (a * a);
-}
 
 }  // namespace
 
@@ -172,7 +160,7 @@ bool OpenLoopProblem::EvaluateResiduals(std::span<const double> u, std::span<dou
           sx[j] -= chord * ms * sth[j];
           sy[j] += chord * mc * sth[j];
         }
-        const double slope = SincSlope(half_turn, half.sin, half.cos);
+        const double slope = models::SincSlope(half_turn, half.sin, half.cos);
         for (const int j : {jr, jl}) {
           const double dv = 0.5;
           const double dw = j == jr ? inv_axle : -inv_axle;

@@ -59,20 +59,6 @@ enum TapeField : int {
 
 constexpr int kLanes = 4;  // the vectorised MLP kernel's lanes (mlp_forward.cc)
 
-// d sinc(a) / da for the branches of models::Sinc (see the header).
-double SincSlope(double a, double sin_a, double cos_a) {
-  const double aa = std::abs(a);
-  if (aa < 1e-4) return a * (-1.0 / 3.0) + a * a * a * (1.0 / 30.0);
-  if (aa < 0.1) {
-    // sinc'(a) = sum_{n>=1} (-1)^n 2n a^(2n-1) / (2n+1)!; the first omitted term, at |a| = 0.1,
-    // is below 1e-18 of the sum.
-    const double a2 = a * a;
-    return a * (-1.0 / 3.0 +
-                a2 * (1.0 / 30.0 +
-                      a2 * (-1.0 / 840.0 + a2 * (1.0 / 45360.0 + a2 * (-1.0 / 3991680.0)))));
-  }
-  return (a * cos_a - sin_a) / (a * a);
-}
 
 // Activation value -> its slope F'(z), from F itself.
 double ActivationSlope(Activation activation, double f) {
@@ -326,7 +312,7 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_j
     t[kHalfCos] = half.cos;
     t[kHalfSin] = half.sin;
     t[kSinc] = sinc;
-    t[kSincSlope] = SincSlope(half_turn, half.sin, half.cos);
+    t[kSincSlope] = models::SincSlope(half_turn, half.sin, half.cos);
     t[kChord] = chord;
     t[kMidCos] = mid_cos;
     t[kMidSin] = mid_sin;

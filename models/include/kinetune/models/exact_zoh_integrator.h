@@ -31,6 +31,22 @@ T Sinc(const T& a) {
   return Sinc(a, T(sin(a)));
 }
 
+/// d Sinc(a) / da given sin(a) and cos(a), for the hand-written derivative passes, with a
+/// series where (a cos a - sin a) / a^2 cancels.
+inline double SincSlope(double a, double sin_a, double cos_a) {
+  const double aa = std::abs(a);
+  if (aa < 1e-4) return a * (-1.0 / 3.0) + a * a * a * (1.0 / 30.0);
+  if (aa < 0.1) {
+    // sinc'(a) = sum_{n>=1} (-1)^n 2n a^(2n-1) / (2n+1)!; the first omitted term, at |a| = 0.1,
+    // is below 1e-18 of the sum.
+    const double a2 = a * a;
+    return a * (-1.0 / 3.0 +
+                a2 * (1.0 / 30.0 +
+                      a2 * (-1.0 / 840.0 + a2 * (1.0 / 45360.0 + a2 * (-1.0 / 3991680.0)))));
+  }
+  return (a * cos_a - sin_a) / (a * a);
+}
+
 template <typename T>
 class ExactZohIntegrator final : public Integrator<T> {
  public:
