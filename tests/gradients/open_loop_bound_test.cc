@@ -81,6 +81,17 @@ TEST(OpenLoopBound, IsBelowWhatAControllerReaches) {
   EXPECT_GT(b.J, 0.0);
   std::cout << "[open loop] paper-circle bound (2 starts, 100 iterations): " << b.J << "\n";
 }
+
+// One start is a plain run, not a multi-start with stages: its J is still its one start's.
+TEST(OpenLoopBound, OneStartCountsAsOneStart) {
+  OpenLoopBoundOptions o;
+  o.starts = 1;
+  o.max_iterations = 100;
+  const OpenLoopBound b = ComputeOpenLoopBound(PresetCase("paper-circle"), o);
+  ASSERT_EQ(b.start_J.size(), 1u);
+  EXPECT_EQ(b.start_J[0], b.J);
+  EXPECT_EQ(b.starts_within_1_percent, 1);
+}
 #endif
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "kinetune/solvers/registry.h"
+#include "kinetune/toolbox/open_loop_bound.h"
 #include "kinetune/toolbox/plots.h"
 #include "kinetune/toolbox/tracking_metrics.h"
 #include "kinetune/toolbox/version.h"
@@ -106,6 +109,40 @@ TEST(Design, SeveralCasesMinimiseTheWeightedMean) {
   EXPECT_NEAR(r.J, by_hand, 1e-15 * by_hand);
 }
 
+bool HasGradientSolver() {
+  const std::vector<std::string> names = solvers::SolverNames();
+  return std::find(names.begin(), names.end(), "ceres") != names.end() ||
+         std::find(names.begin(), names.end(), "ipopt") != names.end();
+}
+
+TEST(Design, ReportsEachCasesOpenLoopBound) {
+  if (!HasGradientSolver()) GTEST_SKIP() << "built without Ceres and Ipopt";
+  DesignConfig d = Tiny("paper-circle-cfa-abc", 300);
+  d.cases.push_back({PresetCase("paper-lemniscate"), 3.0});
+  const DesignResult r = RunDesign(d);
+  ASSERT_TRUE(r.Ok());
+  ASSERT_TRUE(r.open_loop_bound.has_value()) << r.cases[0].bound_note;
+  for (const DesignCaseResult& c : r.cases) {
+    ASSERT_TRUE(c.open_loop_bound.has_value()) << c.bound_note;
+    // No controller beats the bound; a 300-evaluation design is far above it.
+    EXPECT_LT(*c.open_loop_bound, c.metrics.J) << c.name;
+    // The one-start bound is the 4-start multi-start's (independent starts in the box).
+    OpenLoopBoundOptions o;
+    o.starts = 4;
+    const OpenLoopBound four = ComputeOpenLoopBound(c.config, o);
+    EXPECT_NEAR(*c.open_loop_bound, four.J, 1e-3 * four.J) << c.name;
+  }
+  const double by_hand =
+      (*r.cases[0].open_loop_bound + 3.0 * *r.cases[1].open_loop_bound) / 4.0;
+  EXPECT_NEAR(*r.open_loop_bound, by_hand, 1e-15 * by_hand);
+
+  DesignRunOptions without;
+  without.open_loop_bound = false;
+  const DesignResult n = RunDesign(Tiny(), without);
+  EXPECT_FALSE(n.open_loop_bound.has_value());
+  EXPECT_FALSE(n.cases[0].open_loop_bound.has_value());
+}
+
 TEST(Design, PaperJOnlyForThePapersCases) {
   EXPECT_EQ(PaperJ(PresetCase("paper-circle")), 0.0063);
   EXPECT_EQ(PaperJ(PresetCase("paper-lemniscate")), 0.0066);
@@ -171,6 +208,12 @@ TEST_F(DesignOutput, WritesACompleteFolderThatReproducesTheDesign) {
   EXPECT_NE(report.find("| J (eq. 38) | "), std::string::npos);
   EXPECT_NE(report.find(" 0.0063 |"), std::string::npos);  // the paper's value beside ours
   EXPECT_NE(report.find("| evaluations | 300 (budget 300) |"), std::string::npos);
+  if (r.open_loop_bound) {
+    EXPECT_NE(report.find("| gap to the bound, J / bound - 1 | +"), std::string::npos) << report;
+    EXPECT_DOUBLE_EQ(c["open_loop_bound"].get<double>(), *r.open_loop_bound);
+  } else {
+    EXPECT_TRUE(c["open_loop_bound"].is_null());
+  }
   EXPECT_NE(report.find("| cfa.gamma | 1 |"), std::string::npos);
   for (const std::string& f : written.files) EXPECT_TRUE(fs::exists(out / f)) << f;
 }

@@ -3,6 +3,7 @@
 //   kinetune show-case CASE                         print a case as editable JSON
 //   kinetune designs                                list the built-in designs
 //   kinetune design CONFIG [--output DIR] [--force] [--seed N] [--budget N] [--quiet]
+//                          [--no-figures] [--no-bound]
 //                                                   design a controller, write an output folder
 //   kinetune evaluate [--case CASE] --weights FILE [--gradient]
 //                                                   J and side metrics as one JSON object (the
@@ -15,6 +16,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -222,6 +224,7 @@ struct DesignArgs {
   bool force = false;
   bool quiet = false;
   bool no_figures = false;
+  bool no_bound = false;
   std::int64_t seed = -1;    // < 0: the config's
   std::int64_t budget = -1;  // < 0: the config's
 };
@@ -244,6 +247,7 @@ int Design(const DesignArgs& args) {
   toolbox::DesignRunOptions run;
   run.progress = args.quiet ? nullptr : &std::cerr;
   run.stop_flag = &stop_requested;
+  run.open_loop_bound = !args.no_bound;
   const toolbox::DesignResult result = toolbox::RunDesign(config, run);
   if (!result.Ok()) {
     std::cerr << "kinetune: error: design '" << config.name << "' failed: "
@@ -259,8 +263,14 @@ int Design(const DesignArgs& args) {
   std::cout << "design " << config.name << ": J = " << result.J << "  ("
             << result.summary.evaluations << " evaluations, "
             << solvers::TerminationReasonName(result.summary.termination) << ", "
-            << result.summary.wall_time_s << " s)\n"
-            << "wrote " << written.folder << "/report.md\n";
+            << result.summary.wall_time_s << " s)\n";
+  if (result.open_loop_bound) {
+    char gap[32];
+    std::snprintf(gap, sizeof gap, "%.1f", 100.0 * (result.J / *result.open_loop_bound - 1.0));
+    std::cout << "open-loop bound " << *result.open_loop_bound << ": J is " << gap
+              << "% above it (no controller from the same initial pose scores lower)\n";
+  }
+  std::cout << "wrote " << written.folder << "/report.md\n";
   if (result.UserStopped() && stop_requested.load()) {
     std::cerr << "kinetune: interrupted; the best controller found so far was written\n";
     return kExitInterrupted;
@@ -314,6 +324,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 53));
   design->add_flag("--quiet,-q", design_args.quiet, "no progress line on stderr");
   design->add_flag("--no-figures", design_args.no_figures, "do not run gnuplot");
+  design->add_flag("--no-bound", design_args.no_bound,
+                   "do not compute the cases' open-loop bound (the report's gap column)");
 
   RolloutArgs eval_args;
   bool eval_gradient = false;

@@ -1,10 +1,13 @@
 #include "kinetune/toolbox/design.h"
 
+#include <algorithm>
+#include <exception>
 #include <memory>
 
 #include "kinetune/solvers/observers.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/case_builder.h"
+#include "kinetune/toolbox/open_loop_bound.h"
 
 namespace kinetune::toolbox {
 
@@ -27,6 +30,42 @@ class StageObserver final : public solvers::Observer {
  private:
   std::vector<std::string>* stages_;
 };
+
+// The case's open-loop bound for the report. One start (the feedforward speeds) suffices under
+// Euler: all 8 starts of validation/results/open-loop-bound.md agree within 1% on both paper
+// cases. Under exact ZOH it is the best of one local minimum, and the note says so.
+void AddOpenLoopBound(DesignCaseResult* r) {
+  const std::vector<std::string> names = solvers::SolverNames();
+  const auto has = [&](const char* n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
+  const std::string solver = has("ceres") ? "ceres" : has("ipopt") ? "ipopt" : "";
+  const std::string& integrator = r->config.integrator;
+  if (solver.empty()) {
+    r->bound_note = "not computed: kinetune was built without Ceres and Ipopt";
+    return;
+  }
+  if (integrator != "euler" && integrator != "exact_zoh") {
+    r->bound_note = "not computed: the open-loop problem supports the euler and exact_zoh "
+                    "integrators, this case uses " + integrator;
+    return;
+  }
+  OpenLoopBoundOptions o;
+  o.solver = solver;
+  o.starts = 1;
+  o.parallel = false;
+  try {
+    const OpenLoopBound b = ComputeOpenLoopBound(r->config, o);
+    r->open_loop_bound = b.J;
+    r->bound_note = "J minimised over the wheel-speed sequence itself (" + solver +
+                    " from the reference's feedforward speeds";
+    if (integrator == "exact_zoh") r->bound_note += "; exact ZOH: a local minimum";
+    if (b.bound_active) r->bound_note += "; the wheel-speed box is active";
+    r->bound_note += ")";
+  } catch (const std::exception& e) {
+    r->bound_note = std::string("not computed: ") + e.what();
+  }
+}
 
 }  // namespace
 
@@ -80,11 +119,18 @@ DesignResult RunDesign(const DesignConfig& config, const DesignRunOptions& optio
     r.weight = c.weight;
     r.metrics = ComputeMetrics(*c.loop, x);
     r.series = Simulate(*c.loop, x);
+    r.config = config.cases[result.cases.size()].config;
+    if (options.open_loop_bound) AddOpenLoopBound(&r);
     result.cases.push_back(std::move(r));
   }
-  for (std::size_t i = 0; i < result.cases.size(); ++i) {
-    result.cases[i].config = config.cases[i].config;
+  double weighted = 0, weights = 0;
+  bool all = options.open_loop_bound;
+  for (const DesignCaseResult& r : result.cases) {
+    all = all && r.open_loop_bound.has_value();
+    if (r.open_loop_bound) weighted += r.weight * *r.open_loop_bound;
+    weights += r.weight;
   }
+  if (all) result.open_loop_bound = weighted / weights;
   return result;
 }
 

@@ -37,6 +37,13 @@ std::string Fixed(double v, const char* format = "%.6g") {
   return buffer;
 }
 
+// J / bound - 1 as a signed percentage: "+0.8%".
+std::string Gap(double J, double bound) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%+.1f%%", 100.0 * (J / bound - 1.0));
+  return text;
+}
+
 // "out/x/" and "out/x" name the same folder; its parent must be known to build beside it.
 fs::path NormalTarget(const std::string& folder) {
   if (folder.empty()) throw ConfigError("output folder: empty path");
@@ -110,6 +117,8 @@ nlohmann::json ControllerJson(const DesignResult& result) {
   // `kinetune evaluate --weights controller.json` reproduces J bit for bit.
   j["weights"] = s.best_x;
   j["J"] = Num(result.J);
+  j["open_loop_bound"] =
+      result.open_loop_bound ? Num(*result.open_loop_bound) : nlohmann::json(nullptr);
   if (result.cases.size() == 1) {
     j["metrics"] = MetricsJson(result.cases.front().metrics);
     j["case"] = result.cases.front().config.ToJson();
@@ -119,6 +128,8 @@ nlohmann::json ControllerJson(const DesignResult& result) {
       j["cases"].push_back({{"name", c.name},
                             {"weight", c.weight},
                             {"metrics", MetricsJson(c.metrics)},
+                            {"open_loop_bound", c.open_loop_bound ? Num(*c.open_loop_bound)
+                                                                  : nlohmann::json(nullptr)},
                             {"config", c.config.ToJson()}});
     }
   }
@@ -184,7 +195,19 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
      << "| termination | " << solvers::TerminationReasonName(s.termination)
      << (s.message.empty() ? "" : ": " + s.message) << " |\n"
      << "| wall time | " << Fixed(s.wall_time_s, "%.3f") << " s on " << s.threads
-     << " thread(s) |\n\n";
+     << " thread(s) |\n";
+  if (result.open_loop_bound) {
+    md << "| open-loop bound" << (result.cases.size() > 1 ? " (weighted mean of the cases')" : "")
+       << " | " << Fixed(*result.open_loop_bound) << " |\n"
+       << "| gap to the bound, J / bound - 1 | " << Gap(result.J, *result.open_loop_bound)
+       << " |\n";
+  }
+  md << "\n";
+  if (result.open_loop_bound) {
+    md << "The open-loop bound is J minimised over the wheel-speed sequence itself: no "
+          "controller started from the same initial pose can score lower, so the gap is what "
+          "any better controller or optimiser could still gain.\n\n";
+  }
 
   for (const DesignCaseResult& c : result.cases) {
     const TrackingMetrics& m = c.metrics;
@@ -213,10 +236,16 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << " |" << none << "\n"
        << "| largest wheel speed (m/s) | " << Fixed(m.max_wheel_speed) << " |" << none << "\n"
        << "| mean linear speed (m/s) | " << Fixed(m.mean_linear_speed) << " |" << none << "\n"
+       << "| open-loop bound | "
+       << (c.open_loop_bound ? Fixed(*c.open_loop_bound) + " (gap " + Gap(m.J, *c.open_loop_bound) + ")"
+                             : std::string("-"))
+       << " |" << none << "\n"
        << "\nCase: integrator `" << c.config.integrator << "`, dt = "
        << Fixed(c.config.timing.dt_s) << " s, N = " << c.config.timing.horizon
        << " samples, reference lead " << c.config.timing.reference_lead << ", controller `"
-       << c.config.controller.type << "` (full config in controller.json).\n\n";
+       << c.config.controller.type << "` (full config in controller.json).";
+    if (!c.bound_note.empty()) md << " Open-loop bound: " << c.bound_note << ".";
+    md << "\n\n";
   }
 
   md << "## Solver settings\n\n| option | value |\n|---|---|\n";

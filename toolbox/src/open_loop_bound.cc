@@ -200,9 +200,14 @@ OpenLoopBound ComputeOpenLoopBound(const CaseConfig& config, const OpenLoopBound
   }
   bound.J = bound.summary.best_f;
   bound.wheels = bound.summary.best_x;
-  for (const solvers::Summary& s : bound.summary.stages) {
-    bound.start_J.push_back(s.best_f);
-    if (s.best_f <= 1.01 * bound.J) ++bound.starts_within_1_percent;
+  // A multi-start reports each start as a stage; a single start is the run itself.
+  if (bound.summary.stages.empty()) {
+    bound.start_J.push_back(bound.J);
+  } else {
+    for (const solvers::Summary& s : bound.summary.stages) bound.start_J.push_back(s.best_f);
+  }
+  for (double j : bound.start_J) {
+    if (j <= 1.01 * bound.J) ++bound.starts_within_1_percent;
   }
   for (double v : bound.wheels) {
     bound.max_wheel_speed = std::max(bound.max_wheel_speed, std::abs(v));

@@ -19,6 +19,8 @@
 #include "kinetune/solvers/registry.h"
 #include "kinetune/solvers/registry_helpers.h"
 
+#include "deterministic_blas.h"
+
 namespace kinetune::solvers {
 
 namespace {
@@ -417,6 +419,8 @@ void IpoptSolver::RunSingle(SolverContext& context) const {
   }
   context.AddCounter("restoration_iterations", nlp->restoration_iterations());
   if (constraints) context.AddCounter("best_is_feasible", nlp->found_feasible() ? 1 : 0);
+  const bool deterministic_blas = DeterministicBlasInUse();
+  context.AddCounter("deterministic_blas", deterministic_blas ? 1 : 0);
 
   LocalOutcome outcome = LocalOutcome::kFailed;
   std::string message;
@@ -468,6 +472,10 @@ void IpoptSolver::RunSingle(SolverContext& context) const {
   if (constraints && !nlp->found_feasible()) {
     outcome = outcome == LocalOutcome::kStopped ? outcome : LocalOutcome::kFailed;
     message += "; no point satisfying the constraints was found";
+  }
+  if (!deterministic_blas) {
+    message += "; warning: ddot_/dasum_/dnrm2_ resolve to another BLAS, whose sums may depend "
+               "on memory alignment: this run may not repeat bit for bit";
   }
   run.Finish(outcome, message);
 }

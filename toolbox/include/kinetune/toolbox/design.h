@@ -7,6 +7,7 @@
 // design_output.h).
 
 #include <atomic>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -30,6 +31,11 @@ struct DesignRunOptions {
   const std::atomic<bool>* stop_flag = nullptr;
   /// Further observers, fired after the built-in ones.
   std::vector<solvers::Observer*> observers;
+  /// After the run, compute each case's open-loop lower bound (ComputeOpenLoopBound, one start:
+  /// the reference's feedforward speeds) so that the report shows the design's gap to it.
+  /// About 0.1-0.3 s per paper case with Ceres; needs the ceres or ipopt adapter linked and an
+  /// euler or exact_zoh case (otherwise DesignCaseResult::bound_note says why there is none).
+  bool open_loop_bound = true;
 };
 
 /// The best controller on one case of the design.
@@ -39,6 +45,11 @@ struct DesignCaseResult {
   CaseConfig config;
   TrackingMetrics metrics;  ///< metrics.J is this case's J
   TimeSeries series;
+  /// The case's open-loop lower bound: no controller started from the case's initial pose
+  /// scores below it (open_loop_bound.h). Absent when not computed; bound_note says why, or
+  /// how it was computed.
+  std::optional<double> open_loop_bound;
+  std::string bound_note;
 };
 
 struct DesignResult {
@@ -50,6 +61,9 @@ struct DesignResult {
   /// (a check that the solver reports the objective it was given).
   double J = 0;
   std::vector<DesignCaseResult> cases;
+  /// The weighted mean of the cases' open-loop bounds (a lower bound of J, which is their
+  /// weighted mean of the cases' J), when every case has one.
+  std::optional<double> open_loop_bound;
   /// The stage ("cfa", "abc", or the solver's name) that ran each iteration, indexed by
   /// iteration number; entry 0 (the initial population) is the first stage.
   std::vector<std::string> iteration_stage;
