@@ -171,6 +171,23 @@ std::string GnuplotScript(const std::vector<kv::Variant>& variants,
   return gp.str();
 }
 
+// CFA-ABC (kinetune preset) for `evaluations`, then `iterations` of Ceres LM from its best with
+// the initial trust-region radius `radius` (normal-equations Cholesky: the same steps as QR
+// here, half the time): the lemniscate target's candidate, its settings chosen by --sweep.
+kv::Variant ShortHybrid(int evaluations, int iterations, double radius) {
+  std::ostringstream label;
+  label << "CFA-ABC " << evaluations << " then Ceres " << iterations;
+  if (radius != 1e4) label << " (radius " << radius << ")";
+  return {label.str(), "cfa_abc_then_ceres",
+          {{"preset", std::string("kinetune")},
+           {"cfa_abc.max_evaluations", static_cast<double>(evaluations)},
+           {"ceres.max_iterations", static_cast<double>(iterations)},
+           {"ceres.initial_trust_region_radius", radius},
+           {"ceres.linear_solver", std::string("dense_normal_cholesky")}},
+          "a short hybrid: CFA-ABC kinetune at " + std::to_string(evaluations) +
+              " evaluations, then " + std::to_string(iterations) + " Ceres iterations"};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -265,6 +282,12 @@ int main(int argc, char** argv) {
           {"ipopt m=20; start 0.1", "ipopt", {{"start_scale", 0.1}, {"max_iterations", 3 * iters}, {"limited_memory_history", 20.0}}, ""},
           {"ipopt m=6; start 0.01", "ipopt", {{"start_scale", 0.01}, {"max_iterations", 3 * iters}}, ""},
           {"ipopt m=6; start 0.1; tol 1e-6", "ipopt", {{"start_scale", 0.1}, {"max_iterations", 3 * iters}, {"tolerance", 1e-6}}, ""},
+          // The short hybrid of the lemniscate target: CFA-ABC's share, Ceres' iterations and
+          // its initial trust region (after CFA-ABC the start is good: 1e4 wastes iterations
+          // on rejected steps).
+          ShortHybrid(1000, 20, 1e4), ShortHybrid(1000, 15, 1e4), ShortHybrid(1000, 15, 100),
+          ShortHybrid(1000, 15, 10), ShortHybrid(1000, 15, 1), ShortHybrid(1000, 12, 10),
+          ShortHybrid(1000, 10, 10), ShortHybrid(700, 12, 10), ShortHybrid(2000, 10, 10),
       };
       const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
       kv::Table t(kHeader);
@@ -295,13 +318,7 @@ int main(int argc, char** argv) {
         {"cfa_abc_then_ceres", "cfa_abc_then_ceres",
          {{P, std::string("kinetune")}, {"ceres.max_iterations", iters}},
          "CFA-ABC kinetune (23,000 evaluations), then Ceres from its best"},
-        {"CFA-ABC 1000 then Ceres 20", "cfa_abc_then_ceres",
-         {{P, std::string("kinetune")},
-          {"cfa_abc.max_evaluations", 1000.0},
-          {"ceres.max_iterations", 20.0},
-          {"ceres.linear_solver", std::string("dense_normal_cholesky")}},
-         "a short hybrid: CFA-ABC kinetune at 1,000 evaluations, then 20 Ceres iterations "
-         "(normal-equations Cholesky: the same steps as QR here, half the time)"},
+        ShortHybrid(1000, 12, 10),
         {"ceres multi-start " + std::to_string(ms_starts), "ceres",
          {{"max_iterations", iters}, {"starts", static_cast<double>(ms_starts)}},
          "best of the starts; the count chosen so that the wall time matches CFA-ABC's"},
