@@ -114,6 +114,7 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
   std::vector<std::vector<double>> bests;
   std::vector<double> best_fs;
   int failed = 0;
+  int converged = 0;
   int discarded = 0;
   int best_run = -1;
   std::string first_failure;
@@ -161,6 +162,7 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
       // by the forwarded record below.
       context.AbsorbStage(s, "stage");
       total_evaluations += s.evaluations;
+      if (s.termination == TerminationReason::kConverged) ++converged;
       if (IsFailure(s.termination)) {
         ++failed;
         if (first_failure.empty()) {
@@ -209,15 +211,19 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
   }
   context.AddCounter("starts", starts);
   context.AddCounter("failed_runs", failed);
+  context.AddCounter("converged_runs", converged);
   context.AddCounter("discarded_runs", discarded);
   if (!bests.empty()) context.SetFinalPopulation(bests, best_fs);
   if (bests.empty() && !first_failure.empty()) {
     context.Stop(first_failure_reason, "every local run failed; first failure, " + first_failure);
   }
-  // Every start ran: the composite's natural end.
+  // Every start ran: the composite's natural end; "converged" only if every run was.
   std::ostringstream os;
-  os << starts << " starts (" << failed << " ended in failure); best from " << best_message;
-  context.Stop(TerminationReason::kMaxIterations, os.str());
+  os << starts << " starts (" << converged << " converged, " << failed
+     << " ended in failure); best from " << best_message;
+  context.Stop(converged == starts ? TerminationReason::kConverged
+                                   : TerminationReason::kMaxIterations,
+               os.str());
 }
 
 MultiStartSolver::MultiStartSolver(std::string name, StageFactory stage,

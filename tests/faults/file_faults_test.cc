@@ -114,8 +114,9 @@ TEST_F(FileFaults, OutputUnderARegularFileLeavesNothing) {
   EXPECT_EQ(r.status, 2) << r.out;  // checked before the work
   EXPECT_NE(r.out.find("cannot create its parent"), std::string::npos) << r.out;
   r = Kinetune("study " + SmokeStudy() + " --quiet --output " + Path("plain/s"));
-  EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_NE(r.out.find("Not a directory"), std::string::npos) << r.out;
+  EXPECT_EQ(r.status, 2) << r.out;  // checked before the first run, as for a design
+  EXPECT_NE(r.out.find("study output folder '" + Path("plain/s") + "': cannot create it: Not a directory"),
+            std::string::npos) << r.out;
   r = Kinetune("simulate --case paper-circle --weights " + ZeroWeights() + " --output " +
                Path("plain/x.csv"));
   EXPECT_EQ(r.status, 1) << r.out;
@@ -130,7 +131,9 @@ TEST_F(FileFaults, ReportIntoAnUnwritableFolderFailsCleanly) {
   Write("plain", "x");
   const CliResult r = Kinetune("report " + Path("s/results.jsonl") + " --output " +
                                Path("plain/report"));
-  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("report folder '" + Path("plain/report") + "': cannot create it"),
+            std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("report in"), std::string::npos) << "claims a report it did not write: "
                                                         << r.out;
   EXPECT_EQ(Entries("s"), std::vector<std::string>{"results.jsonl"});

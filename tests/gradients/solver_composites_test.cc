@@ -164,5 +164,31 @@ TEST(MultiStart, WrapsAnyStageSolverDeterministically) {
   EXPECT_EQ(stopped.counters.at("discarded_runs"), 1);  // the third run of the batch of three
 }
 
+#ifdef KINETUNE_TEST_WITH_CERES
+// A multi-start ends "converged" only when every start did.
+TEST(MultiStart, ConvergedWhenEveryStartConverged) {
+  const ChainedRosenbrock problem(10);
+  std::string error;
+  auto all = MakeSolver("ceres", {{"starts", 3.0}, {"start_scale", 1.0}, {"seed", 2.0}}, &error);
+  ASSERT_NE(all, nullptr) << error;
+  const Summary s = all->Minimize(problem);
+  ASSERT_EQ(s.stages.size(), 3u);
+  for (const Summary& st : s.stages) {
+    ASSERT_EQ(st.termination, TerminationReason::kConverged) << st.message;
+  }
+  EXPECT_EQ(s.termination, TerminationReason::kConverged) << s.message;
+  EXPECT_EQ(s.counters.at("converged_runs"), 3);
+  EXPECT_NE(s.message.find("3 converged"), std::string::npos) << s.message;
+
+  auto capped = MakeSolver(
+      "ceres", {{"starts", 3.0}, {"start_scale", 1.0}, {"seed", 2.0}, {"max_iterations", 2.0}},
+      &error);
+  ASSERT_NE(capped, nullptr) << error;
+  const Summary c = capped->Minimize(problem);
+  EXPECT_EQ(c.termination, TerminationReason::kMaxIterations) << c.message;
+  EXPECT_LT(c.counters.at("converged_runs"), 3);
+}
+#endif
+
 }  // namespace
 }  // namespace kinetune::solvers

@@ -1,7 +1,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +12,7 @@
 
 #include "kinetune/toolbox/atomic_file.h"
 #include "kinetune/toolbox/config_error.h"
+#include "kinetune/toolbox/time_series.h"
 #include "kinetune/toolbox/weights_io.h"
 
 namespace kinetune::toolbox {
@@ -93,6 +96,41 @@ TEST(AtomicFile, MissingFolderNamesThePath) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot write '/nonexistent-dir/x.csv'"),
               std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace kinetune::toolbox
+
+namespace kinetune::toolbox {
+namespace {
+
+// A diverged rollout's CSV: glibc would print a NaN with its sign bit as "-nan"; every NaN is
+// "nan", infinities keep their sign, and finite values round-trip.
+TEST(TimeSeriesCsv, NonFiniteValuesHaveOneSpelling) {
+  TimeSeries s;
+  TimeSeriesRow row{};
+  row.k = 0;
+  row.pose.x = 0.1;
+  row.pose.y = -std::numeric_limits<double>::quiet_NaN();
+  row.pose.theta = std::numeric_limits<double>::quiet_NaN();
+  row.wheels.right = std::numeric_limits<double>::infinity();
+  row.wheels.left = -std::numeric_limits<double>::infinity();
+  s.rows.push_back(row);
+  s.final_pose.x = -std::numeric_limits<double>::quiet_NaN();
+  const std::string csv = ToCsv(s, 0.5);
+  EXPECT_EQ(csv.find("-nan"), std::string::npos) << csv;
+  std::istringstream in(csv);
+  std::string header, first, last;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::getline(in, last);
+  EXPECT_EQ(first.substr(0, first.find(",0,0,0,0")), "0,0,0.10000000000000001,nan,nan");
+  EXPECT_NE(first.find(",inf,-inf,"), std::string::npos) << first;
+  EXPECT_EQ(last, "1,0.5,nan,0,0,,,,,,,,,,,,,,,");
+  // Every line has the header's 20 columns.
+  for (const std::string& line : {header, first, last}) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 19) << line;
   }
 }
 

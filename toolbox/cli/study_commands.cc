@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "kinetune/toolbox/atomic_file.h"
 #include "kinetune/toolbox/study_config.h"
 #include "kinetune/toolbox/study_report.h"
 #include "kinetune/toolbox/study_results.h"
@@ -43,7 +44,7 @@ int RunStudyCommand(const StudyArgs& args, int* argc, char*** argv) {
   const std::filesystem::path folder =
       args.output.empty() ? std::filesystem::path("out") / study.name
                           : std::filesystem::path(args.output);
-  std::filesystem::create_directories(folder);
+  toolbox::PrepareOutputFolder(folder.string(), "study output folder");
   const std::string results_path = (folder / "results.jsonl").string();
   toolbox::StudyRunOptions options;
   options.jobs = args.jobs;

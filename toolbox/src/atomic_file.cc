@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "kinetune/toolbox/config_error.h"
+
 namespace kinetune::toolbox {
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {
@@ -56,6 +58,21 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
     ::unlink(name.data());
     errno = saved;
     fail("renaming the temporary file");
+  }
+}
+
+void PrepareOutputFolder(const std::string& folder, const std::string& role) {
+  const std::filesystem::path path(folder.empty() ? "." : folder);
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) {
+    throw ConfigError(role + " '" + folder + "': cannot create it: " + ec.message());
+  }
+  if (!std::filesystem::is_directory(path, ec)) {
+    throw ConfigError(role + " '" + folder + "' exists and is not a folder");
+  }
+  if (::access(path.c_str(), W_OK | X_OK) != 0) {
+    throw ConfigError(role + " '" + folder + "' is not writable: " + std::strerror(errno));
   }
 }
 

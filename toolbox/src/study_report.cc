@@ -131,7 +131,7 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
                              const std::map<std::string, double>& targets) {
   nlohmann::json header;
   const std::vector<nlohmann::json> records = StudyResultsFile::ReadRecords(results_path, &header);
-  std::filesystem::create_directories(folder);
+  PrepareOutputFolder(folder, "report folder");
   const StudyStatistics stats = ComputeStudyStatistics(records, targets);
 
   std::ostringstream md;

@@ -60,8 +60,9 @@ struct MultiStartOptions : SolverOptions {
 /// observer stops the composite after run i, the runs after i are discarded even if they were
 /// computed (counter "discarded_runs"). A run that ends in failure counts in "failed_runs";
 /// its best point still competes if it is finite (a local solver that stalled after progress).
-/// When every start has run, the termination is kMaxIterations and the message names the best
-/// run; if no run produced a finite point, the composite reports the first failure.
+/// When every start has run, the termination is kConverged if every run converged (counter
+/// "converged_runs"), kMaxIterations otherwise, and the message names the best run; if no run
+/// produced a finite point, the composite reports the first failure.
 void RunMultiStart(SolverContext& context, const MultiStartOptions& options,
                    const StageFactory& stage);
 
