@@ -106,6 +106,16 @@ TEST_F(FileFaults, NumberTooLargeForADoubleIsBadInput) {
   EXPECT_NE(k.out.find("results.jsonl:2: a run record needs a \"key\""), std::string::npos) << k.out;
 }
 
+// A path the system refuses (a name longer than NAME_MAX) is bad input, not an escaping
+// filesystem_error (exit 1 with the library's raw text).
+TEST_F(FileFaults, ResultsPathTooLongIsBadInput) {
+  const std::string long_name = Path(std::string(300, 'r') + ".jsonl");
+  const CliResult r = Kinetune("report " + long_name + " --output " + Path("r"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("does not exist: File name too long"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(Path("r")));
+}
+
 TEST_F(FileFaults, OutputUnderARegularFileLeavesNothing) {
   Write("plain", "x");
   const std::vector<std::string> before = Entries();

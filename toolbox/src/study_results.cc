@@ -82,7 +82,8 @@ StudyResultsFile::StudyResultsFile(std::string path, const std::string& study_na
                            {"study", study_name},
                            {"fingerprint", fingerprint},
                            {"kinetune_version", kinetune::kVersion}};
-  if (std::filesystem::exists(path_)) {
+  std::error_code exists_error;
+  if (std::filesystem::exists(path_, exists_error)) {
     nlohmann::json existing;
     std::vector<nlohmann::json> records;
     try {
@@ -123,8 +124,11 @@ void StudyResultsFile::Append(const nlohmann::json& record) {
 
 std::vector<nlohmann::json> StudyResultsFile::ReadRecords(const std::string& path,
                                                           nlohmann::json* header) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw ConfigError("results file '" + path + "' does not exist");
+  std::error_code ec;  // not the throwing overload: a name too long is bad input, not a crash
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw ConfigError("results file '" + path + "' does not exist" +
+                      (ec && ec != std::errc::no_such_file_or_directory ? ": " + ec.message()
+                                                                         : std::string()));
   }
   std::size_t complete = 0;
   const std::vector<std::string> lines = CompleteLines(path, &complete);
