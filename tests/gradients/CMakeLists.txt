@@ -24,3 +24,18 @@ if(TARGET kinetune::solvers_ipopt)
   # deterministic_blas.h is the adapter's private header.
   target_include_directories(gradients_test PRIVATE ${PROJECT_SOURCE_DIR}/solvers/ipopt/src)
 endif()
+
+# An Ipopt run does not depend on where malloc puts its vectors (deterministic_blas.cc): the
+# same design under four heap layouts forced by an LD_PRELOAD allocator. Not in sanitizer
+# builds, whose runtime owns malloc.
+if(TARGET kinetune AND TARGET kinetune::solvers_ipopt AND NOT KINETUNE_SANITIZER)
+  enable_language(C)  # the allocator is C: it replaces malloc and must not see operator new
+  add_library(kinetune_offset_malloc MODULE layout/offset_malloc.c)
+  set_target_properties(kinetune_offset_malloc PROPERTIES PREFIX "" OUTPUT_NAME offset_malloc)
+  add_test(NAME IpoptLayout.SameDesignUnderEveryHeapLayout
+           COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
+                   -DPRELOAD=$<TARGET_FILE:kinetune_offset_malloc>
+                   -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/layout/ipopt-seed4-lemniscate.json
+                   -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/layout
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/ipopt_layout_check.cmake)
+endif()
