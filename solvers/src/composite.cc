@@ -394,6 +394,18 @@ void PolishSolver::Run(SolverContext& context) const {
     context.SetFinalPopulation({s2.best_x}, {s2.best_f});
   }
   split << ", then " << second_name_ << " " << s2.evaluations << " evaluations";
+  // A local polish that stalls without improving on the first stage's best (a line search
+  // failing at a kink, say) is a local solver's kProblemError, but not the hybrid's failure:
+  // the first stage's point stands, and so does the reason that stage ended.
+  const auto stalled = s2.counters.find("stalled");
+  if (s2.termination == TerminationReason::kProblemError && stalled != s2.counters.end() &&
+      stalled->second > 0 && !s1.best_x.empty()) {
+    context.Stop(s1.termination, second_name_ + " stage: " + s2.message +
+                                     "; could not improve on the " + first_name_ +
+                                     " stage's best, which is kept (budget split: " +
+                                     split.str() + ")");
+    return;
+  }
   context.Stop(s2.termination, second_name_ + " stage: " + s2.message + " (budget split: " +
                                    split.str() + ")");
 }

@@ -39,3 +39,15 @@ if(TARGET kinetune AND TARGET kinetune::solvers_ipopt AND NOT KINETUNE_SANITIZER
                    -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/layout
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/ipopt_layout_check.cmake)
 endif()
+
+# The shipped CFA-ABC-then-Ipopt design of the lemniscate reaches what its documentation says,
+# J 0.0014925, 13.8% above the open-loop bound (validation/ERRATA.md, section 1, item 16).
+# About 12 s.
+if(TARGET kinetune AND TARGET kinetune::solvers_ipopt)
+  add_test(NAME example.kinetune_design.paper-lemniscate-ipopt
+           COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
+                   -DCONFIG=${PROJECT_SOURCE_DIR}/examples/designs/paper-lemniscate-ipopt.json
+                   -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/examples/paper-lemniscate-ipopt
+                   -DMAX_J=0.0015
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/example_design_check.cmake)
+endif()

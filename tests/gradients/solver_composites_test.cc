@@ -7,6 +7,7 @@
 
 #include "kinetune/solvers/abc.h"
 #include "kinetune/solvers/composite.h"
+#include "kinetune/solvers/local_solver.h"
 #include "kinetune/solvers/observers.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/case_config.h"
@@ -101,6 +102,55 @@ TEST(Polish, ASecondStageThatCannotRunSaysWhy) {
   EXPECT_NE(s.message.find("ceres needs residuals"), std::string::npos) << s.message;
   EXPECT_FALSE(s.best_x.empty());  // the first stage's best is kept
 #endif
+}
+
+// A local stage that gives up at once without improving (as Ipopt does when its line search
+// fails at a kink of J): LocalOutcome::kStalled, which a lone local run reports as
+// kProblemError.
+class StallingStage final : public Solver {
+ public:
+  std::string Name() const override { return "stall"; }
+  bool IsValid(std::string*) const override { return true; }
+  OptionMap GetOptions() const override { return {}; }
+  const SolverOptions& common_options() const override { return options_; }
+  std::unique_ptr<Solver> Clone() const override { return std::make_unique<StallingStage>(); }
+
+ protected:
+  void Run(SolverContext& context) const override {
+    LocalSolverRun run(context);
+    std::vector<double> x0;
+    double f0 = 0;
+    if (!run.Begin(&x0, &f0)) return;
+    run.Finish(LocalOutcome::kStalled, "no acceptable step");
+  }
+
+ private:
+  SolverOptions options_;
+};
+
+TEST(Polish, AStallingPolishKeepsTheFirstStagesEnding) {
+  const ChainedRosenbrock problem(4);
+  AbcOptions abc = AbcOptions::Paper();
+  abc.food_sources = 5;
+  abc.stop.max_iterations = 20;
+  StageFactory first = [abc](const StageLimits& limits) {
+    AbcOptions a = abc;
+    ApplyStageLimits(limits, &a);
+    return std::make_unique<AbcSolver>(a);
+  };
+  StageFactory second = [](const StageLimits&) { return std::make_unique<StallingStage>(); };
+  const Summary alone = StallingStage().Minimize(problem);
+  ASSERT_EQ(alone.termination, TerminationReason::kProblemError) << alone.message;
+  const Summary s =
+      PolishSolver("abc_then_stall", "abc", first, "stall", second, PolishOptions{})
+          .Minimize(problem);
+  ASSERT_EQ(s.stages.size(), 2u);
+  EXPECT_EQ(s.stages[1].termination, TerminationReason::kProblemError);
+  EXPECT_EQ(s.termination, s.stages[0].termination) << s.message;
+  EXPECT_EQ(s.termination, TerminationReason::kMaxIterations) << s.message;
+  EXPECT_NE(s.message.find("could not improve on the abc stage's best"), std::string::npos)
+      << s.message;
+  EXPECT_EQ(s.best_f, s.stages[0].best_f);
 }
 
 TEST(Polish, PaperCircleCfaAbcThenGradient) {

@@ -288,6 +288,9 @@ int main(int argc, char** argv) {
           ShortHybrid(1000, 20, 1e4), ShortHybrid(1000, 15, 1e4), ShortHybrid(1000, 15, 100),
           ShortHybrid(1000, 15, 10), ShortHybrid(1000, 15, 1), ShortHybrid(1000, 12, 10),
           ShortHybrid(1000, 10, 10), ShortHybrid(700, 12, 10), ShortHybrid(2000, 10, 10),
+          // Ipopt as the polish (examples/designs/paper-lemniscate-ipopt.json): its memory.
+          {"CFA-ABC kinetune then ipopt m=6", "cfa_abc_then_ipopt", {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}}, ""},
+          {"CFA-ABC kinetune then ipopt m=20", "cfa_abc_then_ipopt", {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}, {"ipopt.limited_memory_history", 20.0}}, ""},
       };
       const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
       kv::Table t(kHeader);

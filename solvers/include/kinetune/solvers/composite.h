@@ -108,7 +108,9 @@ struct PolishOptions : SolverOptions {
 /// stage, MixSeed(seed) to the second; target_f, time limit (what is left of it) and parallel
 /// settings are inherited. Iterations are numbered over the whole run; Summary::stages holds
 /// both stages' Summaries and the message states the budget split. The second stage is skipped
-/// when the first ends the run (target, user stop, time, the total budget) or fails.
+/// when the first ends the run (target, user stop, time, the total budget) or fails. The
+/// termination is the second stage's, except when that stage stalled without improving on the
+/// first stage's best (counter "stalled", kProblemError): the first stage's termination then.
 class PolishSolver final : public Solver {
  public:
   PolishSolver(std::string name, std::string first_name, StageFactory first,
