@@ -1,7 +1,13 @@
 # Example programs users copy; each is also a ctest smoke test so it cannot rot.
-foreach(example design_paper_circle design_paper_lemniscate)
+foreach(example design_paper_case compare_solvers)
   add_executable(${example} ${example}.cc)
   target_link_libraries(${example} PRIVATE kinetune::toolbox kinetune_warnings)
+  # The optional solvers register themselves when linked.
+  foreach(adapter ceres ipopt pagmo)
+    if(TARGET kinetune::solvers_${adapter})
+      target_link_libraries(${example} PRIVATE kinetune::solvers_${adapter})
+    endif()
+  endforeach()
 endforeach()
 
 if(BUILD_TESTING)
@@ -9,12 +15,15 @@ if(BUILD_TESTING)
   # output folder is complete and that `kinetune evaluate` reproduces the recorded J exactly.
   set(smoke ${CMAKE_CURRENT_SOURCE_DIR}/smoke_check.cmake)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/smoke)
-  foreach(example design_paper_circle design_paper_lemniscate)
-    add_test(NAME example.${example}
+  foreach(which circle lemniscate)
+    add_test(NAME example.design_paper_case.${which}
              COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
-                     "-DRUN=$<TARGET_FILE:${example}>;${out}/${example};300"
-                     -DOUTPUT=${out}/${example} -P ${smoke})
+                     "-DRUN=$<TARGET_FILE:design_paper_case>;${which};${out}/paper-${which};300"
+                     -DOUTPUT=${out}/paper-${which} -P ${smoke})
   endforeach()
+  add_test(NAME example.compare_solvers COMMAND compare_solvers 300 1)
+  set_tests_properties(example.compare_solvers PROPERTIES
+                       PASS_REGULAR_EXPRESSION "cfa_abc +paper .*cfa_abc +kinetune")
   foreach(design paper-circle paper-lemniscate paper-circle-kinetune paper-lemniscate-kinetune)
     add_test(NAME example.kinetune_design.${design}
              COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
