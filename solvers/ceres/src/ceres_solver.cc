@@ -11,8 +11,7 @@
 
 #include <ceres/ceres.h>
 
-#include "kinetune/solvers/cfa_abc.h"
-#include "kinetune/solvers/composite.h"
+#include "kinetune/solvers/cfa_abc_then.h"
 #include "kinetune/solvers/local_solver.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/solvers/registry_helpers.h"
@@ -323,7 +322,6 @@ namespace {
 using registry_helpers::Configure;
 using registry_helpers::Docs;
 using registry_helpers::PresetOf;
-using registry_helpers::TakePrefixed;
 
 std::unique_ptr<Solver> MakeCeres(const OptionMap& options, std::string* error) {
   std::string preset;
@@ -334,32 +332,7 @@ std::unique_ptr<Solver> MakeCeres(const OptionMap& options, std::string* error) 
 }
 
 std::unique_ptr<Solver> MakeCfaAbcThenCeres(const OptionMap& options, std::string* error) {
-  OptionMap rest = options;
-  std::string preset;
-  if (!PresetOf(rest, "cfa_abc_then_ceres", &preset, error)) return nullptr;
-  rest.erase("preset");
-  const OptionMap first_map = TakePrefixed(&rest, "cfa_abc");
-  const OptionMap second_map = TakePrefixed(&rest, "ceres");
-  CfaAbcOptions first = preset == "kinetune" ? CfaAbcOptions::Kinetune() : CfaAbcOptions::Paper();
-  if (!Configure(&first, "CfaAbcOptions", first_map, error)) return nullptr;
-  CeresOptions second;
-  if (!Configure(&second, "CeresOptions", second_map, error)) return nullptr;
-  PolishOptions composite;
-  if (!Configure(&composite, "PolishOptions", rest, error)) return nullptr;
-  return std::make_unique<PolishSolver>(
-      "cfa_abc_then_ceres", "cfa_abc",
-      [first](const StageLimits& limits) {
-        CfaAbcOptions o = first;
-        ApplyStageLimits(limits, &o);
-        return std::make_unique<CfaAbcSolver>(o);
-      },
-      "ceres",
-      [second](const StageLimits& limits) {
-        CeresOptions o = second;
-        ApplyStageLimits(limits, &o);
-        return std::make_unique<CeresSolver>(o);
-      },
-      composite);
+  return MakeCfaAbcThen<CeresOptions, CeresSolver>("ceres", "CeresOptions", options, error);
 }
 
 }  // namespace
@@ -368,14 +341,9 @@ bool RegisterCeresSolvers() {
   static const bool registered = [] {
     // Runs before main(): only this library's own tables may be used here (CfaAbcOptions'
     // table reads globals of another translation unit, not yet initialised at this point).
-    std::vector<OptionDoc> polish = Docs(PolishOptions{});
-    polish.push_back(OptionDoc{"cfa_abc.<option>",
-                               "any option of cfa_abc (SolverOptionDocs(\"cfa_abc\")), for the first "
-                               "stage; \"preset\" picks its preset",
-                               std::string("the paper preset")});
-    for (auto& d : Docs(CeresOptions{}, "ceres.")) polish.push_back(d);
     const bool a = RegisterSolver("ceres", MakeCeres, Docs(CeresOptions{}));
-    const bool b = RegisterSolver("cfa_abc_then_ceres", MakeCfaAbcThenCeres, polish);
+    const bool b = RegisterSolver("cfa_abc_then_ceres", MakeCfaAbcThenCeres,
+                                  CfaAbcThenDocs<CeresOptions>("ceres"));
     return a && b;
   }();
   return registered;

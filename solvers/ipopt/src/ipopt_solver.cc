@@ -13,8 +13,7 @@
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpTNLP.hpp>
 
-#include "kinetune/solvers/cfa_abc.h"
-#include "kinetune/solvers/composite.h"
+#include "kinetune/solvers/cfa_abc_then.h"
 #include "kinetune/solvers/local_solver.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/solvers/registry_helpers.h"
@@ -485,7 +484,6 @@ namespace {
 using registry_helpers::Configure;
 using registry_helpers::Docs;
 using registry_helpers::PresetOf;
-using registry_helpers::TakePrefixed;
 
 std::unique_ptr<Solver> MakeIpopt(const OptionMap& options, std::string* error) {
   std::string preset;
@@ -496,32 +494,7 @@ std::unique_ptr<Solver> MakeIpopt(const OptionMap& options, std::string* error) 
 }
 
 std::unique_ptr<Solver> MakeCfaAbcThenIpopt(const OptionMap& options, std::string* error) {
-  OptionMap rest = options;
-  std::string preset;
-  if (!PresetOf(rest, "cfa_abc_then_ipopt", &preset, error)) return nullptr;
-  rest.erase("preset");
-  const OptionMap first_map = TakePrefixed(&rest, "cfa_abc");
-  const OptionMap second_map = TakePrefixed(&rest, "ipopt");
-  CfaAbcOptions first = preset == "kinetune" ? CfaAbcOptions::Kinetune() : CfaAbcOptions::Paper();
-  if (!Configure(&first, "CfaAbcOptions", first_map, error)) return nullptr;
-  IpoptOptions second;
-  if (!Configure(&second, "IpoptOptions", second_map, error)) return nullptr;
-  PolishOptions composite;
-  if (!Configure(&composite, "PolishOptions", rest, error)) return nullptr;
-  return std::make_unique<PolishSolver>(
-      "cfa_abc_then_ipopt", "cfa_abc",
-      [first](const StageLimits& limits) {
-        CfaAbcOptions o = first;
-        ApplyStageLimits(limits, &o);
-        return std::make_unique<CfaAbcSolver>(o);
-      },
-      "ipopt",
-      [second](const StageLimits& limits) {
-        IpoptOptions o = second;
-        ApplyStageLimits(limits, &o);
-        return std::make_unique<IpoptSolver>(o);
-      },
-      composite);
+  return MakeCfaAbcThen<IpoptOptions, IpoptSolver>("ipopt", "IpoptOptions", options, error);
 }
 
 }  // namespace
@@ -530,14 +503,9 @@ bool RegisterIpoptSolvers() {
   static const bool registered = [] {
     // Runs before main(): only this library's own tables may be used here (CfaAbcOptions'
     // table reads globals of another translation unit, not yet initialised at this point).
-    std::vector<OptionDoc> polish = Docs(PolishOptions{});
-    polish.push_back(OptionDoc{"cfa_abc.<option>",
-                               "any option of cfa_abc (SolverOptionDocs(\"cfa_abc\")), for the first "
-                               "stage; \"preset\" picks its preset",
-                               std::string("the paper preset")});
-    for (auto& d : Docs(IpoptOptions{}, "ipopt.")) polish.push_back(d);
     const bool a = RegisterSolver("ipopt", MakeIpopt, Docs(IpoptOptions{}));
-    const bool b = RegisterSolver("cfa_abc_then_ipopt", MakeCfaAbcThenIpopt, polish);
+    const bool b = RegisterSolver("cfa_abc_then_ipopt", MakeCfaAbcThenIpopt,
+                                  CfaAbcThenDocs<IpoptOptions>("ipopt"));
     return a && b;
   }();
   return registered;
