@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 
 #include "kinetune/models/integrator_registry.h"
@@ -198,19 +197,12 @@ CaseConfig LoadCaseConfig(const std::string& name_or_path) {
   if (std::find(presets.begin(), presets.end(), name_or_path) != presets.end()) {
     return PresetCase(name_or_path);
   }
-  std::ifstream in(name_or_path);
-  if (!in) {
+  const std::optional<nlohmann::json> json = ReadJsonFile(name_or_path);
+  if (!json) {
     throw ConfigError("case \"" + name_or_path + "\" is neither a preset (" +
                       JoinNames(presets) + ") nor a readable JSON file");
   }
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
-    throw ConfigError(name_or_path + ": not valid JSON: " + e.what());
-  }
-  const auto dir = std::filesystem::path(name_or_path).parent_path();
-  return ParseCaseConfig(json, name_or_path, dir.empty() ? "." : dir.string());
+  return ParseCaseConfig(*json, name_or_path, BaseDirOf(name_or_path));
 }
 
 nlohmann::json CaseConfig::ToJson() const {

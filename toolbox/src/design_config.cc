@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-
 #include "kinetune/models/integrator_registry.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/case_builder.h"
@@ -284,19 +282,12 @@ DesignConfig LoadDesignConfig(const std::string& name_or_path) {
   if (std::find(presets.begin(), presets.end(), name_or_path) != presets.end()) {
     return PresetDesign(name_or_path);
   }
-  std::ifstream in(name_or_path);
-  if (!in) {
+  const std::optional<nlohmann::json> json = ReadJsonFile(name_or_path);
+  if (!json) {
     throw ConfigError("design \"" + name_or_path + "\" is neither a preset (" +
                       JoinNames(presets) + ") nor a readable JSON file");
   }
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
-    throw ConfigError(name_or_path + ": not valid JSON: " + e.what());
-  }
-  const auto dir = std::filesystem::path(name_or_path).parent_path();
-  return ParseDesignConfig(json, name_or_path, dir.empty() ? "." : dir.string());
+  return ParseDesignConfig(*json, name_or_path, BaseDirOf(name_or_path));
 }
 
 }  // namespace kinetune::toolbox

@@ -1,6 +1,8 @@
 #include "kinetune/toolbox/json_reader.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 namespace kinetune::toolbox {
@@ -126,6 +128,21 @@ void JsonReader::RejectUnknownKeys() const {
     for (const auto& k : read_) allowed += (allowed.empty() ? "" : ", ") + k;
     throw ConfigError(Field(key) + " is not a known field; allowed here: " + allowed);
   }
+}
+
+std::optional<nlohmann::json> ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
+    throw ConfigError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+std::string BaseDirOf(const std::string& path) {
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  return dir.empty() ? "." : dir.string();
 }
 
 }  // namespace kinetune::toolbox

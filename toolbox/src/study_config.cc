@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
 
 #include "kinetune/models/integrator_registry.h"
@@ -174,16 +173,9 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
 }
 
 StudyConfig LoadStudyConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError("study file '" + path + "' cannot be opened");
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
-    throw ConfigError(path + ": not valid JSON: " + e.what());
-  }
-  const auto dir = std::filesystem::path(path).parent_path();
-  return ParseStudyConfig(json, path, dir.empty() ? "." : dir.string());
+  const std::optional<nlohmann::json> json = ReadJsonFile(path);
+  if (!json) throw ConfigError("study file '" + path + "' cannot be opened");
+  return ParseStudyConfig(*json, path, BaseDirOf(path));
 }
 
 std::vector<StudyRun> EnumerateRuns(const StudyConfig& study) {

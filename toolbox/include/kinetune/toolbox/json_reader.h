@@ -49,4 +49,13 @@ class JsonReader {
   std::set<std::string> read_;
 };
 
+/// The JSON document in the file at `path`, for the config loaders: nullopt when the file
+/// cannot be opened (the caller says what else the name could have been); ConfigError
+/// "<path>: not valid JSON: ..." when it is not JSON, a number out of a double's range
+/// included.
+std::optional<nlohmann::json> ReadJsonFile(const std::string& path);
+
+/// The folder against which paths written inside the file at `path` are resolved.
+std::string BaseDirOf(const std::string& path);
+
 }  // namespace kinetune::toolbox
