@@ -13,13 +13,13 @@ endforeach()
 if(BUILD_TESTING)
   # Smoke tests on a tiny budget: run the program (or `kinetune design`), then check that the
   # output folder is complete and that `kinetune evaluate` reproduces the recorded J exactly.
-  set(smoke ${CMAKE_CURRENT_SOURCE_DIR}/smoke_check.cmake)
+  set(smoke ${PROJECT_SOURCE_DIR}/tests/common/design_check.cmake)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/smoke)
   foreach(which circle lemniscate)
     add_test(NAME example.design_paper_case.${which}
              COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
                      "-DRUN=$<TARGET_FILE:design_paper_case>;${which};${out}/paper-${which};300"
-                     -DOUTPUT=${out}/paper-${which} -P ${smoke})
+                     -DOUTPUT=${out}/paper-${which} -DEVALUATIONS=300 -P ${smoke})
   endforeach()
   add_test(NAME example.compare_solvers COMMAND compare_solvers 300 1)
   set_tests_properties(example.compare_solvers PROPERTIES
@@ -28,6 +28,6 @@ if(BUILD_TESTING)
     add_test(NAME example.kinetune_design.${design}
              COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
                      "-DRUN=$<TARGET_FILE:kinetune>;design;${CMAKE_CURRENT_SOURCE_DIR}/designs/${design}.json;--output;${out}/${design};--force;--budget;300;--quiet"
-                     -DOUTPUT=${out}/${design} -P ${smoke})
+                     -DOUTPUT=${out}/${design} -DEVALUATIONS=300 -P ${smoke})
   endforeach()
 endif()

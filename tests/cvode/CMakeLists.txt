@@ -30,8 +30,8 @@ if(TARGET kinetune AND TARGET kinetune::solvers_ceres AND TARGET kinetune::solve
   foreach(design paper-circle-cvode-ceres paper-circle-cvode-ipopt paper-lemniscate-cvode-ceres)
     add_test(NAME example.kinetune_design.${design}
              COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
-                     -DCONFIG=${PROJECT_SOURCE_DIR}/examples/designs/${design}.json
-                     -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${design} -DBUDGET=300
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/design_smoke_check.cmake)
+                     "-DRUN=$<TARGET_FILE:kinetune>;design;${PROJECT_SOURCE_DIR}/examples/designs/${design}.json;--output;${CMAKE_CURRENT_BINARY_DIR}/smoke/${design};--force;--budget;300;--quiet;--no-figures"
+                     -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${design} -DINTEGRATOR=cvode
+                     -DNO_WORSE=ON -P ${PROJECT_SOURCE_DIR}/tests/common/design_check.cmake)
   endforeach()
 endif()

@@ -46,8 +46,7 @@ endif()
 if(TARGET kinetune AND TARGET kinetune::solvers_ipopt)
   add_test(NAME example.kinetune_design.paper-lemniscate-ipopt
            COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
-                   -DCONFIG=${PROJECT_SOURCE_DIR}/examples/designs/paper-lemniscate-ipopt.json
+                   "-DRUN=$<TARGET_FILE:kinetune>;design;${PROJECT_SOURCE_DIR}/examples/designs/paper-lemniscate-ipopt.json;--output;${CMAKE_CURRENT_BINARY_DIR}/examples/paper-lemniscate-ipopt;--force;--quiet;--no-figures"
                    -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/examples/paper-lemniscate-ipopt
-                   -DMAX_J=0.0015
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/example_design_check.cmake)
+                   -DMAX_J=0.0015 -P ${PROJECT_SOURCE_DIR}/tests/common/design_check.cmake)
 endif()
