@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_path.h"
+
 #include "kinetune/models/circle_trajectory.h"
 #include "kinetune/models/lemniscate_trajectory.h"
 #include "kinetune/models/reference_series.h"
@@ -100,8 +102,8 @@ TEST(ReferenceSeries, FiniteDifferenceHeadings) {
 class SampledTrajectoryTest : public ::testing::Test {
  protected:
   std::string Write(const std::string& text) {
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("kinetune-traj-" + std::to_string(counter_++) + ".csv");
+    const auto path =
+        kinetune::test_support::TestTempPath("kinetune-traj-" + std::to_string(counter_++));
     std::ofstream(path) << text;
     files_.push_back(path);
     return path.string();

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_path.h"
+
 #include "kinetune/toolbox/case_builder.h"
 #include "kinetune/toolbox/case_config.h"
 
@@ -115,7 +117,7 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
 }
 
 TEST(CaseConfig, LoadFromFileAndCsvTrajectory) {
-  const auto dir = std::filesystem::temp_directory_path() / "kinetune-case-test";
+  const auto dir = kinetune::test_support::TestTempPath("kinetune-case-test");
   std::filesystem::create_directories(dir);
   {
     std::ofstream csv(dir / "path.csv");

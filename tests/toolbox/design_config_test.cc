@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_path.h"
+
 namespace kinetune::toolbox {
 namespace {
 
@@ -100,7 +102,7 @@ TEST(DesignConfig, ExtendsAPreset) {
 }
 
 TEST(DesignConfig, CaseFilesAreRelativeToTheDesignFile) {
-  const auto dir = std::filesystem::temp_directory_path() / "kinetune-design-config-test";
+  const auto dir = kinetune::test_support::TestTempPath("kinetune-design-config-test");
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "slow.json") << R"({"extends": "paper-circle", "name": "slow", "dt_s": 0.25})";
   std::ofstream(dir / "design.json") << R"({"case": "slow.json"})";

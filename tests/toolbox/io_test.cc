@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_path.h"
+
 #include "kinetune/toolbox/atomic_file.h"
 #include "kinetune/toolbox/config_error.h"
 #include "kinetune/toolbox/time_series.h"
@@ -47,7 +49,7 @@ TEST(Weights, BadInputNamesTheEntry) {
 }
 
 TEST(AtomicFile, WritesAndReplaces) {
-  const auto dir = std::filesystem::temp_directory_path() / "kinetune-atomic-test";
+  const auto dir = kinetune::test_support::TestTempPath("kinetune-atomic-test");
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "out.csv").string();
   WriteFileAtomically(path, "first\n");
@@ -63,7 +65,7 @@ TEST(AtomicFile, WritesAndReplaces) {
 }
 
 TEST(AtomicFile, UnwritableFolderFailsCleanly) {
-  const auto dir = std::filesystem::temp_directory_path() / "kinetune-readonly-test";
+  const auto dir = kinetune::test_support::TestTempPath("kinetune-readonly-test");
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "out.csv").string();
   WriteFileAtomically(path, "kept\n");
@@ -83,7 +85,7 @@ TEST(AtomicFile, UnwritableFolderFailsCleanly) {
 }
 
 TEST(AtomicFile, FolderThatIsAFileFailsCleanlyEvenForRoot) {
-  const auto file = std::filesystem::temp_directory_path() / "kinetune-not-a-folder";
+  const auto file = kinetune::test_support::TestTempPath("kinetune-not-a-folder");
   std::ofstream(file) << "x";
   EXPECT_THROW(WriteFileAtomically((file / "out.csv").string(), "lost\n"), std::runtime_error);
   std::filesystem::remove(file);
