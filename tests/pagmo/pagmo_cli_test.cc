@@ -11,6 +11,8 @@
 #include <set>
 #include <string>
 
+#include "common/temp_path.h"
+
 #include "kinetune/toolbox/study_results.h"
 
 namespace {
@@ -31,9 +33,7 @@ std::string ReadAll(const std::string& path) {
 class PagmoCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("kinetune-pagmo-cli-" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = kinetune::test_support::TestTempPath("kinetune-pagmo-cli");
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }

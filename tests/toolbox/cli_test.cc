@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "common/temp_path.h"
 #include <nlohmann/json.hpp>
 
 #include "test_vectors.h"
@@ -32,8 +34,7 @@ Result Kinetune(const std::string& args) {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("kinetune-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = kinetune::test_support::TestTempPath("kinetune-cli");
     std::filesystem::create_directories(dir_);
     std::ofstream out(dir_ / "test.txt");
     out.precision(17);

@@ -13,6 +13,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+
+#include "common/temp_path.h"
 #include <nlohmann/json.hpp>
 
 #include "kinetune/toolbox/study_results.h"
@@ -47,8 +49,7 @@ int CountLines(const std::string& path) {
 class StudyCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("kinetune-study-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = kinetune::test_support::TestTempPath("kinetune-study-cli");
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }

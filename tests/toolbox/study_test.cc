@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_path.h"
+
 #include "kinetune/toolbox/study_config.h"
 #include "kinetune/toolbox/study_report.h"
 #include "kinetune/toolbox/study_results.h"
@@ -50,8 +52,7 @@ std::map<std::string, json> Comparable(const std::string& path) {
 class StudyTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("kinetune-study-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = kinetune::test_support::TestTempPath("kinetune-study");
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
