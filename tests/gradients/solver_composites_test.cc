@@ -20,6 +20,18 @@ namespace {
 using testing::ChainedRosenbrock;
 using testing::Spy;
 
+// A stage of ABC with 5 food sources and `max_iterations` cycles (0: the stage limits only).
+StageFactory SmallAbcStage(int max_iterations) {
+  AbcOptions abc = AbcOptions::Paper();
+  abc.food_sources = 5;
+  abc.stop.max_iterations = max_iterations;
+  return [abc](const StageLimits& limits) {
+    AbcOptions a = abc;
+    ApplyStageLimits(limits, &a);
+    return std::make_unique<AbcSolver>(a);
+  };
+}
+
 std::vector<std::string> HybridNames() {
   std::vector<std::string> names;
 #ifdef KINETUNE_TEST_WITH_CERES
@@ -130,14 +142,7 @@ class StallingStage final : public Solver {
 
 TEST(Polish, AStallingPolishKeepsTheFirstStagesEnding) {
   const ChainedRosenbrock problem(4);
-  AbcOptions abc = AbcOptions::Paper();
-  abc.food_sources = 5;
-  abc.stop.max_iterations = 20;
-  StageFactory first = [abc](const StageLimits& limits) {
-    AbcOptions a = abc;
-    ApplyStageLimits(limits, &a);
-    return std::make_unique<AbcSolver>(a);
-  };
+  const StageFactory first = SmallAbcStage(20);
   StageFactory second = [](const StageLimits&) { return std::make_unique<StallingStage>(); };
   const Summary alone = StallingStage().Minimize(problem);
   ASSERT_EQ(alone.termination, TerminationReason::kProblemError) << alone.message;
@@ -182,14 +187,7 @@ TEST(MultiStart, WrapsAnyStageSolverDeterministically) {
   o.starts = 6;
   o.seed = 9;
   o.stop.max_evaluations = 6 + 6 * 300;
-  AbcOptions abc = AbcOptions::Paper();
-  abc.food_sources = 5;
-  abc.stop.max_iterations = 0;
-  StageFactory stage = [abc](const StageLimits& limits) {
-    AbcOptions a = abc;
-    ApplyStageLimits(limits, &a);
-    return std::make_unique<AbcSolver>(a);
-  };
+  const StageFactory stage = SmallAbcStage(0);
   o.parallel = false;
   const Summary serial = MultiStartSolver("multi_abc", stage, o).Minimize(problem);
   ASSERT_TRUE(serial.Ok()) << serial.message;

@@ -45,11 +45,6 @@ void AddOpenLoopBound(DesignCaseResult* r) {
     r->bound_note = "not computed: kinetune was built without Ceres and Ipopt";
     return;
   }
-  if (integrator != "euler" && integrator != "exact_zoh") {
-    r->bound_note = "not computed: the open-loop problem supports the euler and exact_zoh "
-                    "integrators, this case uses " + integrator;
-    return;
-  }
   OpenLoopBoundOptions o;
   o.solver = solver;
   o.starts = 1;
@@ -62,7 +57,7 @@ void AddOpenLoopBound(DesignCaseResult* r) {
     if (integrator == "exact_zoh") r->bound_note += "; exact ZOH: a local minimum";
     if (b.bound_active) r->bound_note += "; the wheel-speed box is active";
     r->bound_note += ")";
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // e.g. cvode: OpenLoopProblem names the integrators
     r->bound_note = std::string("not computed: ") + e.what();
   }
 }
