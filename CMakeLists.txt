@@ -101,14 +101,16 @@ endif()
 
 # Package config so that another project can find_package(kinetune).
 include(CMakePackageConfigHelpers)
-install(TARGETS kinetune_models kinetune_solvers kinetune_toolbox
+get_property(toolbox_rooms GLOBAL PROPERTY KINETUNE_TOOLBOX_ROOMS)
+install(TARGETS kinetune_models kinetune_solvers ${toolbox_rooms}
         EXPORT kinetuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(room models solvers toolbox)
-  install(DIRECTORY ${room}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(room models solvers toolbox/io toolbox/config toolbox/problem toolbox/design toolbox/study
+             toolbox/export)
+  install(DIRECTORY ${room}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
 endforeach()
 install(EXPORT kinetuneTargets NAMESPACE kinetune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinetune)
 configure_package_config_file(cmake/kinetuneConfig.cmake.in

@@ -18,7 +18,7 @@
 #include <thread>
 #include <vector>
 
-#include "kinetune/toolbox/design.h"
+#include "kinetune/toolbox/design/design.h"
 
 namespace {
 

@@ -23,8 +23,8 @@
 #define KINETUNE_HAVE_JETS 1
 #include "../tests/gradients/jet_rollout.h"
 #endif
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace {
 

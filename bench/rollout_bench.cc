@@ -9,9 +9,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "kinetune/toolbox/case_builder.h"
+#include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/models/tracking_error.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace {
 

@@ -30,4 +30,12 @@ if(BUILD_TESTING)
                      "-DRUN=$<TARGET_FILE:kinetune>;design;${CMAKE_CURRENT_SOURCE_DIR}/designs/${design}.json;--output;${out}/${design};--force;--budget;300;--quiet"
                      -DOUTPUT=${out}/${design} -DEVALUATIONS=300 -P ${smoke})
   endforeach()
+  # The linear state-feedback law (K s + b over ex, ey, eth, v_ref, w_ref; twist output), the
+  # whole shipped design: J 0.00189824, 4.4% above the circle's open-loop bound (about 1 s).
+  if(TARGET kinetune::solvers_ceres)
+    add_test(NAME example.kinetune_design.paper-circle-linear
+             COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
+                     "-DRUN=$<TARGET_FILE:kinetune>;design;${CMAKE_CURRENT_SOURCE_DIR}/designs/paper-circle-linear.json;--output;${out}/paper-circle-linear;--force;--quiet;--no-figures"
+                     -DOUTPUT=${out}/paper-circle-linear -DMAX_J=0.0019 -P ${smoke})
+  endif()
 endif()

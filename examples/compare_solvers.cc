@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 int main(int argc, char** argv) {
   using namespace kinetune;

@@ -15,8 +15,8 @@
 #include <iostream>
 #include <string>
 
-#include "kinetune/toolbox/design.h"
-#include "kinetune/toolbox/design_output.h"
+#include "kinetune/toolbox/design/design.h"
+#include "kinetune/toolbox/design/design_output.h"
 
 int main(int argc, char** argv) {
   using namespace kinetune;

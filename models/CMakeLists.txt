@@ -4,6 +4,7 @@ add_library(kinetune_models
   src/circle_trajectory.cc
   src/diff_drive.cc
   src/lemniscate_trajectory.cc
+  src/mlp_derivatives.cc
   src/mlp_forward.cc
   src/mlp_structure.cc
   src/reference_series.cc

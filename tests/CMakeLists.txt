@@ -23,6 +23,8 @@ foreach(optional gradients cvode pagmo)
 endforeach()
 # Fault injection (bad numbers, bad files, failing solvers, SIGINT) and replays of fuzz finds.
 add_subdirectory(faults)
+# The exported controller (`kinetune export`) compiled by gcc and clang and run in closed loop.
+add_subdirectory(export)
 # libFuzzer targets: scripts/fuzz builds them (clang) with -DKINETUNE_FUZZ=ON.
 option(KINETUNE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 if(KINETUNE_FUZZ)

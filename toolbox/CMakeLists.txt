@@ -1,39 +1,72 @@
-# kinetune::toolbox: the glue and the user's layer (TrackingProblem, configs, I/O, the CLI).
-configure_file(include/kinetune/toolbox/version.h.in
-               ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/version.h @ONLY)
+# kinetune::toolbox: the glue and the user's layer, in rooms that depend one way:
+#   io  <-  config  <-  problem  <-  design  <-  study  <-  cli
+#                                              <-  export  <-  cli
+# io: files in and out (atomic writes, JSON, weights, figures); config: case, design and study
+# configs and the models they build; problem: a rollout seen as a solvers::Problem, its
+# derivatives, metrics and the open-loop bound; design: the design pipeline and its folder;
+# study: the grid engine (solver variants x problems x seeds on threads) and studies on it,
+# their results, statistics and reports; export: a designed controller as plain C or C++.
+# Each room is a library whose headers only the rooms above it see, so an include that runs
+# the wrong way does not compile. kinetune::toolbox is all of them.
 
-add_library(kinetune_toolbox
-  src/atomic_file.cc
-  src/case_builder.cc
-  src/case_config.cc
-  src/design.cc
-  src/design_config.cc
-  src/design_output.cc
-  src/json_reader.cc
-  src/open_loop_bound.cc
-  src/plots.cc
-  src/statistics.cc
-  src/study_config.cc
-  src/study_report.cc
-  src/study_results.cc
-  src/study_runner.cc
-  src/time_series.cc
-  src/tracking_gradient.cc
-  src/tracking_metrics.cc
-  src/tracking_problem.cc
-  src/weights_io.cc
-)
+# kinetune_toolbox_room(NAME SOURCES... DEPENDS rooms-or-targets...)
+function(kinetune_toolbox_room name)
+  cmake_parse_arguments(ROOM "" "" "SOURCES;DEPENDS" ${ARGN})
+  set(target kinetune_toolbox_${name})
+  list(TRANSFORM ROOM_SOURCES PREPEND ${name}/src/)
+  add_library(${target} ${ROOM_SOURCES})
+  add_library(kinetune::toolbox_${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME toolbox_${name})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC ${ROOM_DEPENDS} PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
+  set_property(GLOBAL APPEND PROPERTY KINETUNE_TOOLBOX_ROOMS ${target})
+endfunction()
+
+kinetune_toolbox_room(io
+  SOURCES atomic_file.cc json_reader.cc plots.cc staged_folder.cc weights_io.cc
+  DEPENDS nlohmann_json::nlohmann_json)
+configure_file(io/include/kinetune/toolbox/io/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/io/version.h @ONLY)
+target_include_directories(kinetune_toolbox_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/io/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinetune/toolbox/io)
+
+kinetune_toolbox_room(config
+  SOURCES case_builder.cc case_config.cc design_config.cc study_config.cc
+  DEPENDS kinetune::toolbox_io kinetune::models kinetune::solvers)
+
+kinetune_toolbox_room(problem
+  SOURCES open_loop_bound.cc rollout_derivatives.cc tracking_metrics.cc tracking_problem.cc
+  DEPENDS kinetune::toolbox_config)
+
+kinetune_toolbox_room(design
+  SOURCES controller_record.cc design.cc design_output.cc time_series.cc
+  DEPENDS kinetune::toolbox_problem)
+
+# export: a designed controller as self-contained C99 or C++17 code (`kinetune export`).
+kinetune_toolbox_room(export
+  SOURCES code_dialect.cc control_law_code.cc controller_files.cc export_folder.cc
+          export_options.cc export_source.cc kanayama_law_code.cc linear_law_code.cc
+          mlp_law_code.cc
+  DEPENDS kinetune::toolbox_design)
+
+kinetune_toolbox_room(study
+  SOURCES grid.cc grid_output.cc statistics.cc study_report.cc study_results.cc study_runner.cc
+  DEPENDS kinetune::toolbox_design)
+if(KINETUNE_WITH_MPI)
+  target_sources(kinetune_toolbox_study PRIVATE study/src/study_mpi.cc)
+  target_link_libraries(kinetune_toolbox_study PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(kinetune_toolbox_study PUBLIC KINETUNE_WITH_MPI)
+endif()
+
+add_library(kinetune_toolbox INTERFACE)
 add_library(kinetune::toolbox ALIAS kinetune_toolbox)
 set_target_properties(kinetune_toolbox PROPERTIES EXPORT_NAME toolbox)
-target_include_directories(kinetune_toolbox PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(kinetune_toolbox
-  PUBLIC kinetune::models kinetune::solvers nlohmann_json::nlohmann_json
-  PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/version.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinetune/toolbox)
+target_link_libraries(kinetune_toolbox INTERFACE kinetune::toolbox_study kinetune::toolbox_export)
+set_property(GLOBAL APPEND PROPERTY KINETUNE_TOOLBOX_ROOMS kinetune_toolbox)
 
 add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
@@ -48,9 +81,3 @@ foreach(adapter ceres ipopt pagmo)
   endif()
 endforeach()
 install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-
-if(KINETUNE_WITH_MPI)
-  target_sources(kinetune_toolbox PRIVATE src/study_mpi.cc)
-  target_link_libraries(kinetune_toolbox PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(kinetune_toolbox PUBLIC KINETUNE_WITH_MPI)
-endif()

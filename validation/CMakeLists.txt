@@ -1,16 +1,18 @@
-# The paper's numbers reproduced: one program per study, each writing Markdown tables and the
-# CSV of every run to validation/results/ (see validation/README.md).
-add_library(kinetune_validation_study STATIC study.cc baselines.cc)
-target_link_libraries(kinetune_validation_study PUBLIC kinetune::toolbox
+# The paper's numbers reproduced: one program per study, each a grid of the toolbox's study
+# engine (kinetune/toolbox/study/grid.h) writing Markdown tables and the CSV of every run to
+# validation/results/ (see validation/README.md). kinetune_validation is what the programs share
+# beyond the engine: their options, the paper problems, the tables (program.h) and the
+# textbook baselines (baselines.h).
+add_library(kinetune_validation STATIC program.cc baselines.cc)
+target_link_libraries(kinetune_validation PUBLIC kinetune::toolbox CLI11::CLI11
                       PRIVATE kinetune_warnings)
-target_include_directories(kinetune_validation_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(kinetune_validation_study PRIVATE
+target_include_directories(kinetune_validation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(kinetune_validation PRIVATE
   KINETUNE_VALIDATION_RESULTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/results")
 
 foreach(program explore case_studies equal_evaluations floor ablation table1)
   add_executable(${program} ${program}.cc)
-  target_link_libraries(${program} PRIVATE kinetune_validation_study CLI11::CLI11
-                        kinetune_warnings)
+  target_link_libraries(${program} PRIVATE kinetune_validation kinetune_warnings)
 endforeach()
 
 # Smoke tests: every program on a tiny budget, writing to the build tree, so that none rots.

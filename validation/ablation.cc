@@ -16,9 +16,10 @@
 #include <sstream>
 
 #include "kinetune/solvers/registry.h"
-#include "study.h"
-#include "study_cli.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 using kinetune::solvers::OptionMap;
 using kinetune::solvers::OptionValue;
@@ -106,6 +107,7 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    const kt::ResultsFolder out(cli.out_dir, &std::cerr);
     const std::vector<Enhancement> enh = Enhancements();
     // The stages' iteration caps (100 + 100) are lifted by the share in any case; they are
     // zeroed here so that the options match the kinetune preset's key for key.
@@ -132,7 +134,9 @@ int main(int argc, char** argv) {
     }
     if (!mismatch.empty()) throw std::runtime_error("paper + enhancements != kinetune:" + mismatch);
 
-    std::vector<kv::Variant> variants;
+    kt::Grid grid;
+    grid.problems = kv::PaperCases();
+    std::vector<kt::SolverVariant>& variants = grid.variants;
     variants.push_back({"paper preset", "cfa_abc", paper, "faithful, 83% CFA"});
     for (const Enhancement& e : enh) {
       variants.push_back({"+ " + e.name, "cfa_abc", Merge(paper, e.kinetune), ""});
@@ -141,15 +145,15 @@ int main(int argc, char** argv) {
     for (const Enhancement& e : enh) {
       variants.push_back({"- " + e.name, "cfa_abc", Merge(kinetune, e.paper), ""});
     }
-    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
-    const auto seeds = kv::Seeds(cli.seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, true});
+    const auto seeds = kt::SeedRange(cli.seeds);
+    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
+                                     {.threads = cli.threads, .progress = &std::cerr});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    auto median = [&](int v, int p) { return kv::Summarize(kv::Cell(records, v, p)).median; };
+    auto median = [&](int v, int p) { return kt::Summarize(kt::Cell(records, v, p)).median; };
     auto quartiles = [&](int v, int p) {
-      const kv::Stats s = kv::Summarize(kv::Cell(records, v, p));
+      const kt::CellStats s = kt::Summarize(kt::Cell(records, v, p));
       return kv::Fmt(s.q1, 3) + ".." + kv::Fmt(s.q3, 3);
     };
     auto block = [&](int base, int first, const char* title) {
@@ -168,7 +172,7 @@ int main(int argc, char** argv) {
     };
     const int kinetune_index = 1 + static_cast<int>(enh.size());
     std::ostringstream md;
-    md << kv::HeaderMarkdown("Ablation of the kinetune preset at " + kv::Fmt(evaluations, 5) +
+    md << kt::HeaderMarkdown("Ablation of the kinetune preset at " + kv::Fmt(evaluations, 5) +
                                  " evaluations",
                              std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Every row is 15 designs per case (median J, quartiles). The paper preset gets the "
@@ -183,9 +187,9 @@ int main(int argc, char** argv) {
        << block(kinetune_index, kinetune_index + 1, "variant (kinetune preset -)") << "\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown({variants[0], variants[kinetune_index]});
-    kv::WriteResult(cli.out_dir, "ablation.md", md.str());
-    kv::WriteResult(cli.out_dir, "ablation.csv", kv::RunsCsv(records, variants, problems));
+    md << kt::SettingsMarkdown({variants[0], variants[kinetune_index]});
+    out.Write("ablation.md", md.str());
+    out.Write("ablation.csv", kt::RunsCsv(grid, records));
     std::cout << block(0, 1, "paper +") << "\n" << block(kinetune_index, kinetune_index + 1, "kinetune -");
   } catch (const std::exception& e) {
     std::cerr << "ablation: " << e.what() << "\n";

@@ -16,11 +16,13 @@
 #include <iostream>
 #include <sstream>
 
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
-#include "study.h"
-#include "study_cli.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 
 namespace {
@@ -47,20 +49,22 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
-    const std::vector<kv::Variant> variants = {
-        {"paper", "cfa_abc", {{"preset", std::string("paper")}},
-         "faithful reading: 100 CFA iterations (every move evaluated) + 100 ABC cycles"},
-        {"kinetune", "cfa_abc", {{"preset", std::string("kinetune")}},
-         "enhanced preset, 23,000 evaluations (the paper design's count)"},
-    };
-    const auto seeds = kv::Seeds(cli.seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, true});
+    const kt::ResultsFolder out(cli.out_dir, &std::cerr);
+    const kt::Grid grid = {
+        {{"paper", "cfa_abc", {{"preset", std::string("paper")}},
+          "faithful reading: 100 CFA iterations (every move evaluated) + 100 ABC cycles"},
+         {"kinetune", "cfa_abc", {{"preset", std::string("kinetune")}},
+          "enhanced preset, 23,000 evaluations (the paper design's count)"}},
+        kv::PaperCases()};
+    const auto& [variants, problems] = grid;
+    const auto seeds = kt::SeedRange(cli.seeds);
+    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
+                                     {.threads = cli.threads, .progress = &std::cerr});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kv::HeaderMarkdown("Case studies 1 and 2: CFA-ABC at the paper's settings",
+    md << kt::HeaderMarkdown("Case studies 1 and 2: CFA-ABC at the paper's settings",
                              std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Each design: CFA-ABC on the 189 weights of the 8-17-2 network, box [-1, 1], "
           "J = 1/(2N) sum (ex^2 + ey^2 + eth^2) (paper-preset section 5). `paper`: 20 "
@@ -72,19 +76,19 @@ int main(int argc, char** argv) {
                  "wall per design, median (s)"});
     for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
       for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
-        const auto cell = kv::Cell(records, v, p);
-        const kv::Stats s = kv::Summarize(cell);
+        const auto cell = kt::Cell(records, v, p);
+        const kt::CellStats s = kt::Summarize(cell);
         const PaperValues pv = Paper(problems[p].name);
         int below = 0;
         std::vector<double> stage1;
-        for (const kv::RunRecord* r : cell) {
+        for (const kt::GridRecord* r : cell) {
           below += r->best_f < pv.J ? 1 : 0;
           if (!r->stage_best_f.empty()) stage1.push_back(r->stage_best_f.front());
         }
         t.AddRow({variants[v].label, problems[p].name, kv::Fmt(pv.J, 2), kv::Fmt(s.median, 4),
-                  kv::Fmt(s.q1) + ".." + kv::Fmt(s.q3), kv::Fmt(s.best, 4), kv::Fmt(s.worst, 4),
+                  kv::Fmt(s.q1) + ".." + kv::Fmt(s.q3), kv::Fmt(s.min, 4), kv::Fmt(s.max, 4),
                   std::to_string(below) + " / " + std::to_string(s.count),
-                  kv::Fmt(kv::Median(stage1), 4),
+                  kv::Fmt(kt::Median(stage1), 4),
                   kv::Fmt(s.median_evaluations, 5) + " / " + kv::Fmt(s.max_evaluations, 5),
                   kv::Fmt(s.median_wall_s, 2)});
       }
@@ -103,15 +107,15 @@ int main(int argc, char** argv) {
                  "mean V (m/s)", "paper mean V"});
     for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
       for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
-        auto cell = kv::Cell(records, v, p);
-        std::sort(cell.begin(), cell.end(), [](const kv::RunRecord* a, const kv::RunRecord* b) {
+        auto cell = kt::Cell(records, v, p);
+        std::sort(cell.begin(), cell.end(), [](const kt::GridRecord* a, const kt::GridRecord* b) {
           return a->best_f < b->best_f;
         });
-        const kv::RunRecord* med = cell[cell.size() / 2];
+        const kt::GridRecord* med = cell[cell.size() / 2];
         const auto* tp =
-            dynamic_cast<const kinetune::toolbox::TrackingProblem*>(problems[p].problem.get());
-        const kinetune::toolbox::TrackingMetrics x =
-            kinetune::toolbox::ComputeMetrics(*tp->cases().front().loop, med->best_x);
+            dynamic_cast<const kt::TrackingProblem*>(problems[p].problem.get());
+        const kt::TrackingMetrics x =
+            kt::ComputeMetrics(*tp->cases().front().loop, med->best_x);
         m.AddRow({variants[v].label, problems[p].name, std::to_string(med->seed), kv::Fmt(x.J, 4),
                   "(" + kv::Fmt(x.mse_ex) + ", " + kv::Fmt(x.mse_ey) + ", " + kv::Fmt(x.mse_eth) +
                       ")",
@@ -123,9 +127,9 @@ int main(int argc, char** argv) {
     md << m.Markdown() << "\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(cli.out_dir, "case_studies.md", md.str());
-    kv::WriteResult(cli.out_dir, "case_studies.csv", kv::RunsCsv(records, variants, problems));
+    md << kt::SettingsMarkdown(variants);
+    out.Write("case_studies.md", md.str());
+    out.Write("case_studies.csv", kt::RunsCsv(grid, records));
     std::cout << t.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "case_studies: " << e.what() << "\n";

@@ -17,9 +17,10 @@
 #include <sstream>
 
 #include "baselines.h"
-#include "study.h"
-#include "study_cli.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 
 int main(int argc, char** argv) {
@@ -32,15 +33,15 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    const kt::ResultsFolder out(cli.out_dir, &std::cerr);
     kv::RegisterBaselines();
-    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
     using kinetune::solvers::OptionMap;
     auto with_budget = [&](OptionMap m) {
       m["max_evaluations"] = evaluations;
       return m;
     };
     const std::string s = "preset";
-    const std::vector<kv::Variant> variants = {
+    const kt::Grid grid = {{
         {"CFA-ABC kinetune", "cfa_abc", with_budget({{s, std::string("kinetune")}}),
          "the enhanced preset (25% CFA, 75% ABC)"},
         {"CFA-ABC paper", "cfa_abc",
@@ -53,16 +54,18 @@ int main(int argc, char** argv) {
          "chi = 0.7298, c1 = c2 = 1.49618, velocity clamped to half the box"},
         {"GA (SBX, poly. mutation) 100", "ga", with_budget({{"population_size", 100.0}}),
          "tournament 2, SBX eta 15 (p 0.9), mutation eta 20 (p 1/n), 2 elites; best of 20/40/100"},
-    };
-    const auto seeds = kv::Seeds(cli.seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, true});
+    }, kv::PaperCases()};
+    const auto& [variants, problems] = grid;
+    const auto seeds = kt::SeedRange(cli.seeds);
+    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
+                                     {.threads = cli.threads, .progress = &std::cerr});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // The issue's quoted medians for established methods at 44,000 evaluations.
     const double issue_target[2] = {0.0018, 0.0025};
     std::ostringstream md;
-    md << kv::HeaderMarkdown("Equal-evaluation comparison at " + kv::Fmt(evaluations, 5) +
+    md << kt::HeaderMarkdown("Equal-evaluation comparison at " + kv::Fmt(evaluations, 5) +
                                  " evaluations",
                              std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Issue 3 states that established population methods (DE, PSO, a GA) reach median J "
@@ -77,11 +80,11 @@ int main(int argc, char** argv) {
       std::array<double, 2> med{};
       double max_evals = 0;
       for (int p = 0; p < 2; ++p) {
-        const kv::Stats st = kv::Summarize(kv::Cell(records, v, p));
+        const kt::CellStats st = kt::Summarize(kt::Cell(records, v, p));
         med[p] = st.median;
         row.push_back(kv::Fmt(st.median, 4));
         row.push_back(kv::Fmt(st.q1, 4) + ".." + kv::Fmt(st.q3, 4));
-        row.push_back(kv::Fmt(st.best, 4) + ".." + kv::Fmt(st.worst, 4));
+        row.push_back(kv::Fmt(st.min, 4) + ".." + kv::Fmt(st.max, 4));
         max_evals = std::max(max_evals, st.max_evaluations);
       }
       row.push_back(kv::Fmt(max_evals, 5));
@@ -117,9 +120,9 @@ int main(int argc, char** argv) {
           "quoted 0.0018 is that floor rounded; the pass rule there is the measured baselines.\n\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(cli.out_dir, "equal_evaluations.md", md.str());
-    kv::WriteResult(cli.out_dir, "equal_evaluations.csv", kv::RunsCsv(records, variants, problems));
+    md << kt::SettingsMarkdown(variants);
+    out.Write("equal_evaluations.md", md.str());
+    out.Write("equal_evaluations.csv", kt::RunsCsv(grid, records));
     std::cout << t.Markdown() << "\n" << pass.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "equal_evaluations: " << e.what() << "\n";

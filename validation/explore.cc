@@ -14,18 +14,22 @@
 #include <iostream>
 #include <sstream>
 
-#include "kinetune/solvers/benchmarks.h"
-#include "kinetune/toolbox/statistics.h"
 #include "baselines.h"
-#include "study.h"
+#include "kinetune/solvers/benchmarks.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/io/atomic_file.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 
 namespace {
 
-kv::NamedProblem ProblemByName(const std::string& name) {
-  if (name == "circle") return kv::PaperCase("paper-circle");
-  if (name == "lemniscate") return kv::PaperCase("paper-lemniscate");
+kt::NamedProblem ProblemByName(const std::string& name) {
+  if (name == "circle") return kt::CaseProblem(kt::PresetCase("paper-circle"));
+  if (name == "lemniscate") return kt::CaseProblem(kt::PresetCase("paper-lemniscate"));
   // benchmark-dimension, e.g. rastrigin-30
   const std::size_t dash = name.rfind('-');
   std::string error;
@@ -38,19 +42,19 @@ kv::NamedProblem ProblemByName(const std::string& name) {
                               "': expected circle, lemniscate or BENCHMARK-N (" + error + ")");
 }
 
-std::vector<double> BestValues(const std::vector<kv::RunRecord>& records, int variant,
+std::vector<double> BestValues(const std::vector<kt::GridRecord>& records, int variant,
                                int problem) {
   std::vector<double> f;
-  for (const kv::RunRecord* r : kv::Cell(records, variant, problem)) f.push_back(r->best_f);
+  for (const kt::GridRecord* r : kt::Cell(records, variant, problem)) f.push_back(r->best_f);
   return f;
 }
 
 // Two-sided rank-sum p of the variant's best J against the first variant's, same problem.
-std::string RankSumP(const std::vector<kv::RunRecord>& records, int variant, int problem) {
+std::string RankSumP(const std::vector<kt::GridRecord>& records, int variant, int problem) {
   const auto a = BestValues(records, variant, problem);
   const auto b = BestValues(records, 0, problem);
   if (a.empty() || b.empty()) return "-";
-  return kv::Fmt(kinetune::toolbox::RankSumTest(a, b).p_value, 2);
+  return kv::Fmt(kt::RankSumTest(a, b).p_value, 2);
 }
 
 }  // namespace
@@ -84,14 +88,14 @@ int main(int argc, char** argv) {
 
   try {
     kv::RegisterBaselines();
-    std::vector<kv::NamedProblem> problems;
+    kt::Grid grid;
+    auto& [variants, problems] = grid;
     std::stringstream ps(problems_arg);
     for (std::string p; std::getline(ps, p, ',');) problems.push_back(ProblemByName(p));
     if (variant_args.empty()) variant_args.push_back("base");
-    std::vector<kv::Variant> variants;
     for (const std::string& arg : variant_args) {
       std::stringstream vs(arg);
-      kv::Variant v;
+      kt::SolverVariant v;
       vs >> v.label;
       v.solver = "cfa_abc";
       for (const std::string& s : sets) kv::ParseAssignment(s, &v.options);
@@ -102,8 +106,9 @@ int main(int argc, char** argv) {
       }
       variants.push_back(std::move(v));
     }
-    const auto seeds = kv::Seeds(num_seeds, static_cast<std::uint64_t>(first_seed));
-    const auto records = kv::RunGrid(variants, problems, seeds, {threads, !quiet});
+    const auto seeds = kt::SeedRange(num_seeds, static_cast<std::uint64_t>(first_seed));
+    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
+                                     {.threads = threads, .progress = quiet ? nullptr : &std::cerr});
     std::vector<std::string> header{"variant"};
     for (const auto& p : problems) {
       header.push_back(p.name + " median");
@@ -119,13 +124,13 @@ int main(int argc, char** argv) {
       std::vector<std::string> row{variants[v].label};
       double evals = 0;
       for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
-        const kv::Stats s = kv::Summarize(kv::Cell(records, v, p));
+        const kt::CellStats s = kt::Summarize(kt::Cell(records, v, p));
         row.push_back(kv::Fmt(s.median, 4));
         row.push_back(kv::Fmt(s.q1) + ".." + kv::Fmt(s.q3));
-        row.push_back(kv::Fmt(s.best) + ".." + kv::Fmt(s.worst));
+        row.push_back(kv::Fmt(s.min) + ".." + kv::Fmt(s.max));
         if (fail_above > 0) {
           int above = 0;
-          for (const kv::RunRecord* r : kv::Cell(records, v, p)) above += r->best_f > fail_above;
+          for (const kt::GridRecord* r : kt::Cell(records, v, p)) above += r->best_f > fail_above;
           row.push_back(std::to_string(above) + " / " + std::to_string(s.count));
         }
         if (variants.size() > 1) row.push_back(v == 0 ? "" : RankSumP(records, v, p));
@@ -145,7 +150,7 @@ int main(int argc, char** argv) {
       for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
         for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
           std::vector<std::string> row{variants[v].label, problems[p].name};
-          for (std::int64_t e : at) row.push_back(kv::Fmt(kv::MedianBestAt(kv::Cell(records, v, p), e)));
+          for (std::int64_t e : at) row.push_back(kv::Fmt(kt::MedianBestAt(kt::Cell(records, v, p), e)));
           trace.AddRow(row);
         }
       }
@@ -156,18 +161,18 @@ int main(int argc, char** argv) {
                     "median population spread (fraction of the box)"});
       for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
         for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
-          const auto cell = kv::Cell(records, v, p);
+          const auto cell = kt::Cell(records, v, p);
           const std::size_t stages = cell.empty() ? 0 : cell.front()->stage_best_f.size();
           for (std::size_t i = 0; i < stages; ++i) {
             std::vector<double> e, f, spread;
-            for (const kv::RunRecord* r : cell) {
+            for (const kt::GridRecord* r : cell) {
               e.push_back(static_cast<double>(r->stage_evaluations[i]));
               f.push_back(r->stage_best_f[i]);
               spread.push_back(r->stage_spread[i]);
             }
             st.AddRow({variants[v].label, problems[p].name, std::to_string(i + 1),
-                       kv::Fmt(kv::Median(e), 5), kv::Fmt(kv::Median(f), 4),
-                       kv::Fmt(kv::Median(spread), 3)});
+                       kv::Fmt(kt::Median(e), 5), kv::Fmt(kt::Median(f), 4),
+                       kv::Fmt(kt::Median(spread), 3)});
           }
         }
       }
@@ -178,7 +183,8 @@ int main(int argc, char** argv) {
     os << "`\n\n" << table.Markdown();
     std::cout << os.str() << std::flush;
     if (!out.empty()) {
-      kv::WriteResult(".", out, os.str() + "\n" + kv::RunsCsv(records, variants, problems));
+      kt::WriteFileAtomically(out, os.str() + "\n" + kt::RunsCsv(grid, records));
+      std::cerr << "wrote " << out << "\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "explore: " << e.what() << "\n";

@@ -15,7 +15,6 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,12 +22,14 @@
 #include <iostream>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 #include "baselines.h"
-#include "kinetune/toolbox/version.h"
-#include "study.h"
+#include "kinetune/toolbox/io/version.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 
 namespace {
@@ -103,50 +104,49 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    const kt::ResultsFolder out(out_dir, &std::cerr);
     kv::RegisterBaselines();
-    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
-    for (const kv::NamedProblem& p : problems) {
+    kt::Grid grid;
+    auto& [variants, problems] = grid;
+    problems = kv::PaperCases();
+    for (const kt::NamedProblem& p : problems) {
       if (!p.problem->HasGradient()) {
         throw std::runtime_error("problem '" + p.name + "' has no exact gradient");
       }
     }
-    const std::vector<kv::Variant> variants = {
+    variants = {
         {"kinetune 44k", "cfa_abc",
          {{"preset", std::string("kinetune")}, {"max_evaluations", 44000.0}},
          "the designs of equal_evaluations"},
         {"PSO 3k", "pso", {{"max_evaluations", 3000.0}}, "random starts, roughly pre-shaped"},
     };
-    std::vector<kv::RunRecord> records =
-        kv::RunGrid({variants[0]}, problems, kv::Seeds(num_seeds), {threads, true});
-    if (random_starts > 0) {
-      auto random = kv::RunGrid({variants[1]}, problems, kv::Seeds(random_starts), {threads, true});
-      for (kv::RunRecord& r : random) r.variant = 1;
-      records.insert(records.end(), random.begin(), random.end());
+    // The designs on seeds 1..N, then the random starts on seeds 1..M.
+    std::vector<kt::GridRun> runs;
+    for (const kt::GridRun& r : kt::GridRuns(grid, kt::SeedRange(num_seeds))) {
+      if (r.variant == 0) runs.push_back(r);
     }
-    std::vector<SpgResult> spg(records.size());
-    std::atomic<std::size_t> next{0};
+    for (const kt::GridRun& r : kt::GridRuns(grid, kt::SeedRange(random_starts))) {
+      if (r.variant == 1) runs.push_back(r);
+    }
+    // Each start is refined as soon as its run finishes, on the grid's thread that ran it.
+    std::vector<SpgResult> spg(runs.size());
     std::mutex print;
-    auto worker = [&] {
-      for (std::size_t i = next++; i < records.size(); i = next++) {
-        spg[i] = Spg(*problems[records[i].problem].problem, records[i].best_x, iterations);
-        std::lock_guard<std::mutex> lock(print);
-        std::fprintf(stderr, "[%3zu/%zu] %-13s %-17s seed %2llu  J %.6g -> %.6g (%d it.)\n",
-                     i + 1, records.size(), variants[records[i].variant].label.c_str(),
-                     problems[records[i].problem].name.c_str(),
-                     static_cast<unsigned long long>(records[i].seed), spg[i].start_f,
-                     spg[i].final_f, spg[i].iterations);
-      }
+    kt::GridOptions options{.threads = threads, .progress = &std::cerr};
+    options.on_record = [&](std::size_t i, const kt::GridRecord& r) {
+      spg[i] = Spg(*problems[r.problem].problem, r.best_x, iterations);
+      std::lock_guard<std::mutex> lock(print);
+      std::fprintf(stderr, "[%3zu/%zu] %-13s %-17s seed %2llu  J %.6g -> %.6g (%d it.)\n", i + 1,
+                   runs.size(), variants[r.variant].label.c_str(), problems[r.problem].name.c_str(),
+                   static_cast<unsigned long long>(r.seed), spg[i].start_f, spg[i].final_f,
+                   spg[i].iterations);
     };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
+    const std::vector<kt::GridRecord> records = kt::RunGrid(grid, runs, options);
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md, csv;
-    md << kv::HeaderMarkdown("The floor of J: designs refined to convergence with the exact gradient",
-                             std::span<char*>(argv, argc), kv::Seeds(num_seeds), threads);
+    md << kt::HeaderMarkdown("The floor of J: designs refined to convergence with the exact gradient",
+                             std::span<char*>(argv, argc), kt::SeedRange(num_seeds), threads);
     md << "Each start is refined by SPG (projected on the box [-1, 1]^189, Armijo backtracking, "
           "Barzilai-Borwein steps) for at most "
        << iterations
@@ -172,18 +172,18 @@ int main(int argc, char** argv) {
         }
         if (start.empty()) continue;
         t.AddRow({variants[v].label, problems[p].name, std::to_string(start.size()),
-                  kv::Fmt(kv::Median(start), 4), kv::Fmt(kv::Median(fin), 4),
+                  kv::Fmt(kt::Median(start), 4), kv::Fmt(kt::Median(fin), 4),
                   kv::Fmt(*std::min_element(fin.begin(), fin.end()), 4) + ".." +
                       kv::Fmt(*std::max_element(fin.begin(), fin.end()), 4),
-                  kv::Fmt(kv::Median(gap), 3), kv::Fmt(kv::Median(bound), 3)});
+                  kv::Fmt(kt::Median(gap), 3), kv::Fmt(kt::Median(bound), 3)});
       }
     }
     md << t.Markdown() << "\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(out_dir, "floor.md", md.str());
-    kv::WriteResult(out_dir, "floor.csv", csv.str());
+    md << kt::SettingsMarkdown(variants);
+    out.Write("floor.md", md.str());
+    out.Write("floor.csv", csv.str());
     std::cout << t.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "floor: " << e.what() << "\n";

@@ -17,9 +17,10 @@
 #include <sstream>
 
 #include "kinetune/solvers/benchmarks.h"
-#include "study.h"
-#include "study_cli.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 
 int main(int argc, char** argv) {
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    const kt::ResultsFolder out(cli.out_dir, &std::cerr);
     const std::vector<std::string> functions = {"sphere", "rosenbrock", "rastrigin", "griewank",
                                                 "ackley"};
     // Table 1 of the paper, as printed (F4's CFA-ABC entry reads "8.7319e007", almost
@@ -41,7 +43,8 @@ int main(int argc, char** argv) {
                                {"1.6745e+003", "1.2057e+003", "2462.28"},
                                {"1.1776", "1.0803", "8.7319e007 (sic)"},
                                {"10.1603", "8.85986", "0.0138406"}};
-    std::vector<kv::NamedProblem> problems;
+    kt::Grid grid;
+    std::vector<kt::NamedProblem>& problems = grid.problems;
     for (const std::string& f : functions) {
       std::string error;
       auto b = kinetune::solvers::MakeBenchmark(f, dimension, &error);
@@ -50,7 +53,7 @@ int main(int argc, char** argv) {
                           std::shared_ptr<const kinetune::solvers::Problem>(std::move(b))});
     }
     const std::string P = "preset";
-    const std::vector<kv::Variant> variants = {
+    grid.variants = {
         {"FA", "firefly", {{P, std::string("paper")}}, "paper preset, 100 iterations"},
         {"CFA", "cfa", {{P, std::string("paper")}}, "paper preset, 100 iterations"},
         {"CFA-ABC", "cfa_abc", {{P, std::string("paper")}}, "paper preset, 100 + 100"},
@@ -62,13 +65,14 @@ int main(int argc, char** argv) {
          "kinetune preset, 23,000 evaluations"},
         {"CFA-ABC", "cfa_abc", {{P, std::string("kinetune")}}, "kinetune preset, 23,000"},
     };
-    const auto seeds = kv::Seeds(cli.seeds);
-    const auto records = kv::RunGrid(variants, problems, seeds, {cli.threads, false});
+    const std::vector<kt::SolverVariant>& variants = grid.variants;
+    const auto seeds = kt::SeedRange(cli.seeds);
+    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds), {.threads = cli.threads});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kv::HeaderMarkdown("Table 1: FA, CFA and CFA-ABC on F1-F5 (n = " +
+    md << kt::HeaderMarkdown("Table 1: FA, CFA and CFA-ABC on F1-F5 (n = " +
                                  std::to_string(dimension) + ")",
                              std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Boxes: Sphere +-100, Rosenbrock +-30, Rastrigin +-5.12, Griewank +-600 (cosine of "
@@ -84,10 +88,10 @@ int main(int argc, char** argv) {
       for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
         for (int s = 0; s < 3; ++s) {
           const int v = 3 * preset + s;
-          const kv::Stats st = kv::Summarize(kv::Cell(records, v, p));
+          const kt::CellStats st = kt::Summarize(kt::Cell(records, v, p));
           t.AddRow({"F" + std::to_string(p + 1) + " " + functions[p], variants[v].label,
-                    paper[p][s], kv::Fmt(st.median, 4), kv::Fmt(st.best, 4),
-                    kv::Fmt(st.worst, 4), kv::Fmt(st.median_evaluations, 5)});
+                    paper[p][s], kv::Fmt(st.median, 4), kv::Fmt(st.min, 4),
+                    kv::Fmt(st.max, 4), kv::Fmt(st.median_evaluations, 5)});
         }
       }
       md << t.Markdown() << "\n";
@@ -95,9 +99,9 @@ int main(int argc, char** argv) {
     }
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(cli.out_dir, "table1.md", md.str());
-    kv::WriteResult(cli.out_dir, "table1.csv", kv::RunsCsv(records, variants, problems));
+    md << kt::SettingsMarkdown(variants);
+    out.Write("table1.md", md.str());
+    out.Write("table1.csv", kt::RunsCsv(grid, records));
   } catch (const std::exception& e) {
     std::cerr << "table1: " << e.what() << "\n";
     return 1;

@@ -564,4 +564,53 @@ CvodeStats CvodeIntegrator::Stats() const {
   return stats;
 }
 
+Pose<double> CvodeIntegrator::Forward(const StepPoint& at, bool with_derivatives,
+                                      double* t) const {
+  const Pose<double> next = Advance(at.pose, at.trig, at.twist, at.dt_s);
+  if (!with_derivatives) return next;
+  StepJacobian jacobian;
+  AdvanceWithJacobian(at.pose, at.twist, at.dt_s, &jacobian);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t[3 * r + c] = jacobian.d_pose[r][c];
+    for (int c = 0; c < 2; ++c) t[9 + 2 * r + c] = jacobian.d_twist[r][c];
+  }
+  return next;
+}
+
+// q[k+1] = g(q[k], V, Omega) with the step Jacobian (P = dg/dq, U = dg/d(V, Omega)): the
+// twist's adjoint is U^T q_bar and q[k]'s share P^T q_bar; cos and sin of theta[k] do not
+// enter g.
+void CvodeIntegrator::Reverse(const StepPoint& /*at*/, const double* t, double* pose_bar,
+                              double* trig_bar, double* twist_bar) const {
+  const double* pj = t;
+  const double* uj = t + 9;
+  double carried[3];
+  for (int i = 0; i < 3; ++i) {
+    carried[i] = pj[i] * pose_bar[0] + pj[3 + i] * pose_bar[1] + pj[6 + i] * pose_bar[2];
+  }
+  twist_bar[0] = uj[0] * pose_bar[0] + uj[2] * pose_bar[1] + uj[4] * pose_bar[2];
+  twist_bar[1] = uj[1] * pose_bar[0] + uj[3] * pose_bar[1] + uj[5] * pose_bar[2];
+  for (int i = 0; i < 3; ++i) pose_bar[i] = carried[i];
+  trig_bar[0] = 0.0;
+  trig_bar[1] = 0.0;
+}
+
+// dq[k+1] = P dq[k] + U d(V, Omega).
+void CvodeIntegrator::Tangent(const StepPoint& /*at*/, const double* t, int p, double* const* q,
+                              const double* v_row, const double* omega_row) const {
+  const double* pj = t;
+  const double* uj = t + 9;
+  for (int j = 0; j < p; ++j) {
+    const double dv = v_row[j];
+    const double dw = omega_row[j];
+    const double dx = q[0][j];
+    const double dy = q[1][j];
+    const double dth = q[2][j];
+    for (int r = 0; r < 3; ++r) {
+      q[r][j] = pj[3 * r] * dx + pj[3 * r + 1] * dy + pj[3 * r + 2] * dth + uj[2 * r] * dv +
+                uj[2 * r + 1] * dw;
+    }
+  }
+}
+
 }  // namespace kinetune::models

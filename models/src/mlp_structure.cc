@@ -82,10 +82,11 @@ int MlpStructure::NumParameters() const {
   return hidden_size * NumInputs() + hidden_size + 2 * hidden_size + 2;
 }
 
-bool MlpStructure::IsValid(std::string* error) const {
-  if (inputs.empty() || NumInputs() > kMaxInputs) {
-    return internal::Reject(error, "controller.inputs (count)", NumInputs(),
-                            "between 1 and " + std::to_string(kMaxInputs));
+bool ControllerInputsAreValid(const std::vector<MlpInput>& inputs, std::string* error) {
+  const int count = static_cast<int>(inputs.size());
+  if (inputs.empty() || count > MlpStructure::kMaxInputs) {
+    return internal::Reject(error, "controller.inputs (count)", count,
+                            "between 1 and " + std::to_string(MlpStructure::kMaxInputs));
   }
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
@@ -98,14 +99,24 @@ bool MlpStructure::IsValid(std::string* error) const {
       }
     }
   }
+  return true;
+}
+
+bool WheelSpeedLimitIsValid(double limit_mps, std::string* error) {
+  if (!(limit_mps >= 0) || !std::isfinite(limit_mps)) {
+    return internal::Reject(error, "controller.wheel_speed_limit_mps", limit_mps,
+                            "a finite number >= 0 (0: no saturation)");
+  }
+  return true;
+}
+
+bool MlpStructure::IsValid(std::string* error) const {
+  if (!ControllerInputsAreValid(inputs, error)) return false;
   if (hidden_size < 1 || hidden_size > kMaxHidden) {
     return internal::Reject(error, "controller.hidden_size", hidden_size,
                             "an integer between 1 and " + std::to_string(kMaxHidden));
   }
-  if (!(wheel_speed_limit_mps >= 0) || !std::isfinite(wheel_speed_limit_mps)) {
-    return internal::Reject(error, "controller.wheel_speed_limit_mps", wheel_speed_limit_mps,
-                            "a finite number >= 0 (0: no saturation)");
-  }
+  if (!WheelSpeedLimitIsValid(wheel_speed_limit_mps, error)) return false;
   return internal::CheckPositive(error, "controller.weight_bound", weight_bound);
 }
 

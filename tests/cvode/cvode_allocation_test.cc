@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "kinetune/models/cvode_integrator.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace {
 std::atomic<long> g_allocations{0};

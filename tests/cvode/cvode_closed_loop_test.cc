@@ -15,9 +15,9 @@
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::toolbox {
 namespace {

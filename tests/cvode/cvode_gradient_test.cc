@@ -16,8 +16,8 @@
 
 #include "kinetune/models/cvode_jet_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_metrics.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
 
 namespace kinetune::toolbox {
 namespace {

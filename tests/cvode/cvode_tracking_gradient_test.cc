@@ -1,5 +1,5 @@
 // The exact continuous-time derivatives through TrackingProblem (integrator "cvode"): the reverse
-// pass and the forward sensitivities of toolbox/tracking_gradient.h chained through CVODES' step
+// pass and the forward sensitivities of toolbox/problem/rollout_derivatives.h chained through CVODES' step
 // Jacobians. Oracles: central finite differences of J under CVODE itself (the check,
 // relative error below 1e-5), and the closed-form arc's derivatives (integrator exact_zoh, the
 // same continuous robot solved in closed form) on the same weights. Also: J bit-identical to
@@ -18,8 +18,8 @@
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::toolbox {
 namespace {

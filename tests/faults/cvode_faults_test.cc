@@ -12,8 +12,8 @@
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::faults {
 namespace {

@@ -9,7 +9,7 @@
 #include <set>
 
 #include "cli_harness.h"
-#include "kinetune/toolbox/study_results.h"
+#include "kinetune/toolbox/study/study_results.h"
 
 namespace kinetune::faults {
 namespace {

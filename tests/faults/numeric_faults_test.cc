@@ -9,8 +9,8 @@
 
 #include "cli_harness.h"
 #include "kinetune/models/integrator_registry.h"
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::faults {
 namespace {

@@ -7,7 +7,7 @@
 #include <exception>
 
 #include "fuzz_contract.h"
-#include "kinetune/toolbox/case_config.h"
+#include "kinetune/toolbox/config/case_config.h"
 
 namespace kinetune::fuzz {
 

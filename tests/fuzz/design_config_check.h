@@ -6,7 +6,7 @@
 #include <exception>
 
 #include "fuzz_contract.h"
-#include "kinetune/toolbox/design_config.h"
+#include "kinetune/toolbox/config/design_config.h"
 
 namespace kinetune::fuzz {
 

@@ -8,7 +8,7 @@
 #include <set>
 
 #include "fuzz_contract.h"
-#include "kinetune/toolbox/study_config.h"
+#include "kinetune/toolbox/config/study_config.h"
 
 namespace kinetune::fuzz {
 

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "fuzz_contract.h"
-#include "kinetune/toolbox/config_error.h"
-#include "kinetune/toolbox/weights_io.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/io/weights_io.h"
 
 namespace kinetune::fuzz {
 

@@ -12,8 +12,8 @@
 
 #include "common/counting_new.h"
 
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 using kinetune::test_support::Allocations;
 

@@ -13,8 +13,8 @@
 
 #include "kinetune/solvers/ipopt_solver.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 #include "least_squares_problems.h"
 
 namespace kinetune::solvers {

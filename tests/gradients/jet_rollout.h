@@ -1,8 +1,9 @@
 #pragma once
 // Derivatives of a closed-loop rollout by forward-mode automatic differentiation: ceres::Jet
 // scalars flowing through the scalar-templated rollout (ClosedLoop<Jet>::Run), kChunk
-// parameters per pass. An implementation independent of the hand-written passes of
-// tracking_gradient.cc, used to cross-check them (tests) and to compare costs (bench).
+// parameters per pass. An implementation independent of the hand-written passes (each model's
+// step derivatives, chained by toolbox/problem/rollout_derivatives.cc), used to cross-check
+// them (tests) and to compare costs (bench).
 
 #include <cmath>
 #include <span>

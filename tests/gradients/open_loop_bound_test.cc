@@ -8,9 +8,9 @@
 #include <random>
 
 #include "kinetune/solvers/gradient_check.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/open_loop_bound.h"
-#include "kinetune/toolbox/tracking_metrics.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/open_loop_bound.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
 
 namespace kinetune::toolbox {
 namespace {

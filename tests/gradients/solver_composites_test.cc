@@ -10,8 +10,8 @@
 #include "kinetune/solvers/local_solver.h"
 #include "kinetune/solvers/observers.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 #include "least_squares_problems.h"
 
 namespace kinetune::solvers {

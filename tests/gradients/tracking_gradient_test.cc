@@ -1,4 +1,4 @@
-// Exact derivatives of the closed loop (toolbox/tracking_gradient.h) and TrackingProblem's
+// Exact derivatives of the closed loop (toolbox/problem/rollout_derivatives.h) and TrackingProblem's
 // derivative capabilities, checked against central finite differences and against forward-mode
 // automatic differentiation (ceres::Jet through the templated rollout).
 
@@ -18,10 +18,10 @@
 #include "jet_rollout.h"
 #endif
 #include "kinetune/solvers/gradient_check.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_gradient.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/rollout_derivatives.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::toolbox {
 namespace {
@@ -90,6 +90,18 @@ std::vector<Variant> Variants() {
     c.controller.type = "kanayama";
     v.push_back({std::string("kanayama/lemniscate/") + integrator, c});
   }
+  // The linear law: no line of the derivative passes names it.
+  c = Case("paper-circle", "euler");
+  c.controller.type = "linear";
+  v.push_back({"linear/circle/euler", c});
+  c = Case("paper-lemniscate", "exact_zoh");
+  c.controller.type = "linear";
+  c.controller.linear.inputs = {MlpInput::kErrorX, MlpInput::kErrorY, MlpInput::kErrorTheta,
+                                MlpInput::kPreviousWheelRight, MlpInput::kReferenceSpeed,
+                                MlpInput::kReferenceTurnRate, MlpInput::kPreviousErrorTheta};
+  c.controller.linear.output = MlpOutput::kTwist;
+  c.controller.linear.wheel_speed_limit_mps = 0.3;
+  v.push_back({"linear/lemniscate/exact_zoh_twist_feedforward_saturation", c});
   return v;
 }
 
@@ -394,7 +406,9 @@ TEST(TrackingGradient, UnsupportedControllersAreReported) {
                std::invalid_argument);
 }
 
-TEST(TrackingGradient, ControllerBuiltWithAnotherRobotIsDetected) {
+// A controller carries its own derivatives, so one built with another robot than the loop's
+// (its twist output uses its own axle length) still gets exact ones.
+TEST(TrackingGradient, ControllerWithItsOwnRobotGetsItsOwnDerivatives) {
   CaseConfig c = PresetCase("paper-circle");
   c.controller.mlp.output = MlpOutput::kTwist;  // the controller's axle length matters
   models::DiffDriveParams other = c.robot;
@@ -402,10 +416,12 @@ TEST(TrackingGradient, ControllerBuiltWithAnotherRobotIsDetected) {
   auto loop = std::make_shared<models::ClosedLoop<double>>(
       c.robot, std::make_shared<models::MlpController<double>>(c.controller.mlp, other),
       models::MakeIntegrator<double>("euler"), SampleCaseReference(c), c.initial_pose, c.timing);
-  EXPECT_THROW(RolloutDerivatives{loop}, std::invalid_argument);
-  const TrackingProblem problem({{"mismatch", loop, 1.0}});
-  EXPECT_FALSE(problem.HasGradient());
-  EXPECT_NE(problem.GradientUnsupportedReason().find("robot"), std::string::npos);
+  const TrackingProblem problem({{"own-robot", loop, 1.0}});
+  ASSERT_TRUE(problem.HasGradient()) << problem.GradientUnsupportedReason();
+  const std::vector<double> w = WeightsFor(problem, 5);
+  const solvers::DerivativeCheckResult check = solvers::CheckGradient(problem, w);
+  ASSERT_TRUE(check.finite);
+  EXPECT_LT(check.relative_error, 1e-6);
 }
 
 TEST(TrackingGradient, WheelSpeedConstraintsAndTheirJacobian) {

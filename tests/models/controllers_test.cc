@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "kinetune/models/kanayama_controller.h"
+#include "kinetune/models/linear_controller.h"
 #include "kinetune/models/mlp_controller.h"
 
 namespace kinetune::models {
@@ -185,6 +186,79 @@ namespace kinetune::models {
 namespace {
 
 // The vector kernel against libm's correctly rounded (to < 1 ulp) exp over the whole range.
+// (ex, eth, v_ref) -> wheel speeds: K = [[1, 2, 3], [-1, 0.5, 4]], b = (0.25, -0.5).
+LinearStructure TinyLinear() {
+  LinearStructure s;
+  s.inputs = {MlpInput::kErrorX, MlpInput::kErrorTheta, MlpInput::kReferenceSpeed};
+  return s;
+}
+
+ControllerInput<double> TinyLinearInput() {
+  ControllerInput<double> in;
+  in.error = {0.1, -0.7, 0.2};
+  in.previous_error = {9, 9, 9};  // not an input: must not matter
+  in.reference_twist = {0.3, 5.0};
+  return in;
+}
+
+TEST(LinearController, LawByHand) {
+  const LinearController<double> c(TinyLinear(), DiffDriveParams{});
+  EXPECT_EQ(c.NumParameters(), 8);
+  const std::vector<double> w = {1, 2, 3, -1, 0.5, 4, 0.25, -0.5};
+  const WheelSpeeds<double> u = c.Compute(w, {}, TinyLinearInput());
+  EXPECT_DOUBLE_EQ(u.right, 1 * 0.1 + 2 * 0.2 + 3 * 0.3 + 0.25);  // 1.65
+  EXPECT_DOUBLE_EQ(u.left, -1 * 0.1 + 0.5 * 0.2 + 4 * 0.3 - 0.5);  // 0.7
+}
+
+TEST(LinearController, TwistOutputAndSaturation) {
+  LinearStructure s = TinyLinear();
+  s.output = ControllerOutput::kTwist;
+  const DiffDriveParams robot{0.4, 0.05};
+  const std::vector<double> w = {1, 2, 3, -1, 0.5, 4, 0.25, -0.5};
+  const WheelSpeeds<double> free = LinearController<double>(s, robot).Compute(w, {}, TinyLinearInput());
+  // V = 1.65, Omega = 0.7: VR = V + Omega L / 2, VL = V - Omega L / 2.
+  EXPECT_DOUBLE_EQ(free.right, 1.65 + 0.7 * 0.2);
+  EXPECT_DOUBLE_EQ(free.left, 1.65 - 0.7 * 0.2);
+  s.wheel_speed_limit_mps = 1.6;
+  const WheelSpeeds<double> clamped =
+      LinearController<double>(s, robot).Compute(w, {}, TinyLinearInput());
+  EXPECT_EQ(clamped.right, 1.6);
+  EXPECT_DOUBLE_EQ(clamped.left, 1.65 - 0.7 * 0.2);
+}
+
+TEST(LinearController, DerivativesForwardIsTheLawItself) {
+  const LinearController<double> c(TinyLinear(), DiffDriveParams{});
+  const std::vector<double> w = {1, 2, 3, -1, 0.5, 4, 0.25, -0.5};
+  ASSERT_NE(c.Derivatives(), nullptr);
+  std::vector<double> tape(c.Derivatives()->TapeSize());
+  const WheelSpeeds<double> u =
+      c.Derivatives()->Forward(w, SignalsOf(TinyLinearInput()), tape.data());
+  const WheelSpeeds<double> expected = c.Compute(w, {}, TinyLinearInput());
+  EXPECT_EQ(u.right, expected.right);
+  EXPECT_EQ(u.left, expected.left);
+}
+
+TEST(LinearStructure, InvalidStructuresNameTheField) {
+  std::string error;
+  LinearStructure s;
+  s.inputs.clear();
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_NE(error.find("controller.inputs"), std::string::npos) << error;
+  s = LinearStructure{};
+  s.inputs.push_back(MlpInput::kErrorX);
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_NE(error.find("twice"), std::string::npos) << error;
+  s = LinearStructure{};
+  s.wheel_speed_limit_mps = -1;
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_NE(error.find("controller.wheel_speed_limit_mps"), std::string::npos) << error;
+  s = LinearStructure{};
+  s.gain_bound = 0;
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_NE(error.find("controller.gain_bound"), std::string::npos) << error;
+  EXPECT_THROW(LinearController<double>(s, DiffDriveParams{}), std::invalid_argument);
+}
+
 TEST(VectorSigmoid, ExpWithinTwoUlpOfStdExp) {
   std::vector<double> x;
   for (double v = -700; v <= 700; v += 0.0137) x.push_back(v);

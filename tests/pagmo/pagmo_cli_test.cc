@@ -13,7 +13,7 @@
 
 #include "common/temp_path.h"
 
-#include "kinetune/toolbox/study_results.h"
+#include "kinetune/toolbox/study/study_results.h"
 
 namespace {
 

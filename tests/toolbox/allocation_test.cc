@@ -10,9 +10,9 @@
 
 #include "common/counting_new.h"
 
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 #include "test_vectors.h"
 
 using kinetune::test_support::Allocations;

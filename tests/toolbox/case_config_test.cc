@@ -8,8 +8,8 @@
 
 #include "common/temp_path.h"
 
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/case_config.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/case_config.h"
 
 namespace kinetune::toolbox {
 namespace {
@@ -99,7 +99,7 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: controller.activation = \"relu\"; must be one of: bipolar_sigmoid, "
             "tanh, logistic");
   EXPECT_EQ(with("controller", json{{"type", "pid"}}),
-            "case.json: controller.type = \"pid\"; must be one of: mlp, kanayama");
+            "case.json: controller.type = \"pid\"; must be one of: mlp, linear, kanayama");
   EXPECT_EQ(with("controller", json{{"weight_bound", -1}}),
             "case.json: controller.weight_bound = -1; must be a finite number > 0");
   EXPECT_EQ(with("initial_pose", json{{"x_m", "left"}}),

@@ -17,8 +17,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace {
 

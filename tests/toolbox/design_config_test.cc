@@ -1,6 +1,6 @@
 // Design configs: presets, the shipped example files, strict reading with field-path errors.
 
-#include "kinetune/toolbox/design_config.h"
+#include "kinetune/toolbox/config/design_config.h"
 
 #include <filesystem>
 #include <fstream>

@@ -1,6 +1,6 @@
 // The design pipeline in-process: RunDesign's result and the output folder it writes.
 
-#include "kinetune/toolbox/design_output.h"
+#include "kinetune/toolbox/design/design_output.h"
 
 #include <unistd.h>
 
@@ -14,10 +14,10 @@
 #include <gtest/gtest.h>
 
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/open_loop_bound.h"
-#include "kinetune/toolbox/plots.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/version.h"
+#include "kinetune/toolbox/problem/open_loop_bound.h"
+#include "kinetune/toolbox/io/plots.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/io/version.h"
 
 namespace kinetune::toolbox {
 namespace {

@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_metrics.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "test_vectors.h"
 
 namespace kinetune::toolbox {

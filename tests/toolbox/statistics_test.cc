@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "kinetune/toolbox/statistics.h"
+#include "kinetune/toolbox/study/statistics.h"
 
 namespace kinetune::toolbox {
 namespace {
@@ -47,6 +48,28 @@ TEST(Statistics, QuantilesAreRType7) {
   EXPECT_DOUBLE_EQ(Quantile(x, 1.0), 9.0);
   EXPECT_THROW(Median(std::vector<double>{}), std::invalid_argument);
   EXPECT_THROW(Quantile(x, 1.5), std::invalid_argument);
+}
+
+TEST(Statistics, QuantilesOfFailedRunsAreInfiniteNotNaN) {
+  // Failed runs score inf. x_(j) + w (x_(j+1) - x_(j)) would give NaN at w = 0 next to an inf
+  // and between two infs; (1 - w) x_(j) + w x_(j+1), exactly x_(j) at w = 0, does not.
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(Median(std::vector<double>{1, 2, inf}), 2.0);
+  EXPECT_EQ(Median(std::vector<double>{1, inf, inf}), inf);
+  EXPECT_EQ(Median(std::vector<double>{inf, inf}), inf);
+  EXPECT_EQ(Quantile(std::vector<double>{1, 2, inf}, 0.75), inf);
+  EXPECT_EQ(Quantile(std::vector<double>{1, 2, inf}, 0.25), 1.5);
+}
+
+TEST(Statistics, DescribeByHand) {
+  // Sorted 1, 2, 4, 8, 16: median 4; quartiles at positions 1 and 3: 2 and 8.
+  const OrderStatistics o = Describe(std::vector<double>{8, 1, 16, 4, 2});
+  EXPECT_EQ(o.median, 4.0);
+  EXPECT_EQ(o.q1, 2.0);
+  EXPECT_EQ(o.q3, 8.0);
+  EXPECT_EQ(o.min, 1.0);
+  EXPECT_EQ(o.max, 16.0);
+  EXPECT_THROW(Describe(std::vector<double>{}), std::invalid_argument);
 }
 
 TEST(Statistics, RankSumByHand) {

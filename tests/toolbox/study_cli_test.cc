@@ -17,7 +17,7 @@
 #include "common/temp_path.h"
 #include <nlohmann/json.hpp>
 
-#include "kinetune/toolbox/study_results.h"
+#include "kinetune/toolbox/study/study_results.h"
 
 namespace {
 

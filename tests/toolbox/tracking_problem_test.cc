@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 #include "test_vectors.h"
 
 namespace kinetune::toolbox {

@@ -9,6 +9,9 @@
 //                                                   J and side metrics as one JSON object (the
 //                                                   case may come from a controller.json)
 //   kinetune simulate --case CASE --weights FILE --output FILE.csv
+//   kinetune export CONTROLLER.json --language c|cpp [--precision double|float] --output DIR
+//                   [--case CASE] [--force]
+//                                                   the controller as self-contained C or C++
 // Every error is one line on stderr naming the input and what is allowed; exit status 2 for
 // bad input, 1 for a failure while running, 130 for a design interrupted by SIGINT/SIGTERM
 // (its best-so-far controller is written all the same).
@@ -37,18 +40,22 @@
 #include "kinetune/solvers/pagmo_solvers.h"
 #endif
 #include "study_commands.h"
-#include "kinetune/toolbox/atomic_file.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/config_error.h"
-#include "kinetune/toolbox/design.h"
-#include "kinetune/toolbox/design_config.h"
-#include "kinetune/toolbox/design_output.h"
-#include "kinetune/toolbox/time_series.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
-#include "kinetune/toolbox/version.h"
-#include "kinetune/toolbox/weights_io.h"
+#include "kinetune/toolbox/io/atomic_file.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/design/controller_record.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/design/design.h"
+#include "kinetune/toolbox/config/design_config.h"
+#include "kinetune/toolbox/design/design_output.h"
+#include "kinetune/toolbox/design/time_series.h"
+#include "kinetune/toolbox/export/controller_files.h"
+#include "kinetune/toolbox/export/export_folder.h"
+#include "kinetune/toolbox/export/export_source.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/io/version.h"
+#include "kinetune/toolbox/io/weights_io.h"
 
 namespace {
 
@@ -82,51 +89,12 @@ struct LoadedRollout {
   std::vector<double> weights;
 };
 
-// The case(s) a controller JSON records: "case" (one) or "cases" (a weighted design).
-std::vector<toolbox::WeightedCase> RecordedCases(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError("weights file '" + file + "' cannot be opened");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string s = text.str();
-  const auto first = s.find_first_not_of(" \t\r\n");
-  nlohmann::json json;
-  if (first != std::string::npos && s[first] == '{') {
-    try {
-      json = nlohmann::json::parse(s);
-    } catch (const nlohmann::json::exception& e) {  // also out_of_range: "1e400"
-      throw ConfigError(file + ": not valid JSON: " + e.what());
-    }
-  }
-  const auto dir = std::filesystem::path(file).parent_path();
-  const std::string base = dir.empty() ? "." : dir.string();
-  std::vector<toolbox::WeightedCase> cases;
-  if (json.is_object() && json.contains("case")) {
-    cases.push_back({toolbox::ParseCaseConfig(json["case"], file + " (case)", base), 1.0});
-  } else if (json.is_object() && json.contains("cases") && json["cases"].is_array()) {
-    for (std::size_t i = 0; i < json["cases"].size(); ++i) {
-      const auto& c = json["cases"][i];
-      const std::string where = file + " (cases[" + std::to_string(i) + "])";
-      if (!c.is_object() || !c.contains("config") || !c.contains("weight") ||
-          !c["weight"].is_number()) {
-        throw ConfigError(where + ": must be an object with \"config\" and \"weight\"");
-      }
-      cases.push_back({toolbox::ParseCaseConfig(c["config"], where, base),
-                       c["weight"].get<double>()});
-    }
-  } else {
-    throw ConfigError("--case is required: '" + file +
-                      "' is not a controller JSON recording its case (\"case\" or \"cases\")");
-  }
-  return cases;
-}
-
 LoadedRollout Load(const RolloutArgs& args) {
   LoadedRollout r;
   if (!args.case_name.empty()) {
     r.cases.push_back({toolbox::LoadCaseConfig(args.case_name), 1.0});
   } else {
-    r.cases = RecordedCases(args.weights_file);
+    r.cases = toolbox::ReadControllerRecord(args.weights_file).cases;
   }
   r.weights = toolbox::LoadWeightsFile(args.weights_file);
   for (auto& c : r.cases) {
@@ -278,6 +246,31 @@ int Design(const DesignArgs& args) {
   return 0;
 }
 
+// ---- export ---------------------------------------------------------------------------------
+
+struct ExportArgs {
+  std::string weights_file;
+  std::string case_name;  // empty: the case the controller JSON records
+  std::string language;
+  std::string precision = "double";
+  std::string output;
+  bool force = false;
+};
+
+int Export(const ExportArgs& args) {
+  toolbox::ExportOptions options;
+  options.language = toolbox::ExportLanguageFromString(args.language);
+  options.precision = toolbox::ExportPrecisionFromString(args.precision);
+  toolbox::CheckExportFolder(args.output, args.force);
+  const toolbox::ExportSource source = toolbox::LoadExportSource(args.weights_file, args.case_name);
+  const std::vector<toolbox::ExportedFile> files = toolbox::ControllerFiles(source, options);
+  const std::string folder = toolbox::WriteExportFolder(files, args.output, args.force);
+  for (const toolbox::ExportedFile& f : files) {
+    std::cout << "wrote " << folder << "/" << f.name << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -340,6 +333,25 @@ int main(int argc, char** argv) {
   AddRolloutOptions(simulate, sim_args);
   simulate->add_option("--output,-o", output, "CSV file to write")->required();
 
+  ExportArgs export_args;
+  auto* export_command = app.add_subcommand(
+      "export", "write the controller as self-contained code for the robot: C99 "
+                "(kt_controller.h, kt_controller.c) or a C++17 header (kt_controller.hpp)");
+  export_command
+      ->add_option("controller", export_args.weights_file,
+                   "controller.json written by 'kinetune design' (or any weights file, with "
+                   "--case)")
+      ->required();
+  export_command->add_option("--language", export_args.language, "c or cpp")->required();
+  export_command->add_option("--precision", export_args.precision,
+                             "double (default: the toolbox's arithmetic) or float");
+  export_command->add_option("--output,-o", export_args.output, "output folder")->required();
+  export_command->add_option("--case", export_args.case_name,
+                             "preset or case file; by default the case the controller JSON "
+                             "records");
+  export_command->add_flag("--force", export_args.force,
+                           "replace an existing export folder (only once the new one is complete)");
+
   kinetune::cli::StudyArgs study_args;
   auto* study = kinetune::cli::AddStudyCommand(app, study_args);
   kinetune::cli::ReportArgs report_args;
@@ -373,6 +385,7 @@ int main(int argc, char** argv) {
     if (*design) return Design(design_args);
     if (*evaluate) return Evaluate(eval_args, eval_gradient);
     if (*simulate) return Simulate(sim_args, output);
+    if (*export_command) return Export(export_args);
     if (*study) return kinetune::cli::RunStudyCommand(study_args, &argc, &argv);
     if (*report) return kinetune::cli::RunReportCommand(report_args);
   } catch (const ConfigError& e) {

@@ -5,13 +5,13 @@
 #include <filesystem>
 #include <iostream>
 
-#include "kinetune/toolbox/atomic_file.h"
-#include "kinetune/toolbox/study_config.h"
-#include "kinetune/toolbox/study_report.h"
-#include "kinetune/toolbox/study_results.h"
-#include "kinetune/toolbox/study_runner.h"
+#include "kinetune/toolbox/io/atomic_file.h"
+#include "kinetune/toolbox/config/study_config.h"
+#include "kinetune/toolbox/study/study_report.h"
+#include "kinetune/toolbox/study/study_results.h"
+#include "kinetune/toolbox/study/study_runner.h"
 #ifdef KINETUNE_WITH_MPI
-#include "kinetune/toolbox/study_mpi.h"
+#include "kinetune/toolbox/study/study_mpi.h"
 #endif
 
 namespace kinetune::cli {

@@ -24,11 +24,11 @@ target_compile_definitions(gradient_fits PRIVATE
   KINETUNE_VALIDATION_RESULTS_DIR="${PROJECT_SOURCE_DIR}/validation/results")
 
 # The issue-4 comparison (15 seeds, both cases, the bound's gaps, a convergence plot) and the
-# generalisation study, on the shared validation machinery (validation/study.h).
+# generalisation study, grids of the toolbox's study engine (kinetune/toolbox/study/grid.h).
 foreach(program gradient_comparison generalisation)
   add_executable(${program} ${program}.cc)
-  target_link_libraries(${program} PRIVATE kinetune_validation_study CLI11::CLI11
-                        kinetune::solvers_ceres kinetune::solvers_ipopt kinetune_warnings)
+  target_link_libraries(${program} PRIVATE kinetune_validation kinetune::solvers_ceres
+                        kinetune::solvers_ipopt kinetune_warnings)
   target_compile_definitions(${program} PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 

@@ -19,9 +19,9 @@
 #include <CLI/CLI.hpp>
 
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/config_error.h"
-#include "kinetune/toolbox/open_loop_bound.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/problem/open_loop_bound.h"
 
 namespace {
 

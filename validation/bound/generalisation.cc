@@ -19,10 +19,12 @@
 #include <numbers>
 #include <sstream>
 
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_problem.h"
-#include "study.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
 namespace kv = kinetune::validation;
 namespace kt = kinetune::toolbox;
@@ -120,21 +122,21 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    const kt::ResultsFolder out(out_dir, &std::cerr);
     const std::vector<kt::CaseConfig> training = TrainingSet();
     const std::vector<kt::CaseConfig> unseen = UnseenCases(s_curve);
-    const std::vector<kv::NamedProblem> designs = {
-        {"circle alone", ProblemOf({kt::PresetCase("paper-circle")})},
-        {"set of 6 cases", ProblemOf(training)},
-    };
-    const std::vector<kv::Variant> variants = {
-        {"cfa_abc_then_ceres", "cfa_abc_then_ceres",
-         {{"preset", std::string("kinetune")},
-          {"cfa_abc.max_evaluations", evaluations},
-          {"ceres.max_iterations", ceres_iterations}},
-         "CFA-ABC kinetune, then Ceres from its best"},
-    };
-    const auto seeds = kv::Seeds(num_seeds);
-    const auto records = kv::RunGrid(variants, designs, seeds, {threads, true});
+    const kt::Grid grid = {
+        {{"cfa_abc_then_ceres", "cfa_abc_then_ceres",
+          {{"preset", std::string("kinetune")},
+           {"cfa_abc.max_evaluations", evaluations},
+           {"ceres.max_iterations", ceres_iterations}},
+          "CFA-ABC kinetune, then Ceres from its best"}},
+        {{"circle alone", ProblemOf({kt::PresetCase("paper-circle")})},
+         {"set of 6 cases", ProblemOf(training)}}};
+    const auto& [variants, designs] = grid;
+    const auto seeds = kt::SeedRange(num_seeds);
+    const auto records =
+        kt::RunGrid(grid, kt::GridRuns(grid, seeds), {.threads = threads, .progress = &std::cerr});
 
     // Every design on every case, training and unseen.
     std::vector<std::pair<kt::CaseConfig, bool>> all;
@@ -149,7 +151,7 @@ int main(int argc, char** argv) {
       const kt::TrackingProblem problem(config);
       std::vector<double> j[2];
       for (int d = 0; d < 2; ++d) {
-        for (const kv::RunRecord* r : kv::Cell(records, 0, d)) {
+        for (const kt::GridRecord* r : kt::Cell(records, 0, d)) {
           const double J = r->ok ? problem.Evaluate(r->best_x) : INFINITY;
           j[d].push_back(J);
           char line[256];
@@ -159,8 +161,8 @@ int main(int argc, char** argv) {
           csv << line;
         }
       }
-      const double m0 = kv::Median(j[0]);
-      const double m1 = kv::Median(j[1]);
+      const double m0 = kt::Median(j[0]);
+      const double m1 = kt::Median(j[1]);
       if (!in_set && m1 < m0) ++set_wins_unseen;
       auto range = [](std::vector<double> v) {
         std::sort(v.begin(), v.end());
@@ -174,7 +176,7 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kv::HeaderMarkdown("Generalisation: designed on a set of cases vs on the circle alone",
+    md << kt::HeaderMarkdown("Generalisation: designed on a set of cases vs on the circle alone",
                              std::span<char*>(argv, argc), seeds, threads);
     md << "Two designs of the paper's network (189 weights) by the same solver, budget and "
           "seeds: on `paper-circle` alone, and on a set of 6 cases (the paper's circle and "
@@ -187,9 +189,9 @@ int main(int argc, char** argv) {
     md << "On the " << unseen.size() << " unseen cases the set-designed controller has the lower "
        << "median J on " << set_wins_unseen << ".\n\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s.\n\n";
-    md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(out_dir, "generalisation.md", md.str());
-    kv::WriteResult(out_dir, "generalisation.csv", csv.str());
+    md << kt::SettingsMarkdown(variants);
+    out.Write("generalisation.md", md.str());
+    out.Write("generalisation.csv", csv.str());
     std::cout << t.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "generalisation: " << e.what() << "\n";

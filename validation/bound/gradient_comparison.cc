@@ -19,33 +19,35 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/case_config.h"
-#include "kinetune/toolbox/open_loop_bound.h"
-#include "kinetune/toolbox/tracking_problem.h"
-#include "study.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/open_loop_bound.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
 namespace kv = kinetune::validation;
 namespace kt = kinetune::toolbox;
-using kinetune::solvers::OptionMap;
 
 namespace {
 
 // The paper case with the network that also sees v_ref and w_ref (10 inputs, 223 weights).
-kv::NamedProblem FeedforwardCase(const std::string& preset) {
+kt::NamedProblem FeedforwardCase(const std::string& preset) {
   kt::CaseConfig config = kt::PresetCase(preset);
   config.controller.mlp.inputs.push_back(kinetune::models::MlpInput::kReferenceSpeed);
   config.controller.mlp.inputs.push_back(kinetune::models::MlpInput::kReferenceTurnRate);
   config.name = preset + "+ff";
-  return {config.name, std::make_shared<kt::TrackingProblem>(config)};
+  return kt::CaseProblem(config);
 }
 
 // Gradient (Ipopt) and Jacobian (Ceres) evaluations of a run: the framework's counters of the
 // run itself or of its stages ("ceres.jacobian_evaluations" of a composite). Ceres' own count
 // of a single run carries the same name, so the stage prefixes are taken only for composites.
-std::int64_t DerivativeEvaluations(const kv::RunRecord& r, bool composite) {
+std::int64_t DerivativeEvaluations(const kt::GridRecord& r, bool composite) {
   std::int64_t n = 0;
   for (const auto& [key, count] : r.counters) {
     // A multi-start's runs are its "stage." counters.
@@ -62,9 +64,9 @@ std::int64_t DerivativeEvaluations(const kv::RunRecord& r, bool composite) {
 }
 
 // "converged 12, max_iterations 3".
-std::string Terminations(const std::vector<const kv::RunRecord*>& cell) {
+std::string Terminations(const std::vector<const kt::GridRecord*>& cell) {
   std::map<std::string, int> counts;
-  for (const kv::RunRecord* r : cell) ++counts[r->termination];
+  for (const kt::GridRecord* r : cell) ++counts[r->termination];
   std::string out;
   for (const auto& [name, n] : counts) out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n);
   return out;
@@ -80,37 +82,37 @@ struct Row {
   std::string problem;
   int problem_index = 0;
   int variant = 0;
-  const std::vector<kv::RunRecord>* records = nullptr;
-  const std::vector<kv::Variant>* variants = nullptr;
+  const std::vector<kt::GridRecord>* records = nullptr;
+  const std::vector<kt::SolverVariant>* variants = nullptr;
 };
 
 struct CellStats {
-  kv::Stats stats;
+  kt::CellStats stats;
   double median_derivatives = 0;
 };
 
-CellStats StatsOf(const std::vector<kv::RunRecord>& records, const std::vector<kv::Variant>& variants,
+CellStats StatsOf(const std::vector<kt::GridRecord>& records, const std::vector<kt::SolverVariant>& variants,
                   int v, int p) {
   CellStats c;
-  const auto cell = kv::Cell(records, v, p);
-  c.stats = kv::Summarize(cell);
+  const auto cell = kt::Cell(records, v, p);
+  c.stats = kt::Summarize(cell);
   const bool composite = variants[v].solver.find("_then_") != std::string::npos;
   std::vector<double> d;
-  for (const kv::RunRecord* r : cell) d.push_back(static_cast<double>(DerivativeEvaluations(*r, composite)));
-  c.median_derivatives = kv::Median(d);
+  for (const kt::GridRecord* r : cell) d.push_back(static_cast<double>(DerivativeEvaluations(*r, composite)));
+  c.median_derivatives = kt::Median(d);
   return c;
 }
 
 void AddRows(kv::Table* table, const std::string& case_name, double bound,
-             const std::vector<kv::RunRecord>& records, const std::vector<kv::Variant>& variants,
+             const std::vector<kt::GridRecord>& records, const std::vector<kt::SolverVariant>& variants,
              int p) {
   for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
     const CellStats c = StatsOf(records, variants, v, p);
-    const kv::Stats& s = c.stats;
-    table->AddRow({case_name, variants[v].label, kv::Fmt(s.median, 4), kv::Fmt(s.best, 4),
-                   kv::Fmt(s.worst, 4), Percent(s.median / bound), Percent(s.best / bound),
+    const kt::CellStats& s = c.stats;
+    table->AddRow({case_name, variants[v].label, kv::Fmt(s.median, 4), kv::Fmt(s.min, 4),
+                   kv::Fmt(s.max, 4), Percent(s.median / bound), Percent(s.min / bound),
                    kv::Fmt(s.median_evaluations, 5), kv::Fmt(c.median_derivatives, 4),
-                   kv::Fmt(s.median_wall_s, 3), Terminations(kv::Cell(records, v, p))});
+                   kv::Fmt(s.median_wall_s, 3), Terminations(kt::Cell(records, v, p))});
   }
 }
 
@@ -120,19 +122,12 @@ const std::vector<std::string> kHeader = {
     "terminations"};
 
 // Best-so-far against wall time of one run (seed `seed`) of each variant, for the plot.
-std::string HistoryCsv(const std::vector<kv::Variant>& variants,
-                       const std::vector<kv::NamedProblem>& problems, std::uint64_t seed) {
+std::string HistoryCsv(const kt::Grid& grid, std::uint64_t seed) {
   std::ostringstream os;
   os << "case,solver,elapsed_s,evaluations,best_f\n";
-  for (const kv::NamedProblem& p : problems) {
-    for (const kv::Variant& v : variants) {
-      OptionMap options = v.options;
-      options["seed"] = static_cast<double>(seed);
-      options["parallel"] = false;
-      std::string error;
-      const auto solver = kinetune::solvers::MakeSolver(v.solver, options, &error);
-      if (!solver) throw std::runtime_error("variant '" + v.label + "': " + error);
-      const kinetune::solvers::Summary s = solver->Minimize(*p.problem);
+  for (const kt::NamedProblem& p : grid.problems) {
+    for (const kt::SolverVariant& v : grid.variants) {
+      const kinetune::solvers::Summary s = kt::MakeRunSolver(v, seed)->Minimize(*p.problem);
       for (const auto& h : s.history) {
         if (!std::isfinite(h.best_f)) continue;
         char line[256];
@@ -148,7 +143,7 @@ std::string HistoryCsv(const std::vector<kv::Variant>& variants,
   return os.str();
 }
 
-std::string GnuplotScript(const std::vector<kv::Variant>& variants,
+std::string GnuplotScript(const std::vector<kt::SolverVariant>& variants,
                           const std::vector<std::string>& cases, const std::vector<double>& bounds,
                           const std::string& csv, const std::string& png) {
   std::ostringstream gp;
@@ -174,7 +169,7 @@ std::string GnuplotScript(const std::vector<kv::Variant>& variants,
 // CFA-ABC (kinetune preset) for `evaluations`, then `iterations` of Ceres LM from its best with
 // the initial trust-region radius `radius` (normal-equations Cholesky: the same steps as QR
 // here, half the time): the lemniscate target's candidate, its settings chosen by --sweep.
-kv::Variant ShortHybrid(int evaluations, int iterations, double radius) {
+kt::SolverVariant ShortHybrid(int evaluations, int iterations, double radius) {
   std::ostringstream label;
   label << "CFA-ABC " << evaluations << " then Ceres " << iterations;
   if (radius != 1e4) label << " (radius " << radius << ")";
@@ -226,7 +221,9 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
+    std::optional<kt::ResultsFolder> out;  // --explore writes nothing
+    if (explore.empty()) out.emplace(out_dir, &std::cerr);
+    const std::vector<kt::NamedProblem> problems = kv::PaperCases();
     const std::vector<std::string> presets = {"paper-circle", "paper-lemniscate"};
     std::vector<double> bounds;
     for (const std::string& name : presets) {
@@ -236,15 +233,16 @@ int main(int argc, char** argv) {
       bounds.push_back(kt::ComputeOpenLoopBound(kt::PresetCase(name), bo).J);
       std::cerr << name << ": open-loop bound " << bounds.back() << "\n";
     }
-    const auto seeds = kv::Seeds(num_seeds);
+    const auto seeds = kt::SeedRange(num_seeds);
     const double iters = max_iterations;
     const std::string P = "preset";
 
     if (!explore.empty()) {
-      std::vector<kv::Variant> variants;
+      kt::Grid grid;
+      auto& [variants, ps] = grid;
       for (const std::string& spec : explore) {
         std::istringstream is(spec);
-        kv::Variant v;
+        kt::SolverVariant v;
         is >> v.label;
         v.solver = "ceres";
         for (std::string a; is >> a;) {
@@ -256,10 +254,10 @@ int main(int argc, char** argv) {
         }
         variants.push_back(v);
       }
-      const std::vector<kv::NamedProblem> ps =
-          explore_ff ? std::vector<kv::NamedProblem>{FeedforwardCase(presets[0]), FeedforwardCase(presets[1])}
-                     : problems;
-      const auto records = kv::RunGrid(variants, ps, seeds, {threads, false});
+      ps = explore_ff ? std::vector<kt::NamedProblem>{FeedforwardCase(presets[0]),
+                                                      FeedforwardCase(presets[1])}
+                      : problems;
+      const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds), {.threads = threads});
       kv::Table t(kHeader);
       for (int p = 0; p < 2; ++p) AddRows(&t, ps[p].name, bounds[p], records, variants, p);
       std::cout << t.Markdown();
@@ -268,7 +266,7 @@ int main(int argc, char** argv) {
     if (sweep) {
       // The settings the defaults were chosen from: start distribution, trust region,
       // iteration caps, Ipopt's L-BFGS memory and tolerance.
-      const std::vector<kv::Variant> variants = {
+      const kt::Grid grid = {{
           {"ceres LM; start 0.1; 100 it", "ceres", {{"start_scale", 0.1}, {"max_iterations", 100.0}}, "adapter defaults"},
           {"ceres LM; start 1 (whole box)", "ceres", {{"start_scale", 1.0}, {"max_iterations", iters}}, ""},
           {"ceres LM; start 0.01", "ceres", {{"start_scale", 0.01}, {"max_iterations", iters}}, ""},
@@ -291,12 +289,14 @@ int main(int argc, char** argv) {
           // Ipopt as the polish (examples/designs/paper-lemniscate-ipopt.json): its memory.
           {"CFA-ABC kinetune then ipopt m=6", "cfa_abc_then_ipopt", {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}}, ""},
           {"CFA-ABC kinetune then ipopt m=20", "cfa_abc_then_ipopt", {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}, {"ipopt.limited_memory_history", 20.0}}, ""},
-      };
-      const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
+      }, problems};
+      const auto& variants = grid.variants;
+      const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
+                                       {.threads = threads, .progress = &std::cerr});
       kv::Table t(kHeader);
       for (int p = 0; p < 2; ++p) AddRows(&t, problems[p].name, bounds[p], records, variants, p);
       std::ostringstream md;
-      md << kv::HeaderMarkdown("Gradient fits: settings study", std::span<char*>(argv, argc),
+      md << kt::HeaderMarkdown("Gradient fits: settings study", std::span<char*>(argv, argc),
                                seeds, threads);
       md << "The paper's network (189 weights, Euler preset cases) fitted by Ceres and Ipopt "
             "under different start distributions and settings. `start S` = weights uniform in "
@@ -304,14 +304,14 @@ int main(int argc, char** argv) {
          << kv::Fmt(bounds[0], 6) << ", lemniscate " << kv::Fmt(bounds[1], 6) << ").\n\n"
          << t.Markdown() << "\nProgram wall time: "
          << kv::Fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3)
-         << " s.\n\n" << kv::SettingsMarkdown(variants);
-      kv::WriteResult(out_dir, "gradient-settings.md", md.str());
-      kv::WriteResult(out_dir, "gradient-settings.csv", kv::RunsCsv(records, variants, problems));
+         << " s.\n\n" << kt::SettingsMarkdown(variants);
+      out->Write("gradient-settings.md", md.str());
+      out->Write("gradient-settings.csv", kt::RunsCsv(grid, records));
       std::cout << t.Markdown();
       return 0;
     }
 
-    const std::vector<kv::Variant> variants = {
+    const kt::Grid grid = {{
         {"CFA-ABC paper", "cfa_abc", {{P, std::string("paper")}},
          "the paper's budget: 100 CFA iterations + 100 ABC cycles"},
         {"CFA-ABC kinetune", "cfa_abc", {{P, std::string("kinetune")}},
@@ -325,18 +325,19 @@ int main(int argc, char** argv) {
         {"ceres multi-start " + std::to_string(ms_starts), "ceres",
          {{"max_iterations", iters}, {"starts", static_cast<double>(ms_starts)}},
          "best of the starts; the count chosen so that the wall time matches CFA-ABC's"},
-    };
+    }, problems};
+    const auto& variants = grid.variants;
     // The network that also sees the reference's feedforward speeds.
-    const std::vector<kv::NamedProblem> ff_problems = {FeedforwardCase(presets[0]),
-                                                       FeedforwardCase(presets[1])};
-    const std::vector<kv::Variant> ff_variants = {
-        {"ceres; inputs + v_ref and w_ref", "ceres", {{"max_iterations", iters}},
-         "the network with 10 inputs (223 weights)"},
-        {"CFA-ABC kinetune; inputs + v_ref and w_ref", "cfa_abc", {{P, std::string("kinetune")}},
-         "the same network, the metaheuristic"},
-    };
-    const auto records = kv::RunGrid(variants, problems, seeds, {threads, true});
-    const auto ff_records = kv::RunGrid(ff_variants, ff_problems, seeds, {threads, true});
+    const kt::Grid ff_grid = {
+        {{"ceres; inputs + v_ref and w_ref", "ceres", {{"max_iterations", iters}},
+          "the network with 10 inputs (223 weights)"},
+         {"CFA-ABC kinetune; inputs + v_ref and w_ref", "cfa_abc", {{P, std::string("kinetune")}},
+          "the same network, the metaheuristic"}},
+        {FeedforwardCase(presets[0]), FeedforwardCase(presets[1])}};
+    const auto& [ff_variants, ff_problems] = ff_grid;
+    const kt::GridOptions options{.threads = threads, .progress = &std::cerr};
+    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds), options);
+    const auto ff_records = kt::RunGrid(ff_grid, kt::GridRuns(ff_grid, seeds), options);
 
     kv::Table t(kHeader);
     for (int p = 0; p < 2; ++p) {
@@ -352,23 +353,23 @@ int main(int argc, char** argv) {
       double best_ratio = 1e300;
       std::string which;
       for (int v = 2; v < static_cast<int>(variants.size()); ++v) {
-        const kv::Stats s = kv::Summarize(kv::Cell(records, v, 0));
-        if (s.best / bounds[0] < best_ratio) best_ratio = s.best / bounds[0], which = variants[v].label;
+        const kt::CellStats s = kt::Summarize(kt::Cell(records, v, 0));
+        if (s.min / bounds[0] < best_ratio) best_ratio = s.min / bounds[0], which = variants[v].label;
       }
       targets.AddRow({"circle: a gradient fit within 2% of the open-loop bound",
                       "best " + which + " J / bound = " + kv::Fmt(best_ratio, 4),
                       best_ratio <= 1.02 ? "yes" : "no"});
-      const kv::Stats paper = kv::Summarize(kv::Cell(records, 0, 1));
-      const kv::Stats kin = kv::Summarize(kv::Cell(records, 1, 1));
+      const kt::CellStats paper = kt::Summarize(kt::Cell(records, 0, 1));
+      const kt::CellStats kin = kt::Summarize(kt::Cell(records, 1, 1));
       const double cfa_median = std::min(paper.median, kin.median);
       const double cfa_wall = std::min(paper.median_wall_s, kin.median_wall_s);
       // The fastest gradient row whose median beats both presets' medians.
       std::string best_line = "no gradient row has a median J below both presets' medians";
       double best_wall = INFINITY;
-      auto consider = [&](const std::vector<kv::RunRecord>& recs, const std::vector<kv::Variant>& vars) {
+      auto consider = [&](const std::vector<kt::GridRecord>& recs, const std::vector<kt::SolverVariant>& vars) {
         for (int v = 0; v < static_cast<int>(vars.size()); ++v) {
           if (vars[v].solver == "cfa_abc") continue;
-          const kv::Stats s = kv::Summarize(kv::Cell(recs, v, 1));
+          const kt::CellStats s = kt::Summarize(kt::Cell(recs, v, 1));
           if (s.median >= cfa_median || s.median_wall_s >= best_wall) continue;
           best_wall = s.median_wall_s;
           std::ostringstream os;
@@ -392,7 +393,7 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kv::HeaderMarkdown("Gradient-based fits against CFA-ABC (issue 4)",
+    md << kt::HeaderMarkdown("Gradient-based fits against CFA-ABC (issue 4)",
                              std::span<char*>(argv, argc), seeds, threads);
     md << "The paper's network (8 inputs, 17 hidden, 2 outputs: 189 weights in [-1, 1]) on the "
           "Euler preset cases, each solver from the same 15 seeds; `+ff` rows use the network "
@@ -410,30 +411,29 @@ int main(int argc, char** argv) {
           "Seed 1 of each solver (`gradient-comparison-history.csv`, plotted by "
           "`gradient-comparison.gp`).\n\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s.\n\n";
-    std::vector<kv::Variant> all = variants;
+    std::vector<kt::SolverVariant> all = variants;
     all.insert(all.end(), ff_variants.begin(), ff_variants.end());
-    md << kv::SettingsMarkdown(all);
-    kv::WriteResult(out_dir, "gradient-comparison.md", md.str());
-    std::string csv = kv::RunsCsv(records, variants, problems);
-    const std::string ff_csv = kv::RunsCsv(ff_records, ff_variants, ff_problems);
-    csv += ff_csv.substr(ff_csv.find('\n') + 1);  // one header
-    kv::WriteResult(out_dir, "gradient-comparison.csv", csv);
+    md << kt::SettingsMarkdown(all);
+    out->Write("gradient-comparison.md", md.str());
+    // The +ff rows follow under their own column names (the committed file has them twice;
+    // RunsCsv(ff_grid, ff_records, false) would give one header).
+    const std::string ff_csv = kt::RunsCsv(ff_grid, ff_records);
+    out->Write("gradient-comparison.csv",
+               kt::RunsCsv(grid, records) + ff_csv.substr(ff_csv.find('\n') + 1));
     std::cout << t.Markdown() << "\n" << targets.Markdown();
 
     if (plot) {
-      std::vector<kv::Variant> plotted = variants;
-      kv::WriteResult(out_dir, "gradient-comparison-history.csv",
-                      HistoryCsv(plotted, problems, seeds.front()));
-      const std::filesystem::path dir(out_dir);
-      const std::string png_tmp = (dir / ".gradient-comparison.png.tmp").string();
-      kv::WriteResult(out_dir, "gradient-comparison.gp",
-                      GnuplotScript(plotted, {problems[0].name, problems[1].name}, bounds,
-                                    "gradient-comparison-history.csv", "gradient-comparison.png"));
+      out->Write("gradient-comparison-history.csv", HistoryCsv(grid, seeds.front()));
+      const std::filesystem::path dir(out->folder());
+      const std::string png_tmp = out->Path(".gradient-comparison.png.tmp");
+      out->Write("gradient-comparison.gp",
+                 GnuplotScript(variants, {problems[0].name, problems[1].name}, bounds,
+                               "gradient-comparison-history.csv", "gradient-comparison.png"));
       // gnuplot writes to a temporary file that is renamed: no half-written PNG.
-      const std::string tmp_gp = (dir / ".gradient-comparison.gp.tmp").string();
-      kv::WriteResult(out_dir, ".gradient-comparison.gp.tmp",
-                      GnuplotScript(plotted, {problems[0].name, problems[1].name}, bounds,
-                                    (dir / "gradient-comparison-history.csv").string(), png_tmp));
+      const std::string tmp_gp =
+          out->Write(".gradient-comparison.gp.tmp",
+                     GnuplotScript(variants, {problems[0].name, problems[1].name}, bounds,
+                                   out->Path("gradient-comparison-history.csv"), png_tmp));
       const std::string command = "gnuplot '" + tmp_gp + "'";
       if (std::system(command.c_str()) == 0) {
         std::filesystem::rename(png_tmp, dir / "gradient-comparison.png");

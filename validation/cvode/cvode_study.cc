@@ -3,7 +3,7 @@
 // continuous-time unicycle (eq. 11-13) with its control held over each 0.5 s sample?
 //
 //   cvode_study [--results-dir DIR] [--seeds N] [--cvode-design-seeds M]
-//               [--gradient-seeds G] [--cvode-gradient-seeds H] [--quick]
+//               [--gradient-seeds G] [--cvode-gradient-seeds H] [--threads T] [--quick]
 //
 // Writes to DIR (default: the source tree's validation/results):
 //   cvode-agreement.md       CVODE against the exact zero-order-hold arc (single samples and
@@ -37,11 +37,13 @@
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/atomic_file.h"
-#include "kinetune/toolbox/case_builder.h"
-#include "kinetune/toolbox/tracking_metrics.h"
-#include "kinetune/toolbox/tracking_problem.h"
-#include "kinetune/toolbox/version.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/io/version.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/study/grid.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
 
 namespace kinetune::validation {
 namespace {
@@ -67,6 +69,7 @@ struct StudyOptions {
   int cvode_design_seeds = 3;  // CFA-ABC designs per case on cvode itself (~1 min each)
   int gradient_seeds = 3;      // CFA-ABC-then-Ceres designs per case on euler
   int cvode_gradient_seeds = 1;  // CFA-ABC-then-Ceres designs per case on cvode (minutes each)
+  int threads = 1;  // designs in parallel (each serial inside: the designs do not depend on it)
   std::string gnuplot = "gnuplot";
   std::string command;
 };
@@ -101,13 +104,6 @@ std::string OptionsText(const CvodeOptions& o) {
   return "method " + o.method + ", rtol " + Num(o.rtol) + ", atol " + Num(o.atol) + ", max_steps " +
          std::to_string(o.max_steps) + ", max_order " +
          (o.max_order == 0 ? std::string("default") : std::to_string(o.max_order));
-}
-
-void Write(const StudyOptions& o, const std::string& name, const std::string& content) {
-  std::filesystem::create_directories(o.results_dir);
-  const std::string path = (std::filesystem::path(o.results_dir) / name).string();
-  toolbox::WriteFileAtomically(path, content);
-  std::fprintf(stderr, "wrote %s\n", path.c_str());
 }
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -208,15 +204,10 @@ struct Design {
   double final_err_euler = kInf, final_err_cvode = kInf;  // |(ex, ey)| at k = N - 1
 };
 
-solvers::OptionMap DesignSolverOptions(const std::string& solver, std::uint64_t seed) {
-  if (solver == kGradient) {
-    return {{"seed", static_cast<double>(seed)},
-            {"parallel", false},
-            {"ceres.max_iterations", kCeresIterations}};
-  }
-  return {{"preset", std::string("kinetune")},
-          {"seed", static_cast<double>(seed)},
-          {"parallel", false}};
+// A design run of the grid engine gets the run's seed and parallel = false besides these.
+toolbox::SolverVariant DesignVariant(const std::string& solver) {
+  if (solver == kGradient) return {solver, solver, {{"ceres.max_iterations", kCeresIterations}}, ""};
+  return {solver, solver, {{"preset", std::string("kinetune")}}, ""};
 }
 
 std::string SolverLabel(const std::string& solver) {
@@ -238,48 +229,71 @@ void Score(Design* d) {
       toolbox::ComputeMetrics(*toolbox::BuildClosedLoop<double>(cc), d->x).final_err_pos;
 }
 
-Design RunDesign(const std::string& solver_name, const std::string& case_name,
-                 const std::string& on, std::uint64_t seed) {
-  CaseConfig c = Case(case_name, "mlp");
-  c.integrator = on;
-  const TrackingProblem problem(c);
-  if (solver_name == kGradient && !problem.HasGradient()) {
-    throw std::runtime_error(case_name + " on " + on + " has no gradient: " +
-                             problem.GradientUnsupportedReason());
+// Every design, case by case: CFA-ABC on euler, on exact_zoh and on cvode, then (with the
+// Ceres adapter) CFA-ABC then Ceres on euler and on cvode; each scored as it finishes.
+std::vector<Design> RunDesigns(const StudyOptions& o, bool gradient) {
+  toolbox::Grid grid;
+  grid.variants = {DesignVariant(kDerivativeFree), DesignVariant(kGradient)};
+  std::vector<Design> designs;  // what each run is; filled in by its record
+  std::vector<toolbox::GridRun> runs;
+  auto add = [&](int variant, const std::string& case_name, const std::string& on, int seeds) {
+    CaseConfig c = Case(case_name, "mlp");
+    c.integrator = on;
+    const auto problem = std::make_shared<const TrackingProblem>(c);
+    if (variant == 1 && seeds > 0 && !problem->HasGradient()) {
+      throw std::runtime_error(case_name + " on " + on + " has no gradient: " +
+                               problem->GradientUnsupportedReason());
+    }
+    grid.problems.push_back({case_name + " on " + on, problem});
+    for (int s = 1; s <= seeds; ++s) {
+      runs.push_back({variant, static_cast<int>(grid.problems.size()) - 1,
+                      static_cast<std::uint64_t>(s)});
+      Design d;
+      d.case_name = case_name;
+      d.solver = grid.variants[variant].solver;
+      d.designed_on = on;
+      d.seed = static_cast<std::uint64_t>(s);
+      designs.push_back(d);
+    }
+  };
+  for (const std::string& case_name : kCases) {
+    add(0, case_name, "euler", o.seeds);
+    add(0, case_name, "exact_zoh", o.seeds);
+    add(0, case_name, "cvode", o.cvode_design_seeds);
+    if (!gradient) continue;
+    add(1, case_name, "euler", o.gradient_seeds);
+    add(1, case_name, "cvode", o.cvode_gradient_seeds);
   }
-  std::string error;
-  const auto solver =
-      solvers::MakeSolver(solver_name, DesignSolverOptions(solver_name, seed), &error);
-  if (!solver) throw std::runtime_error(solver_name + ": " + error);
-  const solvers::Summary s = solver->Minimize(problem);
-  if (!s.Ok()) throw std::runtime_error("design failed: " + s.BriefReport());
-  Design d;
-  d.case_name = case_name;
-  d.solver = solver_name;
-  d.designed_on = on;
-  d.seed = seed;
-  d.x = s.best_x;
-  d.best_f = s.best_f;
-  d.evaluations = s.evaluations;
-  d.wall_s = s.wall_time_s;
-  d.termination = std::string(solvers::TerminationReasonName(s.termination));
-  Score(&d);
-  std::fprintf(stderr, "  %s design %s on %-9s seed %llu: J %.5g (%lld evaluations, %.1f s)\n",
-               solver_name.c_str(), case_name.c_str(), on.c_str(),
-               static_cast<unsigned long long>(seed), d.best_f,
-               static_cast<long long>(d.evaluations), d.wall_s);
-  return d;
+  toolbox::GridOptions options{.threads = o.threads};
+  options.on_record = [&](std::size_t i, const toolbox::GridRecord& r) {
+    Design& d = designs[i];
+    if (!r.ok) throw std::runtime_error("design failed: " + r.termination + ": " + r.message);
+    d.x = r.best_x;
+    d.best_f = r.best_f;
+    d.evaluations = r.evaluations;
+    d.wall_s = r.wall_time_s;
+    d.termination = r.termination;
+    Score(&d);
+    std::fprintf(stderr, "  %s design %s on %-9s seed %llu: J %.5g (%lld evaluations, %.1f s)\n",
+                 d.solver.c_str(), d.case_name.c_str(), d.designed_on.c_str(),
+                 static_cast<unsigned long long>(d.seed), d.best_f,
+                 static_cast<long long>(d.evaluations), d.wall_s);
+  };
+  toolbox::RunGrid(grid, runs, options);
+  return designs;
 }
 
 // Every option of the design solver as built (the preset spelled out), so that a rerun after
 // the preset changed is seen to be a different experiment.
 std::string SolverSettings(const std::string& solver_name) {
-  std::string error;
-  const auto solver = solvers::MakeSolver(solver_name, DesignSolverOptions(solver_name, 1), &error);
-  if (!solver) throw std::runtime_error(solver_name + ": " + error);
+  const toolbox::SolverVariant variant = DesignVariant(solver_name);
+  const auto solver = toolbox::MakeRunSolver(variant, 1);
+  solvers::OptionMap given_options = variant.options;
+  given_options["seed"] = 1.0;
+  given_options["parallel"] = false;
   std::ostringstream md;
   std::string given;
-  for (const auto& [key, value] : DesignSolverOptions(solver_name, 1)) {
+  for (const auto& [key, value] : given_options) {
     given += (given.empty() ? "" : ", ") + key + ": " +
              (key == "seed" ? std::string("<seed>") : solvers::FormatOptionValue(value));
   }
@@ -309,18 +323,11 @@ std::string WeightsText(const Design& d) {
   return os.str();
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::string Spread(std::vector<double> v) {
   if (v.empty()) return "-";
   std::sort(v.begin(), v.end());
   if (v.size() == 1) return Num(v[0]);
-  return Num(Median(v)) + " [" + Num(v.front()) + ", " + Num(v.back()) + "]";
+  return Num(toolbox::Median(v)) + " [" + Num(v.front()) + ", " + Num(v.back()) + "]";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -328,9 +335,10 @@ std::string Spread(std::vector<double> v) {
 
 // Runs gnuplot on `script` in the results folder; PNGs are drawn to "<name>.tmp" and renamed,
 // so a figure is never half-written. Returns a warning ("" when every PNG exists).
-std::string RunGnuplot(const StudyOptions& o, const std::string& script_name,
-                       const std::string& script, const std::vector<std::string>& pngs) {
-  Write(o, script_name, script);
+std::string RunGnuplot(const StudyOptions& o, const toolbox::ResultsFolder& out,
+                       const std::string& script_name, const std::string& script,
+                       const std::vector<std::string>& pngs) {
+  out.Write(script_name, script);
   const std::string command = "cd '" + o.results_dir + "' && " + o.gnuplot + " '" + script_name +
                               "' 2> '" + script_name + ".log'";
   const int status = std::system(command.c_str());
@@ -584,6 +592,7 @@ DtSeries StudyDt(const std::string& case_name, const std::string& label,
 }
 
 std::string DiscretisationSection(const std::vector<DtSeries>& series, const StudyOptions& o,
+                                  const toolbox::ResultsFolder& out,
                                   std::string* warning) {
   std::ostringstream md;
   md << "For a fixed controller, the closed loop is run at dt = 0.5, 0.25, 0.1 and 0.05 s with "
@@ -631,7 +640,7 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
     for (const DtSeries& s : series) csv << "," << Full(s.points[i].max_pos_gap);
     csv << "\n";
   }
-  Write(o, "cvode-discretisation.csv", csv.str());
+  out.Write("cvode-discretisation.csv", csv.str());
   std::ostringstream gp;
   gp << GnuplotPreamble() << "set output 'cvode-discretisation.png.tmp'\n"
      << "set logscale xy\nset xlabel 'dt (s)'\nset ylabel 'max_k |p_{euler}[k] - p_{cvode}[k]| "
@@ -646,7 +655,7 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
        << ", fine " << Num(series[j].fine_slope, 3) << ")', ";
   }
   gp << "first * x / 0.5 w l dt 2 lc 'black' t 'slope 1'\n";
-  *warning = RunGnuplot(o, "cvode-discretisation.gp", gp.str(), {"cvode-discretisation.png"});
+  *warning = RunGnuplot(o, out, "cvode-discretisation.gp", gp.str(), {"cvode-discretisation.png"});
   md << "\n![Euler's closed-loop error against dt](cvode-discretisation.png)\n";
   return md.str();
 }
@@ -655,30 +664,14 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
 
 int Run(const StudyOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  std::vector<Design> designs;
-  std::fprintf(stderr, "designs (CFA-ABC, preset kinetune; CFA-ABC then Ceres; serial)\n");
+  const toolbox::ResultsFolder out(o.results_dir, &std::cerr);
+  std::fprintf(stderr, "designs (CFA-ABC, preset kinetune; CFA-ABC then Ceres; each serial, %d "
+               "at a time)\n", o.threads);
   const bool gradient = GradientDesignsAvailable();
-  for (const std::string& case_name : kCases) {
-    for (int s = 1; s <= o.seeds; ++s) {
-      designs.push_back(RunDesign(kDerivativeFree, case_name, "euler", s));
-    }
-    for (int s = 1; s <= o.seeds; ++s) {
-      designs.push_back(RunDesign(kDerivativeFree, case_name, "exact_zoh", s));
-    }
-    for (int s = 1; s <= o.cvode_design_seeds; ++s) {
-      designs.push_back(RunDesign(kDerivativeFree, case_name, "cvode", s));
-    }
-    for (int s = 1; gradient && s <= o.gradient_seeds; ++s) {
-      designs.push_back(RunDesign(kGradient, case_name, "euler", s));
-    }
-    for (int s = 1; gradient && s <= o.cvode_gradient_seeds; ++s) {
-      designs.push_back(RunDesign(kGradient, case_name, "cvode", s));
-    }
-  }
+  const std::vector<Design> designs = RunDesigns(o, gradient);
   std::filesystem::create_directories(std::filesystem::path(o.results_dir) / "cvode-designs");
   for (const Design& d : designs) {
-    Write(o,
-          "cvode-designs/" + d.case_name + "-on-" + d.designed_on +
+    out.Write("cvode-designs/" + d.case_name + "-on-" + d.designed_on +
               (d.solver == kGradient ? "-gradient" : "") + "-seed" + std::to_string(d.seed) +
               ".txt",
           WeightsText(d));
@@ -692,7 +685,7 @@ int Run(const StudyOptions& o) {
 
   // ---- agreement
   std::fprintf(stderr, "agreement\n");
-  Write(o, "cvode-agreement.md",
+  out.Write("cvode-agreement.md",
         Header("CVODE against the exact zero-order-hold arc", o) + AgreementSection(euler_designs));
 
   // ---- headline
@@ -735,9 +728,11 @@ int Run(const StudyOptions& o) {
         md << "- " << case_name << ": a controller designed on "
            << (on == std::string("euler") ? "the paper's Euler model" : "the continuous model (cvode)")
            << " by " << SolverLabel(solver_name) << " (median of " << je.size()
-           << (je.size() == 1 ? " design" : " designs") << ") scores J_euler = " << Num(Median(je))
-           << " in the model and J_cvode = " << Num(Median(jc))
-           << " on the continuous robot (ratio " << Num(Median(jc) / Median(je), 3) << ").\n";
+           << (je.size() == 1 ? " design" : " designs")
+           << ") scores J_euler = " << Num(toolbox::Median(je))
+           << " in the model and J_cvode = " << Num(toolbox::Median(jc))
+           << " on the continuous robot (ratio "
+           << Num(toolbox::Median(jc) / toolbox::Median(je), 3) << ").\n";
       }
     }
   }
@@ -821,7 +816,7 @@ int Run(const StudyOptions& o) {
         runs.push_back(Poses(*Loop(c, IntegratorNamed(integrator)), p.w));
       }
       const std::string stem = "cvode-paths-" + case_name + "-" + p.tag;
-      Write(o, stem + ".csv", PathsCsv(c, runs));
+      out.Write(stem + ".csv", PathsCsv(c, runs));
       // gnuplot's enhanced text reads "_" as a subscript: names are escaped.
       std::string label;
       for (char ch : p.title) label += ch == '_' ? std::string("\\\\_") : std::string(1, ch);
@@ -834,7 +829,7 @@ int Run(const StudyOptions& o) {
   }
   std::vector<std::string> pngs;
   for (const PathFigure& f : figures) pngs.push_back(f.png);
-  const std::string paths_warning = RunGnuplot(o, "cvode-paths.gp", PathsScript(figures), pngs);
+  const std::string paths_warning = RunGnuplot(o, out, "cvode-paths.gp", PathsScript(figures), pngs);
   md << "\n## Trajectories\n\nThe robot under the three integrators (red: the paper's Euler "
         "model the controller sees in design; blue and green: the continuous robot, closed form "
         "and CVODE, on top of each other).\n\n";
@@ -845,7 +840,7 @@ int Run(const StudyOptions& o) {
      << (gradient ? SolverSettings(kGradient) : std::string("(no Ceres adapter: no gradient designs)\n"))
      << "\nCVODE of the designs on cvode and of J_cvode: " << OptionsText(CvodeOptions{})
      << ".\n\nDesign time " << Num(design_s, 3) << " s in all.\n";
-  Write(o, "cvode-headline.md", md.str());
+  out.Write("cvode-headline.md", md.str());
 
   // ---- discretisation study
   std::fprintf(stderr, "discretisation study\n");
@@ -863,8 +858,8 @@ int Run(const StudyOptions& o) {
     }
   }
   std::string warning;
-  const std::string body = DiscretisationSection(series, o, &warning);
-  Write(o, "cvode-discretisation.md",
+  const std::string body = DiscretisationSection(series, o, out, &warning);
+  out.Write("cvode-discretisation.md",
         Header("Discretisation study: the paper's Euler update against the continuous robot", o) +
             body + (warning.empty() ? "" : "\nFigure: " + warning + "\n"));
   std::fprintf(stderr, "done in %.1f s\n", Seconds(start));
@@ -895,6 +890,10 @@ int main(int argc, char** argv) {
   app.add_option("--cvode-gradient-seeds", o.cvode_gradient_seeds,
                  "CFA-ABC-then-Ceres designs per case on cvode (several minutes each)")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  app.add_option("--threads", o.threads,
+                 "designs in parallel (each serial inside: the designs do not depend on it)")
+      ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   app.add_flag("--quick", quick, "smoke run: 1 seed, no design on cvode");
   CLI11_PARSE(app, argc, argv);

@@ -1,11 +1,14 @@
 # kinetune's ABC against pagmo's bee_colony, and pagmo's comparators beside CFA-ABC (issue 7):
 #   build/validation/pagmo/abc_vs_pagmo --help, build/validation/pagmo/pagmo_comparators --help,
 # and the cmaes timing of docs/pagmo.md: build/validation/pagmo/cmaes_timing --help
-foreach(program abc_vs_pagmo pagmo_comparators cmaes_timing)
+foreach(program abc_vs_pagmo pagmo_comparators)
   add_executable(${program} ${program}.cc)
-  target_link_libraries(${program} PRIVATE kinetune_validation_study kinetune::solvers_pagmo
-                        CLI11::CLI11 kinetune_warnings)
+  target_link_libraries(${program} PRIVATE kinetune_validation kinetune::solvers_pagmo
+                        kinetune_warnings)
 endforeach()
+add_executable(cmaes_timing cmaes_timing.cc)
+target_link_libraries(cmaes_timing PRIVATE kinetune::toolbox kinetune::solvers_pagmo CLI11::CLI11
+                      kinetune_warnings)
 
 if(BUILD_TESTING)
   set(smoke_dir ${CMAKE_CURRENT_BINARY_DIR}/smoke)

@@ -16,10 +16,11 @@
 
 #include "kinetune/solvers/benchmarks.h"
 #include "kinetune/solvers/pagmo_solvers.h"
-#include "kinetune/toolbox/statistics.h"
-#include "study.h"
-#include "study_cli.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 using kinetune::solvers::OptionMap;
 
@@ -27,7 +28,7 @@ namespace {
 
 // The rows of the table; the paper's automatic limit is limit_factor * colony * n with
 // limit_factor 0.5 and colony = 20 employed + 20 onlookers.
-std::vector<kv::Variant> Variants(double evaluations, int dimension) {
+std::vector<kt::SolverVariant> Variants(double evaluations, int dimension) {
   auto budget = [&](OptionMap m) {
     m["max_evaluations"] = evaluations;
     m["max_iterations"] = 0.0;
@@ -72,7 +73,9 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    std::vector<kv::NamedProblem> functions;
+    const kt::ResultsFolder folder(cli.out_dir, &std::cerr);
+    kt::Grid f_grid;  // F1-F5
+    std::vector<kt::NamedProblem>& functions = f_grid.problems;
     for (const std::string f : {"sphere", "rosenbrock", "rastrigin", "griewank", "ackley"}) {
       std::string error;
       auto b = kinetune::solvers::MakeBenchmark(f, dimension, &error);
@@ -80,18 +83,20 @@ int main(int argc, char** argv) {
       functions.push_back({f + "-" + std::to_string(dimension),
                            std::shared_ptr<const kinetune::solvers::Problem>(std::move(b))});
     }
-    const std::vector<kv::NamedProblem> cases = kv::PaperCases();
-    const auto seeds = kv::Seeds(cli.seeds);
-    const auto f_variants = Variants(evaluations, dimension);
-    const int case_dimension = cases.front().problem->Dimension();
-    const auto c_variants = Variants(case_evaluations, case_dimension);
-    const auto f_records = kv::RunGrid(f_variants, functions, seeds, {cli.threads, false});
-    const auto c_records = kv::RunGrid(c_variants, cases, seeds, {cli.threads, true});
+    f_grid.variants = Variants(evaluations, dimension);
+    kt::Grid c_grid;  // the paper cases
+    c_grid.problems = kv::PaperCases();
+    const int case_dimension = c_grid.problems.front().problem->Dimension();
+    c_grid.variants = Variants(case_evaluations, case_dimension);
+    const auto seeds = kt::SeedRange(cli.seeds);
+    const auto f_records = kt::RunGrid(f_grid, kt::GridRuns(f_grid, seeds), {.threads = cli.threads});
+    const auto c_records = kt::RunGrid(c_grid, kt::GridRuns(c_grid, seeds),
+                                       {.threads = cli.threads, .progress = &std::cerr});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kv::HeaderMarkdown("kinetune's ABC against pagmo's bee_colony",
+    md << kt::HeaderMarkdown("kinetune's ABC against pagmo's bee_colony",
                              std::span<char*>(argv, argc), seeds, cli.threads);
     md << "Equal evaluations, counted by kinetune for both (pagmo's fitness calls go through the "
           "SolverContext): "
@@ -103,38 +108,37 @@ int main(int argc, char** argv) {
           "the seeds; p is the two-sided rank-sum test of each row against pagmo_abc (Holm "
           "over the rows of a problem).\n\n";
 
-    auto section = [&](const std::vector<kv::Variant>& variants,
-                       const std::vector<kv::NamedProblem>& problems,
-                       const std::vector<kv::RunRecord>& records) {
+    auto section = [&](const kt::Grid& grid, const std::vector<kt::GridRecord>& records) {
+      const auto& [variants, problems] = grid;
       kv::Table t({"problem", "variant", "median", "q1..q3", "best..worst", "p vs pagmo_abc",
                    "A12 vs pagmo_abc", "evaluations (max)"});
       for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
         auto values = [&](int v) {
           std::vector<double> out;
-          for (const kv::RunRecord* r : kv::Cell(records, v, p)) out.push_back(r->best_f);
+          for (const kt::GridRecord* r : kt::Cell(records, v, p)) out.push_back(r->best_f);
           return out;
         };
         const std::vector<double> reference = values(2);
         std::vector<double> pv;
         for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
-          pv.push_back(v == 2 ? 1.0 : kinetune::toolbox::RankSumTest(values(v), reference).p_value);
+          pv.push_back(v == 2 ? 1.0 : kt::RankSumTest(values(v), reference).p_value);
         }
-        const std::vector<double> holm = kinetune::toolbox::HolmAdjust(pv);
+        const std::vector<double> holm = kt::HolmAdjust(pv);
         for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
-          const kv::Stats st = kv::Summarize(kv::Cell(records, v, p));
+          const kt::CellStats st = kt::Summarize(kt::Cell(records, v, p));
           const bool self = v == 2;
           t.AddRow(
               {problems[p].name, variants[v].label, kv::Fmt(st.median, 4),
                kv::Fmt(st.q1, 3) + ".." + kv::Fmt(st.q3, 3),
-               kv::Fmt(st.best, 3) + ".." + kv::Fmt(st.worst, 3), self ? "-" : kv::Fmt(holm[v], 2),
-               self ? "-" : kv::Fmt(kinetune::toolbox::VarghaDelaneyA12(values(v), reference), 2),
+               kv::Fmt(st.min, 3) + ".." + kv::Fmt(st.max, 3), self ? "-" : kv::Fmt(holm[v], 2),
+               self ? "-" : kv::Fmt(kt::VarghaDelaneyA12(values(v), reference), 2),
                kv::Fmt(st.max_evaluations, 5)});
         }
       }
       return t.Markdown();
     };
-    md << "## F1-F5\n\n" << section(f_variants, functions, f_records) << "\n";
-    md << "## The paper cases\n\n" << section(c_variants, cases, c_records) << "\n";
+    md << "## F1-F5\n\n" << section(f_grid, f_records) << "\n";
+    md << "## The paper cases\n\n" << section(c_grid, c_records) << "\n";
     md << "A12 < 0.5: the row tends to reach a lower objective than pagmo_abc.\n\n";
     md << "## Where the two implementations differ\n\n"
           "Read from pagmo 2.18's src/algorithms/bee_colony.cpp and solvers/src/abc.cc. Both "
@@ -163,17 +167,10 @@ int main(int argc, char** argv) {
           "'ABC paper' and 'pagmo_abc' is the rules' doing, not a defect of either.\n\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown(c_variants);
-    std::vector<kv::RunRecord> all = f_records;
-    // The CSV names problems by index within their grid: shift the cases after the functions.
-    std::vector<kv::NamedProblem> all_problems = functions;
-    for (const auto& c : cases) all_problems.push_back(c);
-    for (kv::RunRecord r : c_records) {
-      r.problem += static_cast<int>(functions.size());
-      all.push_back(r);
-    }
-    kv::WriteResult(cli.out_dir, "pagmo-abc.md", md.str());
-    kv::WriteResult(cli.out_dir, "pagmo-abc.csv", kv::RunsCsv(all, c_variants, all_problems));
+    md << kt::SettingsMarkdown(c_grid.variants);
+    folder.Write("pagmo-abc.md", md.str());
+    folder.Write("pagmo-abc.csv",
+              kt::RunsCsv(f_grid, f_records) + kt::RunsCsv(c_grid, c_records, /*header=*/false));
   } catch (const std::exception& e) {
     std::cerr << "abc_vs_pagmo: " << e.what() << "\n";
     return 1;

@@ -17,10 +17,10 @@
 #include <iostream>
 
 #include "kinetune/solvers/pagmo_solvers.h"
-#include "kinetune/solvers/registry.h"
-#include "study.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/study/grid.h"
 
-namespace kv = kinetune::validation;
+namespace kt = kinetune::toolbox;
 
 namespace {
 
@@ -72,16 +72,11 @@ int main(int argc, char** argv) {
                               mallopt(M_TRIM_THRESHOLD, 4 * threshold_mib * 1024 * 1024) != 1)) {
       throw std::runtime_error("mallopt(M_MMAP_THRESHOLD / M_TRIM_THRESHOLD) refused the value");
     }
-    const kv::NamedProblem problem = kv::PaperCase(case_name);
+    const kt::NamedProblem problem = kt::CaseProblem(kt::PresetCase(case_name));
     const TimedProblem timed(*problem.problem);
-    std::string error;
-    const auto solver = kinetune::solvers::MakeSolver(solver_name,
-                                                      {{"max_evaluations", evaluations},
-                                                       {"max_iterations", 0.0},
-                                                       {"seed", static_cast<double>(seed)},
-                                                       {"parallel", false}},
-                                                      &error);
-    if (!solver) throw std::runtime_error(error);
+    const auto solver = kt::MakeRunSolver(
+        {solver_name, solver_name, {{"max_evaluations", evaluations}, {"max_iterations", 0.0}}, ""},
+        seed);
     const auto t0 = std::chrono::steady_clock::now();
     const kinetune::solvers::Summary s = solver->Minimize(timed);
     const double wall =

@@ -19,10 +19,11 @@
 #include <sstream>
 
 #include "kinetune/solvers/pagmo_solvers.h"
-#include "kinetune/toolbox/statistics.h"
-#include "study.h"
-#include "study_cli.h"
+#include "kinetune/toolbox/study/grid_output.h"
+#include "kinetune/toolbox/study/statistics.h"
+#include "program.h"
 
+namespace kt = kinetune::toolbox;
 namespace kv = kinetune::validation;
 using kinetune::solvers::OptionMap;
 
@@ -39,12 +40,13 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    const kt::ResultsFolder folder(cli.out_dir, &std::cerr);
     auto budget = [&](OptionMap m) {
       m["max_evaluations"] = evaluations;
       m["max_iterations"] = 0.0;
       return m;
     };
-    const std::vector<kv::Variant> variants = {
+    const kt::Grid grid = {{
         {"CFA-ABC kinetune", "cfa_abc", budget({{"preset", std::string("kinetune")}}),
          "kinetune's enhanced preset"},
         {"pagmo_de", "pagmo_de", budget({}), "rand/1/exp, F 0.8, CR 0.9"},
@@ -55,27 +57,24 @@ int main(int argc, char** argv) {
          "exponential crossover 0.9, polynomial mutation 0.02, tournament 2"},
         {"pagmo_xnes", "pagmo_xnes", budget({}), "automatic rates, clipped"},
         {"pagmo_abc", "pagmo_abc", budget({}), "bee_colony, limit 20"},
-    };
-    const std::vector<kv::NamedProblem> problems = kv::PaperCases();
-    const auto seeds = kv::Seeds(cli.seeds);
-    // cmaes on its own grid (its own seed count); records renumbered to the full variant list.
+    }, kv::PaperCases()};
+    const auto& [variants, problems] = grid;
+    const auto seeds = kt::SeedRange(cli.seeds);
+    // Every solver but cmaes on the seeds, then cmaes on its own (fewer) seeds.
     const int cmaes = 4;
-    std::vector<kv::Variant> others;
-    for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
-      if (v != cmaes) others.push_back(variants[v]);
+    std::vector<kt::GridRun> runs;
+    for (const kt::GridRun& r : kt::GridRuns(grid, seeds)) {
+      if (r.variant != cmaes) runs.push_back(r);
     }
-    std::vector<kv::RunRecord> records = kv::RunGrid(others, problems, seeds, {cli.threads, true});
-    for (kv::RunRecord& r : records) r.variant += r.variant >= cmaes ? 1 : 0;
-    for (kv::RunRecord r :
-         kv::RunGrid({variants[cmaes]}, problems, kv::Seeds(cmaes_seeds), {cli.threads, true})) {
-      r.variant = cmaes;
-      records.push_back(r);
+    for (const kt::GridRun& r : kt::GridRuns(grid, kt::SeedRange(cmaes_seeds))) {
+      if (r.variant == cmaes) runs.push_back(r);
     }
+    const auto records = kt::RunGrid(grid, runs, {.threads = cli.threads, .progress = &std::cerr});
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kv::HeaderMarkdown(
+    md << kt::HeaderMarkdown(
         "pagmo's population methods beside CFA-ABC at " + kv::Fmt(evaluations, 5) + " evaluations",
         std::span<char*>(argv, argc), seeds, cli.threads);
     const char* tunables = std::getenv("GLIBC_TUNABLES");
@@ -93,31 +92,31 @@ int main(int argc, char** argv) {
     for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
       auto values = [&](int v) {
         std::vector<double> out;
-        for (const kv::RunRecord* r : kv::Cell(records, v, p)) out.push_back(r->best_f);
+        for (const kt::GridRecord* r : kt::Cell(records, v, p)) out.push_back(r->best_f);
         return out;
       };
       const std::vector<double> reference = values(0);
       std::vector<double> pv;
       for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
-        pv.push_back(v == 0 ? 1.0 : kinetune::toolbox::RankSumTest(values(v), reference).p_value);
+        pv.push_back(v == 0 ? 1.0 : kt::RankSumTest(values(v), reference).p_value);
       }
-      const std::vector<double> holm = kinetune::toolbox::HolmAdjust(pv);
+      const std::vector<double> holm = kt::HolmAdjust(pv);
       for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
-        const kv::Stats st = kv::Summarize(kv::Cell(records, v, p));
+        const kt::CellStats st = kt::Summarize(kt::Cell(records, v, p));
         t.AddRow(
             {problems[p].name, variants[v].label, std::to_string(st.count), kv::Fmt(st.median, 4),
              kv::Fmt(st.q1, 4) + ".." + kv::Fmt(st.q3, 4),
-             kv::Fmt(st.best, 4) + ".." + kv::Fmt(st.worst, 4), v == 0 ? "-" : kv::Fmt(holm[v], 2),
-             v == 0 ? "-" : kv::Fmt(kinetune::toolbox::VarghaDelaneyA12(values(v), reference), 2),
+             kv::Fmt(st.min, 4) + ".." + kv::Fmt(st.max, 4), v == 0 ? "-" : kv::Fmt(holm[v], 2),
+             v == 0 ? "-" : kv::Fmt(kt::VarghaDelaneyA12(values(v), reference), 2),
              kv::Fmt(st.max_evaluations, 5), kv::Fmt(st.median_wall_s, 3), variants[v].note});
       }
     }
     md << t.Markdown() << "\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s on " << cli.threads
        << " worker threads.\n\n";
-    md << kv::SettingsMarkdown(variants);
-    kv::WriteResult(cli.out_dir, "pagmo-comparators.md", md.str());
-    kv::WriteResult(cli.out_dir, "pagmo-comparators.csv", kv::RunsCsv(records, variants, problems));
+    md << kt::SettingsMarkdown(variants);
+    folder.Write("pagmo-comparators.md", md.str());
+    folder.Write("pagmo-comparators.csv", kt::RunsCsv(grid, records));
     std::cout << t.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "pagmo_comparators: " << e.what() << "\n";

@@ -1,7 +1,7 @@
 #include <cstdio>
 #include <vector>
-#include "kinetune/toolbox/tracking_problem.h"
-#include "kinetune/toolbox/version.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/io/version.h"
 int main() {
   kinetune::toolbox::TrackingProblem p(kinetune::toolbox::PresetCase("paper-circle"));
   const double j = p.Evaluate(std::vector<double>(189, 0.0));

@@ -11,6 +11,33 @@
 
 namespace kinetune::models {
 
+class ControllerDerivatives;  // controller_derivatives.h
+
+/// What a controller can read at step k, by what it measures (also the names of a
+/// configurable controller's inputs). The values index ControllerSignals.
+enum class ControllerSignal {
+  kErrorX = 0,          ///< "ex": exm[k]
+  kErrorY,              ///< "ey": eym[k]
+  kErrorTheta,          ///< "eth": ethm[k]
+  kPreviousErrorX,      ///< "ex_prev": exm[k-1]
+  kPreviousErrorY,      ///< "ey_prev": eym[k-1]
+  kPreviousErrorTheta,  ///< "eth_prev": ethm[k-1]
+  kPreviousWheelRight,  ///< "vr_prev": VR[k-1]
+  kPreviousWheelLeft,   ///< "vl_prev": VL[k-1]
+  kReferenceSpeed,      ///< "v_ref": feedforward linear speed of the reference
+  kReferenceTurnRate,   ///< "w_ref": feedforward angular speed of the reference
+};
+inline constexpr int kNumControllerSignals = 10;
+
+/// What a configurable controller's two outputs are.
+enum class ControllerOutput {
+  kWheelSpeeds,  ///< "wheel_speeds": the two outputs are (VR, VL) (eq. 25-26)
+  kTwist,        ///< "twist": the outputs are (V, Omega), turned into wheel speeds by the robot
+};
+/// The first signals, which depend on the parameters through the loop's state; the reference
+/// twist does not.
+inline constexpr int kNumStateSignals = 8;
+
 /// What a controller sees at step k.
 template <typename T>
 struct ControllerInput {
@@ -46,6 +73,10 @@ class Controller {
   /// `workspace` is what Prepare made of the same params (empty when WorkspaceSize() is 0).
   virtual WheelSpeeds<T> Compute(std::span<const T> params, std::span<const T> workspace,
                                  const ControllerInput<T>& input) const = 0;
+
+  /// The exact derivatives of Compute at one step (controller_derivatives.h), for T = double;
+  /// nullptr when the controller has none (then a problem over it has no gradient).
+  virtual const ControllerDerivatives* Derivatives() const { return nullptr; }
 
   /// Bound on WorkspaceSize(), so that a rollout keeps its workspace on the stack.
   static constexpr int kMaxWorkspace = 4096;

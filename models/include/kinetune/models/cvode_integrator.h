@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "kinetune/models/integrator.h"
+#include "kinetune/models/integrator_derivatives.h"
 
 namespace kinetune::models {
 
@@ -85,7 +86,15 @@ struct StepJacobian {
 /// changes by exactly Omega dt; the chord is no longer than the path |V| dt) and is a failure
 /// if it misses them by more than 100x the tolerance. dt_s = 0 returns the pose unchanged;
 /// dt_s < 0 is a failure.
-class CvodeIntegrator final : public Integrator<double> {
+///
+/// Derivatives (Derivatives()): each sample's Jacobian d q[k+1] / d (q[k], V, Omega) comes from
+/// AdvanceWithJacobian, one sensitivity solve per sample (the sensitivities restarting at zero at
+/// every sample), so a gradient chained through it is the exact derivative of the continuous-time
+/// objective up to CVODE's tolerance. The pose is the plain Advance's (so J is bit-identical to
+/// the plain rollout's), the Jacobian a second solve's of the same sample: sensitivities take
+/// part in CVODE's error test, which changes its steps and so the last digits of that solve's
+/// pose, which is not used. A failed sample is NaN in either.
+class CvodeIntegrator final : public Integrator<double>, private IntegratorDerivatives {
  public:
   static constexpr std::string_view kName = "cvode";
 
@@ -108,13 +117,15 @@ class CvodeIntegrator final : public Integrator<double> {
   /// problem with respect to (theta_k, V, Omega) (analytic sensitivity right-hand side,
   /// staggered corrector, sensitivities in the error test with the same rtol and atol). This
   /// is the step derivative a gradient of the continuous-time objective chains through the
-  /// controller: toolbox/tracking_gradient.h does it for TrackingProblem's gradient and residual
+  /// controller: toolbox/problem/rollout_derivatives.h does it for TrackingProblem's gradient and residual
   /// Jacobian (integrator "cvode"), cvode_jet_integrator.h for ceres::Jet scalars. Same failure contract
   /// as Advance (the Jacobian is then NaN, too); `jacobian` may be null. Sensitivity
   /// workspaces are pooled apart from the plain ones; a sample with its Jacobian costs about
   /// 3.5-3.8 plain ones (bench/cvode_bench).
   Pose<double> AdvanceWithJacobian(const Pose<double>& pose, const Twist<double>& twist,
                                    double dt_s, StepJacobian* jacobian) const;
+
+  const IntegratorDerivatives* Derivatives() const override { return this; }
 
   /// Makes sure the pool holds at least `workspaces` plain workspaces, so that that many threads
   /// can Advance at once without a first-use allocation (a parallel solver knows its thread count).
@@ -125,6 +136,15 @@ class CvodeIntegrator final : public Integrator<double> {
   CvodeStats Stats() const;
 
  private:
+  // IntegratorDerivatives; the tape holds d q[k+1] / d q[k] (3 x 3, row-major), then
+  // d q[k+1] / d (V, Omega) (3 x 2, row-major).
+  int TapeSize() const override { return 15; }
+  Pose<double> Forward(const StepPoint& at, bool with_derivatives, double* tape) const override;
+  void Reverse(const StepPoint& at, const double* tape, double* pose_bar, double* trig_bar,
+               double* twist_bar) const override;
+  void Tangent(const StepPoint& at, const double* tape, int p, double* const* q,
+               const double* v_row, const double* omega_row) const override;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -4,9 +4,52 @@
 //   y[k+1] = y[k] + V[k] sin(theta[k]) dt
 //   theta[k+1] = theta[k] + Omega[k] dt
 
+#include <type_traits>
+
 #include "kinetune/models/integrator.h"
+#include "kinetune/models/integrator_derivatives.h"
 
 namespace kinetune::models {
+
+/// The Euler step's derivatives (no tape: the step's point is all they need).
+class EulerDerivatives final : public IntegratorDerivatives {
+ public:
+  int TapeSize() const override { return 0; }
+
+  Pose<double> Forward(const StepPoint& at, bool /*with_derivatives*/,
+                       double* /*tape*/) const override {
+    const double step = at.twist.v * at.dt_s;
+    return {at.pose.x + step * at.trig.cos, at.pose.y + step * at.trig.sin,
+            at.pose.theta + at.twist.omega * at.dt_s};
+  }
+
+  // q[k+1] = q[k] + dt (V cos, V sin, Omega): the pose's share is the identity.
+  void Reverse(const StepPoint& at, const double* /*tape*/, double* pose_bar, double* trig_bar,
+               double* twist_bar) const override {
+    const double dt = at.dt_s;
+    const double step = at.twist.v * dt;
+    trig_bar[0] = pose_bar[0] * step;
+    trig_bar[1] = pose_bar[1] * step;
+    twist_bar[0] = dt * (pose_bar[0] * at.trig.cos + pose_bar[1] * at.trig.sin);
+    twist_bar[1] = dt * pose_bar[2];
+  }
+
+  void Tangent(const StepPoint& at, const double* /*tape*/, int p, double* const* q,
+               const double* v_row, const double* omega_row) const override {
+    const double dt = at.dt_s;
+    const double c = at.trig.cos;
+    const double s = at.trig.sin;
+    const double vs = at.twist.v * s;
+    const double vc = at.twist.v * c;
+    for (int j = 0; j < p; ++j) {
+      const double dv = v_row[j];
+      const double dth = q[2][j];
+      q[0][j] += dt * (c * dv - vs * dth);
+      q[1][j] += dt * (s * dv + vc * dth);
+      q[2][j] = dth + dt * omega_row[j];
+    }
+  }
+};
 
 template <typename T>
 class EulerIntegrator final : public Integrator<T> {
@@ -19,6 +62,14 @@ class EulerIntegrator final : public Integrator<T> {
                   double dt_s) const override {
     const T step = u.v * dt_s;
     return {q.x + step * trig.cos, q.y + step * trig.sin, q.theta + u.omega * dt_s};
+  }
+
+  const IntegratorDerivatives* Derivatives() const override {
+    if constexpr (std::is_same_v<T, double>) {
+      static const EulerDerivatives kDerivatives;
+      return &kDerivatives;
+    }
+    return nullptr;
   }
 };
 

@@ -7,8 +7,10 @@
 // sin(theta + a) come from the angle-sum identities, so a step costs one sincos (of a).
 
 #include <cmath>
+#include <type_traits>
 
 #include "kinetune/models/integrator.h"
+#include "kinetune/models/integrator_derivatives.h"
 
 namespace kinetune::models {
 
@@ -47,6 +49,80 @@ inline double SincSlope(double a, double sin_a, double cos_a) {
   return (a * cos_a - sin_a) / (a * a);
 }
 
+/// The exact arc's derivatives. The tape holds cos and sin of a = Omega dt / 2, sinc(a) and
+/// its slope, the chord and the mid-arc heading's cos and sin. Conventions: below |a| = 1e-4
+/// the value is Sinc's series and its slope that series' derivative; above, SincSlope.
+class ExactZohDerivatives final : public IntegratorDerivatives {
+ public:
+  int TapeSize() const override { return kFixed; }
+
+  // ExactZohIntegrator::Advance's operations.
+  Pose<double> Forward(const StepPoint& at, bool /*with_derivatives*/,
+                       double* t) const override {
+    const double half_turn = at.twist.omega * (0.5 * at.dt_s);
+    const HeadingTrig<double> half = TrigOf(half_turn);
+    const double sinc = Sinc(half_turn, half.sin);
+    const double chord = at.twist.v * at.dt_s * sinc;
+    const double mid_cos = at.trig.cos * half.cos - at.trig.sin * half.sin;
+    const double mid_sin = at.trig.sin * half.cos + at.trig.cos * half.sin;
+    t[kHalfCos] = half.cos;
+    t[kHalfSin] = half.sin;
+    t[kSinc] = sinc;
+    t[kSincSlope] = SincSlope(half_turn, half.sin, half.cos);
+    t[kChord] = chord;
+    t[kMidCos] = mid_cos;
+    t[kMidSin] = mid_sin;
+    return {at.pose.x + chord * mid_cos, at.pose.y + chord * mid_sin,
+            at.pose.theta + at.twist.omega * at.dt_s};
+  }
+
+  // The pose's share is the identity; cos and sin of theta enter through the mid-arc heading.
+  void Reverse(const StepPoint& at, const double* t, double* pose_bar, double* trig_bar,
+               double* twist_bar) const override {
+    const double dt = at.dt_s;
+    const double c = at.trig.cos;
+    const double s = at.trig.sin;
+    const double chord_bar = pose_bar[0] * t[kMidCos] + pose_bar[1] * t[kMidSin];
+    const double mid_cos_bar = pose_bar[0] * t[kChord];
+    const double mid_sin_bar = pose_bar[1] * t[kChord];
+    const double hc = t[kHalfCos];
+    const double hs = t[kHalfSin];
+    trig_bar[0] = mid_cos_bar * hc + mid_sin_bar * hs;
+    trig_bar[1] = mid_sin_bar * hc - mid_cos_bar * hs;
+    const double hc_bar = mid_cos_bar * c + mid_sin_bar * s;
+    const double hs_bar = mid_sin_bar * c - mid_cos_bar * s;
+    twist_bar[0] = chord_bar * dt * t[kSinc];
+    const double sinc_bar = chord_bar * at.twist.v * dt;
+    const double half_bar = sinc_bar * t[kSincSlope] - hc_bar * hs + hs_bar * hc;
+    twist_bar[1] = half_bar * (0.5 * dt) + pose_bar[2] * dt;
+  }
+
+  void Tangent(const StepPoint& at, const double* t, int p, double* const* q,
+               const double* v_row, const double* omega_row) const override {
+    const double dt = at.dt_s;
+    const double speed = at.twist.v;
+    const double sinc = t[kSinc];
+    const double sinc_slope = t[kSincSlope];
+    const double chord = t[kChord];
+    const double mc = t[kMidCos];
+    const double ms = t[kMidSin];
+    for (int j = 0; j < p; ++j) {
+      const double dv = v_row[j];
+      const double dw = omega_row[j];
+      const double dth = q[2][j];
+      const double dhalf = (0.5 * dt) * dw;
+      const double dchord = dt * (sinc * dv + speed * sinc_slope * dhalf);
+      const double dphi = dth + dhalf;
+      q[0][j] += mc * dchord - chord * ms * dphi;
+      q[1][j] += ms * dchord + chord * mc * dphi;
+      q[2][j] = dth + dt * dw;
+    }
+  }
+
+ private:
+  enum TapeField : int { kHalfCos, kHalfSin, kSinc, kSincSlope, kChord, kMidCos, kMidSin, kFixed };
+};
+
 template <typename T>
 class ExactZohIntegrator final : public Integrator<T> {
  public:
@@ -62,6 +138,14 @@ class ExactZohIntegrator final : public Integrator<T> {
     const T mid_cos = trig.cos * half.cos - trig.sin * half.sin;
     const T mid_sin = trig.sin * half.cos + trig.cos * half.sin;
     return {q.x + chord * mid_cos, q.y + chord * mid_sin, q.theta + u.omega * dt_s};
+  }
+
+  const IntegratorDerivatives* Derivatives() const override {
+    if constexpr (std::is_same_v<T, double>) {
+      static const ExactZohDerivatives kDerivatives;
+      return &kDerivatives;
+    }
+    return nullptr;
   }
 };
 

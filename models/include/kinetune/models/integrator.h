@@ -25,6 +25,8 @@ HeadingTrig<T> TrigOf(const T& theta) {
   return {cos(theta), sin(theta)};
 }
 
+class IntegratorDerivatives;  // integrator_derivatives.h
+
 template <typename T>
 class Integrator {
  public:
@@ -42,6 +44,10 @@ class Integrator {
   /// The same, given trig = (cos, sin) of pose.theta.
   virtual Pose<T> Advance(const Pose<T>& pose, const HeadingTrig<T>& trig, const Twist<T>& twist,
                           double dt_s) const = 0;
+
+  /// The exact derivatives of one sample (integrator_derivatives.h), for T = double; nullptr
+  /// when the integrator has none (then a problem over it has no gradient).
+  virtual const IntegratorDerivatives* Derivatives() const { return nullptr; }
 };
 
 }  // namespace kinetune::models

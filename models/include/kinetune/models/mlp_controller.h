@@ -11,7 +11,9 @@
 
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
+#include "kinetune/models/mlp_derivatives.h"
 #include "kinetune/models/mlp_structure.h"
+#include "kinetune/models/output_stage.h"
 #include "kinetune/models/mlp_forward.h"
 #include "kinetune/models/vector_sigmoid.h"
 
@@ -49,12 +51,7 @@ class MlpController final : public Controller<T> {
  public:
   /// Throws std::invalid_argument when the structure or the robot is invalid.
   MlpController(MlpStructure structure, DiffDriveParams robot)
-      : structure_(std::move(structure)), robot_(robot) {
-    std::string error;
-    if (!structure_.IsValid(&error) || !robot_.IsValid(&error)) {
-      throw std::invalid_argument(error);
-    }
-  }
+      : structure_(std::move(structure)), robot_(robot), derivatives_(Checked(structure_, robot_)) {}
 
   std::string_view Name() const override { return "mlp"; }
   int NumParameters() const override { return structure_.NumParameters(); }
@@ -64,6 +61,11 @@ class MlpController final : public Controller<T> {
             std::vector<double>(n, structure_.weight_bound)};
   }
   const MlpStructure& structure() const { return structure_; }
+
+  const ControllerDerivatives* Derivatives() const override {
+    if constexpr (std::is_same_v<T, double>) return &derivatives_;
+    return nullptr;
+  }
 
   int WorkspaceSize() const override {
     if constexpr (std::is_same_v<T, double>) {
@@ -123,14 +125,8 @@ class MlpController final : public Controller<T> {
       out0 -= b2[0];
       out1 -= b2[1];
     }
-    WheelSpeeds<T> wheels = structure_.output == MlpOutput::kTwist
-                                ? ToWheelSpeeds(Twist<T>{out0, out1}, robot_)
-                                : WheelSpeeds<T>{out0, out1};
-    if (structure_.wheel_speed_limit_mps > 0) {
-      wheels.right = Saturate(wheels.right);
-      wheels.left = Saturate(wheels.left);
-    }
-    return wheels;
+    return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps, out0, out1,
+                            nullptr);
   }
 
  private:
@@ -140,16 +136,15 @@ class MlpController final : public Controller<T> {
     return sum;
   }
 
-  // Clamping: outside the limit the value is a constant, so its subgradient is 0.
-  T Saturate(const T& value) const {
-    const double limit = structure_.wheel_speed_limit_mps;
-    if (value > limit) return T(limit);
-    if (value < -limit) return T(-limit);
-    return value;
+  static MlpDerivatives Checked(const MlpStructure& structure, const DiffDriveParams& robot) {
+    std::string error;
+    if (!structure.IsValid(&error) || !robot.IsValid(&error)) throw std::invalid_argument(error);
+    return MlpDerivatives(structure, robot);
   }
 
   const MlpStructure structure_;
   const DiffDriveParams robot_;
+  const MlpDerivatives derivatives_;
 };
 
 }  // namespace kinetune::models

@@ -8,22 +8,12 @@
 
 #include <Eigen/Core>
 
+#include "kinetune/models/controller.h"
+
 namespace kinetune::models {
 
-/// One input of the network, by what it measures. The values index the inputs a controller
-/// can see, in this order.
-enum class MlpInput {
-  kErrorX = 0,          ///< "ex": exm[k]
-  kErrorY,              ///< "ey": eym[k]
-  kErrorTheta,          ///< "eth": ethm[k]
-  kPreviousErrorX,      ///< "ex_prev": exm[k-1]
-  kPreviousErrorY,      ///< "ey_prev": eym[k-1]
-  kPreviousErrorTheta,  ///< "eth_prev": ethm[k-1]
-  kPreviousWheelRight,  ///< "vr_prev": VR[k-1]
-  kPreviousWheelLeft,   ///< "vl_prev": VL[k-1]
-  kReferenceSpeed,      ///< "v_ref": feedforward linear speed of the reference
-  kReferenceTurnRate,   ///< "w_ref": feedforward angular speed of the reference
-};
+/// One input of the network: one of the signals a controller can read.
+using MlpInput = ControllerSignal;
 
 enum class Activation {
   kBipolarSigmoid,  ///< "bipolar_sigmoid": 2 / (1 + exp(-d)) - 1 (eq. 24, sign typo fixed)
@@ -31,10 +21,7 @@ enum class Activation {
   kLogistic,        ///< "logistic": 1 / (1 + exp(-d))
 };
 
-enum class MlpOutput {
-  kWheelSpeeds,  ///< "wheel_speeds": the two outputs are (VR, VL) (eq. 25-26)
-  kTwist,        ///< "twist": the outputs are (V, Omega), turned into wheel speeds by the robot
-};
+using MlpOutput = ControllerOutput;
 
 std::string ToString(MlpInput input);
 std::string ToString(Activation activation);
@@ -46,6 +33,11 @@ MlpOutput MlpOutputFromString(const std::string& name);
 
 /// The paper's eight inputs, in the paper's order.
 std::vector<MlpInput> PaperMlpInputs();
+
+/// Checks shared by the configurable controllers: 1..kMaxInputs inputs, none twice; a
+/// wheel-speed limit that is finite and >= 0. Write the message to *error (if not null).
+bool ControllerInputsAreValid(const std::vector<MlpInput>& inputs, std::string* error);
+bool WheelSpeedLimitIsValid(double limit_mps, std::string* error);
 
 struct MlpStructure {
   static constexpr int kMaxInputs = 10;

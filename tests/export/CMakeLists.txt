@@ -1,0 +1,47 @@
+# The exported controller (issue 17). Per controller kind, export_check.cmake exports a
+# controller in C and C++, double and float, compiles each export with gcc and clang in strict
+# C99 / C++17, runs the paper's closed loop around it and compares its wheel speeds with
+# `kinetune simulate`'s: within 1e-12 relative in double; in float the largest deviation is
+# printed, not asserted (in a loop as sensitive as a 300-evaluation design's it reaches O(1)).
+# export_test checks the command's errors and the files' promises.
+find_program(KINETUNE_EXPORT_GCC gcc)
+find_program(KINETUNE_EXPORT_GXX g++)
+find_program(KINETUNE_EXPORT_CLANG clang)
+find_program(KINETUNE_EXPORT_CLANGXX clang++)
+set(c_compilers)
+set(cxx_compilers)
+foreach(pair "GCC;GXX" "CLANG;CLANGXX")
+  list(GET pair 0 c)
+  list(GET pair 1 cxx)
+  if(KINETUNE_EXPORT_${c} AND KINETUNE_EXPORT_${cxx})
+    list(APPEND c_compilers ${KINETUNE_EXPORT_${c}})
+    list(APPEND cxx_compilers ${KINETUNE_EXPORT_${cxx}})
+  else()
+    message(WARNING "kinetune: ${c} not found; the export tests compile without it")
+  endif()
+endforeach()
+
+# kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
+set(export_kinds mlp-paper mlp-feedforward mlp-logistic linear kanayama)
+set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
+set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
+set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
+set(export_linear DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear.json)
+set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
+    CASE=${PROJECT_SOURCE_DIR}/examples/cases/paper-lemniscate-kanayama.json)
+foreach(kind ${export_kinds})
+  set(definitions)
+  foreach(d ${export_${kind}})
+    list(APPEND definitions -D${d})
+  endforeach()
+  add_test(NAME export.closed_loop.${kind}
+           COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${kind}
+                   -DDRIVER=${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_driver.c
+                   "-DCOMPILERS_C=${c_compilers}" "-DCOMPILERS_CXX=${cxx_compilers}"
+                   -DFLOAT_TOLERANCE=inf ${definitions}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/export_check.cmake)
+  set_tests_properties(export.closed_loop.${kind} PROPERTIES TIMEOUT 300)
+endforeach()
+
+kinetune_add_test_binary(export_test export_test.cc)

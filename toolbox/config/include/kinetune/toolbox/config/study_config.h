@@ -1,0 +1,76 @@
+#pragma once
+// A research study as one file: cases x integrators x solvers x seeds, every run with the same
+// evaluation budget unless a solver entry says otherwise. Each run's seed derives from the
+// study seed and the run's key, so a run is reproducible alone, in any order, on any machine.
+//
+//   {
+//     "name": "paper-optimisers",
+//     "seed": 2016,
+//     "seeds": 15,                         // runs per (case, integrator, solver)
+//     "budget": 23000,                     // objective evaluations per run
+//     "cases": ["paper-circle", "paper-lemniscate"],   // presets, paths or case objects
+//     "integrators": ["euler"],            // optional; default: each case's own
+//     "solvers": [
+//       {"label": "cfa_abc", "name": "cfa_abc", "options": {"preset": "paper"}},
+//       {"label": "abc-44k", "name": "abc", "budget": 44000}
+//     ],
+//     "targets": {"paper-circle": 0.0063}  // optional; success threshold per case
+//   }
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "kinetune/solvers/option_table.h"
+#include "kinetune/toolbox/config/case_config.h"
+
+namespace kinetune::toolbox {
+
+struct StudySolver {
+  std::string label;  ///< unique within the study
+  std::string name;   ///< registry name
+  solvers::OptionMap options;
+  std::int64_t budget = 0;  ///< evaluations per run
+};
+
+struct StudyConfig {
+  std::string name;
+  std::uint64_t seed = 0;
+  int seeds = 1;
+  std::vector<CaseConfig> cases;
+  std::vector<std::string> integrators;  ///< empty: each case's own
+  std::vector<StudySolver> solvers;
+  std::map<std::string, double> targets;  ///< by case name; paper cases default to the paper
+  nlohmann::json source;                  ///< the file as read, for the results' header
+
+  /// Hash of the study's content (not its formatting): a results file of another study, or
+  /// of an edited one, is detected by it.
+  std::string Fingerprint() const;
+};
+
+/// One run of the cartesian product.
+struct StudyRun {
+  std::string key;  ///< "<case>/<integrator>/<label>/<seed index>"
+  int case_index;
+  std::string integrator;
+  int solver_index;
+  int seed_index;
+  std::uint64_t seed;
+};
+
+/// Reads a study strictly: unknown keys, wrong types, an unknown solver or option, a duplicated
+/// label, a budget or seed count below 1 give a ConfigError naming the field.
+StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& source,
+                             const std::string& base_dir = ".");
+StudyConfig LoadStudyConfig(const std::string& path);
+
+/// Every run, in a fixed order (case, integrator, solver, seed).
+std::vector<StudyRun> EnumerateRuns(const StudyConfig& study);
+
+/// The paper's reported J for its cases (0.0063 circle, 0.0066 lemniscate); 0 otherwise.
+double PaperTarget(const std::string& case_name);
+
+}  // namespace kinetune::toolbox

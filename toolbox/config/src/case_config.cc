@@ -1,0 +1,266 @@
+#include "kinetune/toolbox/config/case_config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "kinetune/models/integrator_registry.h"
+#include "kinetune/toolbox/io/json_reader.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+constexpr int kMaxHorizon = 10'000'000;  // 10^7 steps: a bound on memory, not on physics
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string joined;
+  for (const auto& n : names) joined += (joined.empty() ? "" : ", ") + n;
+  return joined;
+}
+
+// Runs a models-level validator and reports its message against the source.
+template <typename Params>
+void Validate(const Params& params, const std::string& source) {
+  std::string error;
+  if (!params.IsValid(&error)) throw ConfigError(source + ": " + error);
+}
+
+void ReadCircle(JsonReader& in, models::CircleParams& p) {
+  p.radius_m = in.Number("radius_m", p.radius_m);
+  p.angular_rate_radps = in.Number("angular_rate_radps", p.angular_rate_radps);
+  p.center_x_m = in.Number("center_x_m", p.center_x_m);
+  p.center_y_m = in.Number("center_y_m", p.center_y_m);
+}
+
+void ReadLemniscate(JsonReader& in, models::LemniscateParams& p) {
+  p.center_x_m = in.Number("center_x_m", p.center_x_m);
+  p.center_y_m = in.Number("center_y_m", p.center_y_m);
+  p.amplitude_x_m = in.Number("amplitude_x_m", p.amplitude_x_m);
+  p.amplitude_y_m = in.Number("amplitude_y_m", p.amplitude_y_m);
+  p.period_s = in.Number("period_s", p.period_s);
+}
+
+void ReadTrajectory(JsonReader in, TrajectoryConfig& t, const std::string& source,
+                    const std::string& base_dir) {
+  const std::string type = in.String("type", t.type);
+  if (type != t.type) {  // a new type starts from its defaults
+    t = TrajectoryConfig{};
+    t.type = type;
+  }
+  if (type == "circle") {
+    ReadCircle(in, t.circle);
+    Validate(t.circle, source);
+  } else if (type == "lemniscate") {
+    ReadLemniscate(in, t.lemniscate);
+    Validate(t.lemniscate, source);
+  } else if (type == "csv") {
+    std::filesystem::path file = in.String("file", t.csv_file.empty() ? std::nullopt
+                                                      : std::optional<std::string>(t.csv_file));
+    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    std::error_code error;  // a name the system refuses (e.g. too long) is no CSV file either
+    if (!std::filesystem::is_regular_file(file, error)) {
+      throw ConfigError(in.Field("file") + " = \"" + file.string() +
+                        "\"; must name an existing CSV file with rows t,x,y,theta");
+    }
+    t.csv_file = file.lexically_normal().string();
+  } else {
+    in.Fail("type", "one of: circle, lemniscate, csv");
+  }
+  in.RejectUnknownKeys();
+}
+
+// The fields the configurable controllers share: inputs, output mode, wheel-speed limit.
+template <typename Structure>
+void ReadSignalsAndOutput(JsonReader& in, Structure& s, const std::string& source) {
+  try {
+    if (in.Has("inputs")) {
+      s.inputs.clear();
+      for (const auto& name : in.StringList("inputs")) {
+        s.inputs.push_back(models::MlpInputFromString(name));
+      }
+    }
+    s.output = models::MlpOutputFromString(in.String("output", models::ToString(s.output)));
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source + ": " + e.what());
+  }
+  s.wheel_speed_limit_mps = in.Number("wheel_speed_limit_mps", s.wheel_speed_limit_mps);
+}
+
+void ReadController(JsonReader in, ControllerConfig& c, const std::string& source) {
+  c.type = in.String("type", c.type);
+  if (c.type == "mlp") {
+    models::MlpStructure& s = c.mlp;
+    ReadSignalsAndOutput(in, s, source);
+    s.hidden_size = in.Integer("hidden_size", s.hidden_size);
+    try {
+      s.activation = models::ActivationFromString(
+          in.String("activation", models::ToString(s.activation)));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(source + ": " + e.what());
+    }
+    s.weight_bound = in.Number("weight_bound", s.weight_bound);
+    Validate(s, source);
+  } else if (c.type == "linear") {
+    ReadSignalsAndOutput(in, c.linear, source);
+    c.linear.gain_bound = in.Number("gain_bound", c.linear.gain_bound);
+    Validate(c.linear, source);
+  } else if (c.type == "kanayama") {
+    c.gain_bound = in.Number("gain_bound", c.gain_bound);
+    if (!(c.gain_bound > 0) || !std::isfinite(c.gain_bound)) {
+      in.Fail("gain_bound", "a finite number > 0");
+    }
+  } else {
+    in.Fail("type", "one of: mlp, linear, kanayama");
+  }
+  in.RejectUnknownKeys();
+}
+
+CaseConfig PaperCircle() {
+  CaseConfig c;
+  c.name = "paper-circle";
+  c.timing = {.dt_s = 0.5, .horizon = 126, .reference_lead = 1};
+  c.trajectory.type = "circle";
+  c.initial_pose = {1.1, -0.5, std::numbers::pi / 2};
+  return c;
+}
+
+CaseConfig PaperLemniscate() {
+  CaseConfig c;
+  c.name = "paper-lemniscate";
+  c.timing = {.dt_s = 0.5, .horizon = 100, .reference_lead = 1};
+  c.trajectory.type = "lemniscate";
+  c.initial_pose = {0.7, -0.02, std::numbers::pi / 2};
+  return c;
+}
+
+}  // namespace
+
+std::vector<std::string> PresetCaseNames() { return {"paper-circle", "paper-lemniscate"}; }
+
+CaseConfig PresetCase(const std::string& name) {
+  if (name == "paper-circle") return PaperCircle();
+  if (name == "paper-lemniscate") return PaperLemniscate();
+  throw ConfigError("case \"" + name + "\" is not a preset; presets: " +
+                    JoinNames(PresetCaseNames()) + " (or give the path of a JSON case file)");
+}
+
+CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source,
+                           const std::string& base_dir) {
+  JsonReader in(json, source);
+  const std::string extends = in.String("extends", "");
+  CaseConfig c = extends.empty() ? CaseConfig{} : PresetCase(extends);
+  c.name = in.String("name", extends.empty() ? std::optional<std::string>() : c.name);
+
+  JsonReader robot = in.Object("robot");
+  c.robot.axle_length_m = robot.Number("axle_length_m", c.robot.axle_length_m);
+  c.robot.wheel_radius_m = robot.Number("wheel_radius_m", c.robot.wheel_radius_m);
+  robot.RejectUnknownKeys();
+  Validate(c.robot, source);
+
+  c.timing.dt_s = in.Number("dt_s", c.timing.dt_s);
+  if (!(c.timing.dt_s > 0) || !std::isfinite(c.timing.dt_s)) {
+    in.Fail("dt_s", "a finite number > 0 (seconds)");
+  }
+  c.timing.horizon = in.Integer("horizon", c.timing.horizon);
+  if (c.timing.horizon < 1 || c.timing.horizon > kMaxHorizon) {
+    in.Fail("horizon", "an integer between 1 and " + std::to_string(kMaxHorizon) + " (steps)");
+  }
+
+  c.integrator = in.String("integrator", c.integrator);
+  const auto integrators = models::IntegratorNames();
+  if (std::find(integrators.begin(), integrators.end(), c.integrator) == integrators.end()) {
+    in.Fail("integrator", "one of: " + JoinNames(integrators));
+  }
+
+  if (in.Has("trajectory")) ReadTrajectory(in.Object("trajectory"), c.trajectory, source, base_dir);
+
+  JsonReader pose = in.Object("initial_pose");
+  c.initial_pose.x = pose.Number("x_m", c.initial_pose.x);
+  c.initial_pose.y = pose.Number("y_m", c.initial_pose.y);
+  c.initial_pose.theta = pose.Number("theta_rad", c.initial_pose.theta);
+  if (!std::isfinite(c.initial_pose.x)) pose.Fail("x_m", "a finite number (m)");
+  if (!std::isfinite(c.initial_pose.y)) pose.Fail("y_m", "a finite number (m)");
+  if (!std::isfinite(c.initial_pose.theta)) pose.Fail("theta_rad", "a finite number (rad)");
+  pose.RejectUnknownKeys();
+
+  if (in.Has("controller")) ReadController(in.Object("controller"), c.controller, source);
+
+  JsonReader objective = in.Object("objective");
+  c.timing.reference_lead = objective.Integer("reference_lead", c.timing.reference_lead);
+  if (c.timing.reference_lead < 0 || c.timing.reference_lead > 1000) {
+    objective.Fail("reference_lead", "an integer between 0 and 1000 (samples)");
+  }
+  try {
+    c.heading =
+        models::HeadingModeFromString(objective.String("heading", models::ToString(c.heading)));
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source + ": objective." + e.what());
+  }
+  objective.RejectUnknownKeys();
+  in.RejectUnknownKeys();
+  return c;
+}
+
+CaseConfig LoadCaseConfig(const std::string& name_or_path) {
+  const auto presets = PresetCaseNames();
+  if (std::find(presets.begin(), presets.end(), name_or_path) != presets.end()) {
+    return PresetCase(name_or_path);
+  }
+  const std::optional<nlohmann::json> json = ReadJsonFile(name_or_path);
+  if (!json) {
+    throw ConfigError("case \"" + name_or_path + "\" is neither a preset (" +
+                      JoinNames(presets) + ") nor a readable JSON file");
+  }
+  return ParseCaseConfig(*json, name_or_path, BaseDirOf(name_or_path));
+}
+
+nlohmann::json CaseConfig::ToJson() const {
+  nlohmann::json j;
+  j["name"] = name;
+  j["robot"] = {{"axle_length_m", robot.axle_length_m},
+                {"wheel_radius_m", robot.wheel_radius_m}};
+  j["dt_s"] = timing.dt_s;
+  j["horizon"] = timing.horizon;
+  j["integrator"] = integrator;
+  nlohmann::json t = {{"type", trajectory.type}};
+  if (trajectory.type == "circle") {
+    const auto& p = trajectory.circle;
+    t.update({{"radius_m", p.radius_m}, {"angular_rate_radps", p.angular_rate_radps},
+              {"center_x_m", p.center_x_m}, {"center_y_m", p.center_y_m}});
+  } else if (trajectory.type == "lemniscate") {
+    const auto& p = trajectory.lemniscate;
+    t.update({{"center_x_m", p.center_x_m}, {"center_y_m", p.center_y_m},
+              {"amplitude_x_m", p.amplitude_x_m}, {"amplitude_y_m", p.amplitude_y_m},
+              {"period_s", p.period_s}});
+  } else {
+    t["file"] = trajectory.csv_file;
+  }
+  j["trajectory"] = t;
+  j["initial_pose"] = {{"x_m", initial_pose.x}, {"y_m", initial_pose.y},
+                       {"theta_rad", initial_pose.theta}};
+  nlohmann::json ctl = {{"type", controller.type}};
+  const auto signals_and_output = [&ctl](const auto& s) {
+    std::vector<std::string> inputs;
+    for (auto input : s.inputs) inputs.push_back(models::ToString(input));
+    ctl.update({{"inputs", inputs}, {"output", models::ToString(s.output)},
+                {"wheel_speed_limit_mps", s.wheel_speed_limit_mps}});
+  };
+  if (controller.type == "mlp") {
+    const auto& s = controller.mlp;
+    signals_and_output(s);
+    ctl.update({{"hidden_size", s.hidden_size}, {"activation", models::ToString(s.activation)},
+                {"weight_bound", s.weight_bound}});
+  } else if (controller.type == "linear") {
+    signals_and_output(controller.linear);
+    ctl["gain_bound"] = controller.linear.gain_bound;
+  } else {
+    ctl["gain_bound"] = controller.gain_bound;
+  }
+  j["controller"] = ctl;
+  j["objective"] = {{"reference_lead", timing.reference_lead},
+                    {"heading", models::ToString(heading)}};
+  return j;
+}
+
+}  // namespace kinetune::toolbox

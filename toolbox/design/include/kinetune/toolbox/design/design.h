@@ -1,0 +1,86 @@
+#pragma once
+// The design pipeline: a DesignConfig in, a designed controller and everything needed to judge
+// it out. Builds the TrackingProblem of the config's case(s) (J of paper eq. 38, or the
+// weighted mean of several cases' J), runs the named solver (paper section 3.2.4: CFA-ABC by
+// default) and re-simulates the best controller for the side metrics and the time series.
+// Nothing is printed except the optional progress line; nothing is written (see
+// design_output.h).
+
+#include <atomic>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "kinetune/solvers/observer.h"
+#include "kinetune/solvers/option_table.h"
+#include "kinetune/solvers/summary.h"
+#include "kinetune/toolbox/config/design_config.h"
+#include "kinetune/toolbox/design/time_series.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
+
+namespace kinetune::toolbox {
+
+struct DesignRunOptions {
+  /// Where solvers::ProgressObserver prints (stderr in the CLI); null = quiet.
+  std::ostream* progress = nullptr;
+  double progress_interval_s = 1.0;
+  /// Watched by solvers::UserStopObserver: set it (e.g. from a SIGINT handler) to stop the run
+  /// at the end of the current iteration; the best-so-far is kept. May be null.
+  const std::atomic<bool>* stop_flag = nullptr;
+  /// Further observers, fired after the built-in ones.
+  std::vector<solvers::Observer*> observers;
+  /// After the run, compute each case's open-loop lower bound (ComputeOpenLoopBound, one start:
+  /// the reference's feedforward speeds) so that the report shows the design's gap to it.
+  /// About 0.1-0.3 s per paper case with Ceres; needs the ceres or ipopt adapter linked and an
+  /// euler or exact_zoh case (otherwise DesignCaseResult::bound_note says why there is none).
+  bool open_loop_bound = true;
+};
+
+/// The best controller on one case of the design.
+struct DesignCaseResult {
+  std::string name;
+  double weight = 1.0;
+  CaseConfig config;
+  TrackingMetrics metrics;  ///< metrics.J is this case's J
+  TimeSeries series;
+  /// The case's open-loop lower bound: no controller started from the case's initial pose
+  /// scores below it (open_loop_bound.h). Absent when not computed; bound_note says why, or
+  /// how it was computed.
+  std::optional<double> open_loop_bound;
+  std::string bound_note;
+};
+
+struct DesignResult {
+  DesignConfig config;
+  solvers::Summary summary;
+  /// Every option of the solver that ran (Solver::GetOptions), seed and budget included.
+  solvers::OptionMap solver_options;
+  /// The objective at summary.best_x, evaluated again after the run: equals summary.best_f
+  /// (a check that the solver reports the objective it was given).
+  double J = 0;
+  std::vector<DesignCaseResult> cases;
+  /// The weighted mean of the cases' open-loop bounds (a lower bound of J, which is their
+  /// weighted mean of the cases' J), when every case has one.
+  std::optional<double> open_loop_bound;
+  /// The stage ("cfa", "abc", or the solver's name) that ran each iteration, indexed by
+  /// iteration number; entry 0 (the initial population) is the first stage.
+  std::vector<std::string> iteration_stage;
+
+  /// The run happened and produced a finite controller.
+  bool Ok() const { return summary.Ok() && !summary.best_x.empty(); }
+  /// Interrupted by the stop flag (or another observer).
+  bool UserStopped() const {
+    return summary.termination == solvers::TerminationReason::kUserStop;
+  }
+};
+
+/// The TrackingProblem of the config's cases. Throws ConfigError (e.g. unreadable path file).
+TrackingProblem MakeDesignProblem(const DesignConfig& config);
+
+/// Runs the design. Throws ConfigError for an invalid solver name or options; a solver
+/// failure (for example an exception in the objective) comes back in summary (Ok() false).
+DesignResult RunDesign(const DesignConfig& config, const DesignRunOptions& options = {});
+
+}  // namespace kinetune::toolbox

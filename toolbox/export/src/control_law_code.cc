@@ -1,0 +1,117 @@
+#include "kinetune/toolbox/export/control_law_code.h"
+
+#include <algorithm>
+
+#include "kinetune/toolbox/io/config_error.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+using models::ControllerSignal;
+
+// Per signal, in ControllerSignal's order: its expression inside the step (a double parameter
+// of kt_controller_step, or a field of the state) and what it is.
+struct SignalText {
+  const char* expression;
+  bool parameter;
+  const char* meaning;
+};
+constexpr SignalText kSignals[models::kNumControllerSignals] = {
+    {"ex", true, "error along the robot's heading (m)"},
+    {"ey", true, "error across the robot's heading (m)"},
+    {"eth", true, "heading error (rad)"},
+    {"s->ex_prev", false, "ex of the previous step (m)"},
+    {"s->ey_prev", false, "ey of the previous step (m)"},
+    {"s->eth_prev", false, "eth of the previous step (rad)"},
+    {"s->vr_prev", false, "right wheel speed of the previous step (m/s)"},
+    {"s->vl_prev", false, "left wheel speed of the previous step (m/s)"},
+    {"v_ref", true, "the reference's linear speed (m/s)"},
+    {"w_ref", true, "the reference's angular speed (rad/s)"}};
+
+const SignalText& TextOf(ControllerSignal signal) { return kSignals[static_cast<int>(signal)]; }
+
+}  // namespace
+
+ControlLawCode LawCodeFor(const CaseConfig& config, std::span<const double> parameters,
+                          const CodeDialect& dialect) {
+  const ControllerConfig& c = config.controller;
+  if (c.type == "mlp") return MlpLawCode(c.mlp, config.robot, parameters, dialect);
+  if (c.type == "linear") return LinearLawCode(c.linear, config.robot, parameters, dialect);
+  if (c.type == "kanayama") return KanayamaLawCode(config.robot, parameters, dialect);
+  throw ConfigError("controller.type = \"" + c.type +
+                    "\"; the exporter knows: mlp, linear, kanayama");
+}
+
+std::string SignalExpression(ControllerSignal signal, const CodeDialect& dialect) {
+  const SignalText& text = TextOf(signal);
+  return text.parameter ? dialect.FromDouble(text.expression) : text.expression;
+}
+
+std::string InputVectorCode(const std::vector<ControllerSignal>& inputs, const CodeDialect& dialect,
+                            ControlLawCode* law) {
+  std::string out =
+      "  /* The inputs, in the configured order. */\n"
+      "  const kt_real in[KT_NUM_INPUTS] = {\n";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    law->reads[static_cast<int>(inputs[i])] = true;
+    std::string item =
+        "      " + SignalExpression(inputs[i], dialect) + (i + 1 < inputs.size() ? "," : "");
+    item.resize(std::max<std::size_t>(item.size() + 1, 26), ' ');
+    out += item + "/* in[" + std::to_string(i) + "] " + models::ToString(inputs[i]) + ": " +
+           TextOf(inputs[i]).meaning + " */\n";
+  }
+  return out + "  };\n";
+}
+
+std::string OutputStageCode(models::ControllerOutput output, const models::DiffDriveParams& robot,
+                            double limit_mps, const CodeDialect& dialect) {
+  // (out0, out1) as wheel speeds, or as a twist (diff_drive.h's ToWheelSpeeds).
+  constexpr const char* kTwist =
+      R"(  /* (out0, out1) is the twist (V, Omega); the wheel speeds are V +- Omega L / 2. */
+  right = out0 + out1 * @half_axle@;
+  left = out0 - out1 * @half_axle@;
+)";
+  constexpr const char* kWheels = R"(  /* (out0, out1) are the wheel speeds (VR, VL). */
+  right = out0;
+  left = out1;
+)";
+  std::string out =
+      output == models::ControllerOutput::kTwist
+          ? dialect.Fill(kTwist, {{"half_axle", dialect.Real(0.5 * robot.axle_length_m)}})
+          : kWheels;
+  if (limit_mps > 0) {
+    out += dialect.Fill(R"(  /* Saturation: |VR|, |VL| <= @limit@ m/s. */
+  if (right > @limit@) {
+    right = @limit@;
+  } else if (right < -@limit@) {
+    right = -@limit@;
+  }
+  if (left > @limit@) {
+    left = @limit@;
+  } else if (left < -@limit@) {
+    left = -@limit@;
+  }
+)",
+                        {{"limit", dialect.Real(limit_mps)}});
+  }
+  return out;
+}
+
+std::string InputsDescription(const std::vector<ControllerSignal>& inputs) {
+  std::string out = "inputs (" + std::to_string(inputs.size()) + "):";
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    out += (i == 0 ? " " : ", ") + models::ToString(inputs[i]);
+  }
+  return out;
+}
+
+std::string OutputDescription(models::ControllerOutput output, double limit_mps) {
+  const std::string out = output == models::ControllerOutput::kTwist
+                              ? "outputs: the twist (V, Omega), turned into wheel speeds"
+                              : "outputs: the wheel speeds (VR, VL)";
+  if (limit_mps <= 0) return out + "; no saturation";
+  return out + "; wheel speeds saturated at +-" + ShortestDecimal(limit_mps) + " m/s";
+}
+
+}  // namespace kinetune::toolbox

@@ -1,0 +1,118 @@
+#pragma once
+// Exact first derivatives of one closed-loop rollout (paper figure 2, eq. 17-26) with respect
+// to every controller parameter, through all N steps: the controller's output at step k moves
+// every later pose, so dJ/dw sums the effect of each weight over the whole horizon.
+//
+//   Reverse (adjoint) pass, for the gradient of J = 1/(2N) sum_k |e[k]|^2 (eq. 38):
+//     one forward sweep records a small tape per step, one backward sweep carries the adjoints
+//     of the loop state (q[k+1], em[k], (VR, VL)[k]) from k = N-1 down to 0. Costs about 2-3
+//     rollouts (bench/gradient_bench).
+//   Forward sensitivity pass, for the Jacobian of the residuals r = e / sqrt(2N) (3N of them,
+//     sum r^2 = J) and of the wheel speeds (2N): the sensitivities dS/dw of the loop state
+//     (pose, previous error, previous wheel speeds: 8 rows of P) are carried from k = 0 to N-1.
+//     The residual Jacobian rows are -dq[k]/dw: 3N x P numbers, written once.
+//
+// Both passes compute the rollout's values with the same floating-point operations, in the
+// same order, as ClosedLoop<double>::Run (each model's Forward repeats its own), so J, the residuals
+// and the wheel speeds are bit-identical to the plain rollout's (tested).
+//
+// The loop only chains steps: each model differentiates its own step beside its forward code
+// (models::ControllerDerivatives, models::IntegratorDerivatives; the kinks' conventions are
+// stated there), and this class never names a concrete controller or integrator. A loop whose
+// controller or integrator offers no derivatives (Derivatives() == nullptr) is reported by
+// Unsupported() and makes the constructor throw. The one convention of the chain itself: the
+// heading wrap of eq. 21 is a constant shift, derivative 1 everywhere (the function jumps by
+// 2 pi where the error crosses +-pi; there the one-sided derivative is taken).
+//
+// A non-finite value anywhere (a diverging rollout, a failed CVODE sample) makes J NaN, which
+// TrackingProblem reports as +infinity.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kinetune/models/closed_loop.h"
+#include "kinetune/models/controller_derivatives.h"
+#include "kinetune/models/integrator_derivatives.h"
+
+namespace kinetune::toolbox {
+
+/// Scratch memory of the derivative passes. It grows to the largest request and is then
+/// reused, so that repeated calls allocate nothing. One per thread (not synchronised).
+class DerivativeWorkspace {
+ public:
+  /// At least n doubles (contents unspecified); invalidated by the next call.
+  double* Get(std::size_t n) {
+    if (buffer_.size() < n) buffer_.resize(n);
+    return buffer_.data();
+  }
+  std::size_t capacity() const { return buffer_.size(); }
+
+ private:
+  std::vector<double> buffer_;
+};
+
+/// The derivatives of one closed loop. Immutable after construction; the methods are const and
+/// safe to call concurrently with distinct workspaces.
+class RolloutDerivatives {
+ public:
+  /// Empty when the loop's controller and integrator are supported; otherwise why not.
+  static std::string Unsupported(const models::ClosedLoop<double>& loop);
+
+  /// Throws std::invalid_argument (with Unsupported()'s reason) for an unsupported loop, or when
+  /// the controller does not compute what this class computes for it (checked on a probe input,
+  /// e.g. a controller built with another robot than the loop's).
+  explicit RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop);
+
+  int NumParameters() const { return num_parameters_; }
+  int Horizon() const { return horizon_; }
+  /// 3N: (ex, ey, eth)[k] / sqrt(2N) for k = 0..N-1, in that order.
+  int NumResiduals() const { return 3 * horizon_; }
+  /// 2N: (VR, VL)[k] for k = 0..N-1.
+  int NumWheelSpeeds() const { return 2 * horizon_; }
+  const models::ClosedLoop<double>& loop() const { return *loop_; }
+
+  /// J(params) (eq. 38), exactly as TrackingCost computes it, and gradient += scale * dJ/dparams
+  /// (the reverse pass). params and gradient have NumParameters() entries. Returns J as
+  /// computed: a non-finite J leaves the gradient's contents unspecified.
+  double CostAndGradient(std::span<const double> params, double scale, std::span<double> gradient,
+                         DerivativeWorkspace* workspace) const;
+
+  /// What the forward pass writes; empty spans are not computed.
+  struct ForwardOutputs {
+    double residual_scale = 1.0;          ///< residuals are residual_scale * e[k] / sqrt(2N)
+    std::span<double> residuals;          ///< NumResiduals()
+    std::span<double> residual_jacobian;  ///< NumResiduals() x NumParameters(), row-major
+    std::span<double> wheels;             ///< NumWheelSpeeds(): VR[0], VL[0], VR[1], ...
+    std::span<double> wheel_jacobian;     ///< NumWheelSpeeds() x NumParameters(), row-major
+  };
+  /// Runs the loop once, filling what `out` asks for (the forward sensitivity pass when a
+  /// Jacobian is requested). Returns false when a computed value is not finite.
+  bool Forward(std::span<const double> params, const ForwardOutputs& out,
+               DerivativeWorkspace* workspace) const;
+
+ private:
+  // Doubles of one step's tape: the loop's fields, then the controller's and the integrator's.
+  int TapeBlock() const;
+  // One control step k: `state` holds q[k], em[k-1], (VR, VL)[k-1] and becomes q[k+1], em[k],
+  // (VR, VL)[k]; the step's values go to the tape `t` (the integrator's derivatives too when
+  // `with_derivatives`).
+  void Step(std::span<const double> params, int k, bool with_derivatives, double* state,
+            double* t) const;
+  // The point step k's integrator derivatives are taken at, from its tape.
+  models::StepPoint PointOf(const double* t, int k) const;
+
+  std::shared_ptr<const models::ClosedLoop<double>> loop_;
+  const models::ControllerDerivatives* controller_ = nullptr;  // owned by the loop's controller
+  const models::IntegratorDerivatives* integrator_ = nullptr;  // owned by the loop's integrator
+  int controller_tape_ = 0;
+  int integrator_tape_ = 0;
+  int num_parameters_ = 0;
+  int horizon_ = 0;
+  int lead_ = 1;
+  double dt_s_ = 0.5;
+  double axle_length_m_ = 0.36;
+};
+
+}  // namespace kinetune::toolbox

@@ -1,0 +1,100 @@
+#pragma once
+// A closed-loop rollout seen as a decision-vector problem: x is the controller's parameter
+// vector, Evaluate(x) the tracking objective J (eq. 38). With several cases (paths, initial
+// poses) sharing one controller, J is their weighted mean: designing over a set is how a
+// controller that generalises beyond the paper's single circle is obtained.
+//
+// Optional capabilities (solvers::Problem): the exact gradient of J (reverse pass), the
+// residuals r (3N per case, sum r^2 = J) with their Jacobian (forward sensitivities) and, on
+// request, the wheel-speed constraints -vmax <= VR[k], VL[k] <= vmax with their Jacobian; see
+// rollout_derivatives.h for the derivatives and their conventions at the kinks.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kinetune/models/closed_loop.h"
+#include "kinetune/solvers/problem.h"
+#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/rollout_derivatives.h"
+
+namespace kinetune::toolbox {
+
+struct TrackingCase {
+  std::string name;
+  std::shared_ptr<const models::ClosedLoop<double>> loop;
+  double weight = 1.0;
+};
+
+struct TrackingProblemOptions {
+  /// > 0: the problem carries the constraints |VR[k]|, |VL[k]| <= this (m/s) for every sample of
+  /// every case (2N per case), for the solvers that enforce constraints (ipopt). 0: none.
+  double wheel_speed_constraint_mps = 0.0;
+};
+
+class TrackingProblem final : public solvers::Problem {
+ public:
+  /// All cases must share one controller dimension; weights finite and > 0; the constraint
+  /// limit finite and >= 0. Throws std::invalid_argument otherwise.
+  explicit TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options = {});
+  /// One case, built from its config.
+  explicit TrackingProblem(const CaseConfig& config, TrackingProblemOptions options = {});
+
+  std::string Name() const override;
+  int Dimension() const override { return dimension_; }
+  solvers::Bounds GetBounds() const override;
+
+  /// Weighted mean of the cases' J. Thread-safe, allocation-free. A non-finite x, or a
+  /// rollout that overflows, gives +infinity, never NaN. Throws std::invalid_argument when
+  /// x.size() != Dimension().
+  double Evaluate(std::span<const double> x) const override;
+
+  /// True when every case's controller and integrator have exact derivatives (the MLP and
+  /// Kanayama; euler, exact_zoh and, built with SUNDIALS, cvode: CVODES sensitivities per
+  /// sample). GradientUnsupportedReason() says why not otherwise.
+  bool HasGradient() const override { return derivatives_supported_; }
+  const std::string& GradientUnsupportedReason() const { return unsupported_reason_; }
+  /// J, bit-identical to Evaluate(x), and its exact gradient (reverse pass, about 2-3
+  /// rollouts per case; with cvode one sensitivity solve per sample, see bench/cvode_bench).
+  /// Thread-safe; allocation-free once the calling thread's workspace (and, with cvode, the
+  /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
+  /// is not finite, returns +infinity with the gradient zeroed. Throws std::invalid_argument on
+  /// wrong sizes and std::logic_error when !HasGradient().
+  double EvaluateWithGradient(std::span<const double> x,
+                              std::span<double> gradient) const override;
+
+  bool HasResiduals() const override { return derivatives_supported_; }
+  /// Sum over the cases of 3N: (ex, ey, eth)[k] * sqrt(w_i / sum w) / sqrt(2N), case by case.
+  int NumResiduals() const override { return num_residuals_; }
+  /// Residuals (sum r^2 = Evaluate(x) up to rounding) and, when `jacobian` is non-empty, their
+  /// Jacobian (NumResiduals() x Dimension(), row-major; forward sensitivities). Returns false,
+  /// with residuals +infinity and the Jacobian zeroed, where anything is not finite.
+  bool EvaluateResiduals(std::span<const double> x, std::span<double> residuals,
+                         std::span<double> jacobian) const override;
+
+  /// 2N per case when options.wheel_speed_constraint_mps > 0 (VR[0], VL[0], VR[1], ...), else 0.
+  int NumConstraints() const override { return num_constraints_; }
+  solvers::ConstraintBounds GetConstraintBounds() const override;
+  /// The wheel speeds and (when `jacobian` is non-empty) their Jacobian. False where not finite.
+  bool EvaluateConstraints(std::span<const double> x, std::span<double> values,
+                           std::span<double> jacobian) const override;
+
+  const std::vector<TrackingCase>& cases() const { return cases_; }
+  const TrackingProblemOptions& options() const { return options_; }
+
+ private:
+  void CheckSize(std::span<const double> x, const char* method) const;
+
+  std::vector<TrackingCase> cases_;
+  TrackingProblemOptions options_;
+  int dimension_ = 0;
+  double total_weight_ = 0;
+  // One derivative engine per case (empty when some case is unsupported).
+  std::vector<std::shared_ptr<const RolloutDerivatives>> derivatives_;
+  bool derivatives_supported_ = false;
+  std::string unsupported_reason_;
+  int num_residuals_ = 0;
+  int num_constraints_ = 0;
+};
+
+}  // namespace kinetune::toolbox

@@ -1,0 +1,342 @@
+#include "kinetune/toolbox/problem/rollout_derivatives.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "kinetune/models/diff_drive.h"
+#include "kinetune/models/tracking_error.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+// The loop's own fields of a step's tape; the controller's tape follows, then the integrator's.
+enum TapeField : int {
+  kX,     // q[k]
+  kY,
+  kTheta,
+  kCos,   // cos theta[k]
+  kSin,   // sin theta[k]
+  kEx,    // global error e[k]
+  kEy,
+  kEth,
+  kEmx,   // robot-frame error em[k]
+  kEmy,
+  kEmth,
+  kRight,  // applied wheel speeds
+  kLeft,
+  kSpeed,  // twist (V, Omega)
+  kTurnRate,
+  kLoopFixed
+};
+
+bool AllFinite(const double* v, int n) {
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) sum += v[i] * 0.0;  // NaN or inf anywhere makes the sum NaN
+  return sum == 0.0;
+}
+
+}  // namespace
+
+std::string RolloutDerivatives::Unsupported(const models::ClosedLoop<double>& loop) {
+  if (loop.controller().Derivatives() == nullptr) {
+    return "the '" + std::string(loop.controller().Name()) +
+           "' controller has no exact derivatives";
+  }
+  if (loop.integrator().Derivatives() == nullptr) {
+    return "the '" + std::string(loop.integrator().Name()) +
+           "' integrator has no exact derivatives";
+  }
+  return "";
+}
+
+RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop)
+    : loop_(std::move(loop)) {
+  if (!loop_) throw std::invalid_argument("RolloutDerivatives: no loop");
+  const std::string why = Unsupported(*loop_);
+  if (!why.empty()) throw std::invalid_argument("RolloutDerivatives: " + why);
+  controller_ = loop_->controller().Derivatives();
+  integrator_ = loop_->integrator().Derivatives();
+  controller_tape_ = controller_->TapeSize();
+  integrator_tape_ = integrator_->TapeSize();
+  num_parameters_ = loop_->NumParameters();
+  horizon_ = loop_->timing().horizon;
+  lead_ = loop_->timing().reference_lead;
+  dt_s_ = loop_->timing().dt_s;
+  axle_length_m_ = loop_->robot().axle_length_m;
+
+  // The passes reproduce the rollout's bits only if the controller's Forward computes what its
+  // Compute does: check on a probe input.
+  std::vector<double> params(num_parameters_);
+  for (int i = 0; i < num_parameters_; ++i) params[i] = 0.3 * std::sin(1.3 * i + 0.2) + 0.35;
+  models::ControllerInput<double> probe;
+  probe.error = {0.11, -0.23, 0.31};
+  probe.previous_error = {0.05, 0.13, -0.21};
+  probe.previous_wheels = {0.17, -0.09};
+  probe.reference_twist = {0.1, 0.12};
+  std::vector<double> tape(std::max(controller_tape_, 1));
+  const models::WheelSpeeds<double> derived =
+      controller_->Forward(params, models::SignalsOf(probe), tape.data());
+  const models::WheelSpeeds<double> expected =
+      loop_->controller().Compute(params, std::span<const double>(), probe);
+  if (derived.right != expected.right || derived.left != expected.left) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "RolloutDerivatives: the '" << loop_->controller().Name() << "' controller computes ("
+       << expected.right << ", " << expected.left
+       << ") on a probe input where its derivatives' forward pass computes (" << derived.right
+       << ", " << derived.left << ")";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+int RolloutDerivatives::TapeBlock() const {
+  return kLoopFixed + controller_tape_ + integrator_tape_;
+}
+
+models::StepPoint RolloutDerivatives::PointOf(const double* t, int /*k*/) const {
+  return {{t[kX], t[kY], t[kTheta]}, {t[kCos], t[kSin]}, {t[kSpeed], t[kTurnRate]}, dt_s_};
+}
+
+void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_derivatives,
+                              double* state, double* t) const {
+  const models::ReferenceSample& r = loop_->reference()[k + lead_];
+  const models::Pose<double> q{state[0], state[1], state[2]};
+  // The operations of ClosedLoop::RunSteps, in its order.
+  const models::Pose<double> e = models::GlobalError(r.pose, q);
+  const models::HeadingTrig<double> trig = models::TrigOf(q.theta);
+  const models::Pose<double> em = models::ToRobotFrame(e, trig.cos, trig.sin);
+  if (k == 0) {
+    state[3] = em.x;
+    state[4] = em.y;
+    state[5] = em.theta;
+  }
+  t[kX] = q.x;
+  t[kY] = q.y;
+  t[kTheta] = q.theta;
+  t[kCos] = trig.cos;
+  t[kSin] = trig.sin;
+  t[kEx] = e.x;
+  t[kEy] = e.y;
+  t[kEth] = e.theta;
+  t[kEmx] = em.x;
+  t[kEmy] = em.y;
+  t[kEmth] = em.theta;
+  const models::ControllerSignals signals = {em.x,     em.y,     em.theta, state[3],  state[4],
+                                             state[5], state[6], state[7], r.twist.v,
+                                             r.twist.omega};
+  const models::WheelSpeeds<double> wheels =
+      controller_->Forward(params, signals, t + kLoopFixed);
+  t[kRight] = wheels.right;
+  t[kLeft] = wheels.left;
+  const models::Twist<double> twist = models::ToTwist(wheels, loop_->robot());
+  t[kSpeed] = twist.v;
+  t[kTurnRate] = twist.omega;
+  const models::Pose<double> next = integrator_->Forward(
+      {q, trig, twist, dt_s_}, with_derivatives, t + kLoopFixed + controller_tape_);
+  state[0] = next.x;
+  state[1] = next.y;
+  state[2] = next.theta;
+  state[3] = em.x;
+  state[4] = em.y;
+  state[5] = em.theta;
+  state[6] = wheels.right;
+  state[7] = wheels.left;
+}
+
+double RolloutDerivatives::CostAndGradient(std::span<const double> params, double scale,
+                                           std::span<double> gradient,
+                                           DerivativeWorkspace* workspace) const {
+  if (static_cast<int>(params.size()) != num_parameters_ ||
+      static_cast<int>(gradient.size()) != num_parameters_) {
+    throw std::invalid_argument("RolloutDerivatives::CostAndGradient: params and gradient must "
+                                "have " + std::to_string(num_parameters_) + " entries");
+  }
+  const int n = horizon_;
+  const int block = TapeBlock();
+  double* tape = workspace->Get(static_cast<std::size_t>(block) * n);
+
+  // ---- forward sweep: the rollout, recording the tape ----
+  const models::Pose<double>& q0 = loop_->initial_pose();
+  double state[8] = {q0.x, q0.y, q0.theta, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double sum_sq = 0.0;
+  for (int k = 0; k < n; ++k) {
+    double* t = tape + static_cast<std::size_t>(k) * block;
+    Step(params, k, /*with_derivatives=*/true, state, t);
+    sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];  // as TrackingCost
+  }
+  const double cost = sum_sq * (0.5 / n);
+  if (!std::isfinite(cost)) return cost;
+
+  // ---- backward sweep: adjoints of q[k+1], em[k] (as step k+1's previous error) and
+  // (VR, VL)[k] (as step k+1's previous wheel speeds) ----
+  const double inv_axle = 1.0 / axle_length_m_;
+  const double seed = scale / n;  // dJ/de[k] = e[k] / N
+  double q_bar[3] = {0.0, 0.0, 0.0};
+  double prev_em_bar[3] = {0.0, 0.0, 0.0};
+  double prev_wheel_bar[2] = {0.0, 0.0};
+  for (int k = n - 1; k >= 0; --k) {
+    const double* t = tape + static_cast<std::size_t>(k) * block;
+    const double c = t[kCos];
+    const double s = t[kSin];
+    // Integrator: q[k+1] = g(q[k], cos, sin, V, Omega).
+    double trig_bar[2];
+    double twist_bar[2];
+    integrator_->Reverse(PointOf(t, k), t + kLoopFixed + controller_tape_, q_bar, trig_bar,
+                         twist_bar);
+    double c_bar = trig_bar[0];
+    double s_bar = trig_bar[1];
+    // Twist of the wheels, plus the wheels' use at step k+1; then the controller.
+    const models::WheelSpeeds<double> wheel_bar{
+        prev_wheel_bar[0] + 0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
+        prev_wheel_bar[1] + 0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
+    double signal_bar[models::kNumStateSignals] = {};
+    controller_->Reverse(params, t + kLoopFixed, wheel_bar, gradient, signal_bar);
+    const double em_bar[3] = {prev_em_bar[0] + signal_bar[0], prev_em_bar[1] + signal_bar[1],
+                              prev_em_bar[2] + signal_bar[2]};
+    // em = Rot(theta) e.
+    const double ex = t[kEx];
+    const double ey = t[kEy];
+    double ex_bar = c * em_bar[0] - s * em_bar[1];
+    double ey_bar = s * em_bar[0] + c * em_bar[1];
+    double eth_bar = em_bar[2];
+    c_bar += ex * em_bar[0] + ey * em_bar[1];
+    s_bar += ey * em_bar[0] - ex * em_bar[1];
+    // The objective's own term.
+    ex_bar += seed * ex;
+    ey_bar += seed * ey;
+    eth_bar += seed * t[kEth];
+    // e = r - q (wrap: slope 1), cos and sin of theta[k].
+    q_bar[0] = q_bar[0] - ex_bar;
+    q_bar[1] = q_bar[1] - ey_bar;
+    q_bar[2] = q_bar[2] - eth_bar - s * c_bar + c * s_bar;
+    for (int i = 0; i < 3; ++i) prev_em_bar[i] = signal_bar[3 + i];
+    prev_wheel_bar[0] = signal_bar[6];
+    prev_wheel_bar[1] = signal_bar[7];
+  }
+  return cost;
+}
+
+bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOutputs& out,
+                                 DerivativeWorkspace* workspace) const {
+  const int n = horizon_;
+  const int p = num_parameters_;
+  auto check = [&](std::span<double> span, std::size_t expected, const char* name) {
+    if (!span.empty() && span.size() != expected) {
+      throw std::invalid_argument(std::string("RolloutDerivatives::Forward: ") + name + " has " +
+                                  std::to_string(span.size()) + " entries; expected " +
+                                  std::to_string(expected));
+    }
+  };
+  if (static_cast<int>(params.size()) != p) {
+    throw std::invalid_argument("RolloutDerivatives::Forward: params has " +
+                                std::to_string(params.size()) + " entries; expected " +
+                                std::to_string(p));
+  }
+  check(out.residuals, static_cast<std::size_t>(3) * n, "residuals");
+  check(out.residual_jacobian, static_cast<std::size_t>(3) * n * p, "residual_jacobian");
+  check(out.wheels, static_cast<std::size_t>(2) * n, "wheels");
+  check(out.wheel_jacobian, static_cast<std::size_t>(2) * n * p, "wheel_jacobian");
+  const bool sensitivities = !out.residual_jacobian.empty() || !out.wheel_jacobian.empty();
+
+  // Workspace: one tape block, then (with sensitivities) the rows of dS/dw.
+  const int block = TapeBlock();
+  constexpr int kRows = 15;
+  double* t = workspace->Get(block + (sensitivities ? static_cast<std::size_t>(kRows) * p : 0));
+  double* rows = t + block;
+  double* sq[3] = {rows, rows + p, rows + 2 * p};                 // dq[k]/dw
+  double* sem[3] = {rows + 3 * p, rows + 4 * p, rows + 5 * p};    // dem[k]/dw
+  double* sprev[3] = {rows + 6 * p, rows + 7 * p, rows + 8 * p};  // dem[k-1]/dw
+  double* swheel[2] = {rows + 9 * p, rows + 10 * p};              // d(VR, VL)[k-1]/dw
+  double* sout[2] = {rows + 11 * p, rows + 12 * p};               // d(VR, VL)[k]/dw
+  double* stwist[2] = {rows + 13 * p, rows + 14 * p};             // d(V, Omega)[k]/dw
+  if (sensitivities) std::fill(rows, rows + static_cast<std::size_t>(kRows) * p, 0.0);
+
+  const double residual_factor = out.residual_scale / std::sqrt(2.0 * n);
+  const double inv_axle = 1.0 / axle_length_m_;
+
+  const models::Pose<double>& q0 = loop_->initial_pose();
+  double state[8] = {q0.x, q0.y, q0.theta, 0.0, 0.0, 0.0, 0.0, 0.0};
+  bool finite = true;
+  double sum_sq = 0.0;  // J's sum: finite residuals whose squares overflow are not finite
+  for (int k = 0; k < n; ++k) {
+    Step(params, k, sensitivities, state, t);
+    sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];
+    if (!out.residuals.empty()) {
+      out.residuals[3 * k] = residual_factor * t[kEx];
+      out.residuals[3 * k + 1] = residual_factor * t[kEy];
+      out.residuals[3 * k + 2] = residual_factor * t[kEth];
+    }
+    if (!out.wheels.empty()) {
+      out.wheels[2 * k] = t[kRight];
+      out.wheels[2 * k + 1] = t[kLeft];
+    }
+    finite = finite && std::isfinite(t[kEx] + t[kEy] + t[kEth] + t[kRight] + t[kLeft]);
+    if (!sensitivities) continue;
+
+    const double c = t[kCos];
+    const double s = t[kSin];
+    // Residual rows: de[k]/dw = -dq[k]/dw (the wrap has slope 1).
+    if (!out.residual_jacobian.empty()) {
+      for (int a = 0; a < 3; ++a) {
+        double* row = out.residual_jacobian.data() + static_cast<std::size_t>(3 * k + a) * p;
+        const double* src = sq[a];
+        for (int j = 0; j < p; ++j) row[j] = -residual_factor * src[j];
+      }
+    }
+    // em = Rot(theta) (r - q):
+    //   d emx = -c dx - s dy + emy dtheta,  d emy = s dx - c dy - emx dtheta,  d ethm = -dtheta.
+    {
+      const double emx = t[kEmx];
+      const double emy = t[kEmy];
+      for (int j = 0; j < p; ++j) {
+        const double dx = sq[0][j];
+        const double dy = sq[1][j];
+        const double dth = sq[2][j];
+        sem[0][j] = -c * dx - s * dy + emy * dth;
+        sem[1][j] = s * dx - c * dy - emx * dth;
+        sem[2][j] = -dth;
+      }
+    }
+    if (k == 0) {
+      for (int a = 0; a < 3; ++a) std::copy(sem[a], sem[a] + p, sprev[a]);
+    }
+    // Controller: d(VR, VL)[k]/dw from the state signals' rows.
+    const double* signal_rows[models::kNumStateSignals] = {sem[0],   sem[1],   sem[2],
+                                                           sprev[0], sprev[1], sprev[2],
+                                                           swheel[0], swheel[1]};
+    controller_->Tangent(params, t + kLoopFixed, signal_rows, sout[0], sout[1]);
+    if (!out.wheel_jacobian.empty()) {
+      for (int a = 0; a < 2; ++a) {
+        std::copy(sout[a], sout[a] + p,
+                  out.wheel_jacobian.data() + static_cast<std::size_t>(2 * k + a) * p);
+      }
+    }
+    // The robot: d(V, Omega) = (d(VR + VL) / 2, d(VR - VL) / L); then the integrator:
+    // dq[k+1]/dw.
+    for (int j = 0; j < p; ++j) {
+      stwist[0][j] = 0.5 * (sout[0][j] + sout[1][j]);
+      stwist[1][j] = (sout[0][j] - sout[1][j]) * inv_axle;
+    }
+    integrator_->Tangent(PointOf(t, k), t + kLoopFixed + controller_tape_, p, sq, stwist[0],
+                         stwist[1]);
+    // Step k+1's previous error and wheel speeds are this step's.
+    std::swap(sprev[0], sem[0]);
+    std::swap(sprev[1], sem[1]);
+    std::swap(sprev[2], sem[2]);
+    std::swap(swheel[0], sout[0]);
+    std::swap(swheel[1], sout[1]);
+  }
+  finite = finite && std::isfinite(sum_sq);
+  if (sensitivities && finite) {
+    // The sensitivities are linear recurrences: a non-finite entry anywhere stays non-finite
+    // in the final pose's rows.
+    finite = AllFinite(sq[0], p) && AllFinite(sq[1], p) && AllFinite(sq[2], p) &&
+             AllFinite(swheel[0], p) && AllFinite(swheel[1], p);
+  }
+  return finite;
+}
+
+}  // namespace kinetune::toolbox

@@ -1,0 +1,213 @@
+#include "kinetune/toolbox/problem/tracking_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The calling thread's scratch memory for the derivative passes: grown once, then reused.
+DerivativeWorkspace& ThreadWorkspace() {
+  thread_local DerivativeWorkspace workspace;
+  return workspace;
+}
+
+bool AllFinite(std::span<const double> x) {
+  return std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); });
+}
+
+}  // namespace
+
+TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options)
+    : cases_(std::move(cases)), options_(options) {
+  if (cases_.empty()) throw std::invalid_argument("TrackingProblem: needs at least one case");
+  dimension_ = cases_.front().loop->NumParameters();
+  for (const auto& c : cases_) {
+    if (!c.loop) throw std::invalid_argument("TrackingProblem: case '" + c.name + "' has no loop");
+    if (c.loop->NumParameters() != dimension_) {
+      throw std::invalid_argument("TrackingProblem: case '" + c.name + "' has " +
+                                  std::to_string(c.loop->NumParameters()) +
+                                  " controller parameters; the first case has " +
+                                  std::to_string(dimension_));
+    }
+    if (!(c.weight > 0) || !std::isfinite(c.weight)) {
+      throw std::invalid_argument("TrackingProblem: case '" + c.name +
+                                  "' weight must be a finite number > 0");
+    }
+    total_weight_ += c.weight;
+  }
+  if (!(options_.wheel_speed_constraint_mps >= 0) ||
+      !std::isfinite(options_.wheel_speed_constraint_mps)) {
+    throw std::invalid_argument(
+        "TrackingProblemOptions::wheel_speed_constraint_mps must be a finite number >= 0");
+  }
+  derivatives_supported_ = true;
+  for (const auto& c : cases_) {
+    try {
+      derivatives_.push_back(std::make_shared<const RolloutDerivatives>(c.loop));
+    } catch (const std::invalid_argument& e) {
+      // Not an error of the problem: it still evaluates, only without derivatives.
+      derivatives_supported_ = false;
+      unsupported_reason_ = "case '" + c.name + "': " + e.what();
+      derivatives_.clear();
+      break;
+    }
+    num_residuals_ += derivatives_.back()->NumResiduals();
+    if (options_.wheel_speed_constraint_mps > 0) {
+      num_constraints_ += derivatives_.back()->NumWheelSpeeds();
+    }
+  }
+  if (!derivatives_supported_) {
+    num_residuals_ = 0;
+    num_constraints_ = 0;
+  }
+  if (!derivatives_supported_ && options_.wheel_speed_constraint_mps > 0) {
+    throw std::invalid_argument("TrackingProblem: wheel-speed constraints need derivatives; " +
+                                unsupported_reason_);
+  }
+}
+
+TrackingProblem::TrackingProblem(const CaseConfig& config, TrackingProblemOptions options)
+    : TrackingProblem(std::vector<TrackingCase>{{config.name, BuildClosedLoop<double>(config), 1.0}},
+                      options) {}
+
+std::string TrackingProblem::Name() const {
+  std::string name;
+  for (const auto& c : cases_) name += (name.empty() ? "" : "+") + c.name;
+  return name;
+}
+
+solvers::Bounds TrackingProblem::GetBounds() const {
+  const models::ParameterBox box = cases_.front().loop->controller().DefaultBox();
+  return {box.lower, box.upper};
+}
+
+void TrackingProblem::CheckSize(std::span<const double> x, const char* method) const {
+  if (static_cast<int>(x.size()) != dimension_) {
+    throw std::invalid_argument(std::string("TrackingProblem::") + method + ": x has " +
+                                std::to_string(x.size()) + " entries; the problem has " +
+                                std::to_string(dimension_));
+  }
+}
+
+double TrackingProblem::Evaluate(std::span<const double> x) const {
+  CheckSize(x, "Evaluate");
+  // IEEE arithmetic lets an infinite weight through a saturating sigmoid as a finite
+  // output; the documented contract is simpler: any non-finite weight scores +infinity.
+  for (double v : x) {
+    if (!std::isfinite(v)) return std::numeric_limits<double>::infinity();
+  }
+  double j = 0;
+  for (const auto& c : cases_) j += c.weight * TrackingCost(*c.loop, x);
+  j /= total_weight_;
+  // NaN weights and overflowing rollouts both end here: +inf keeps every solver's ordering
+  // well defined.
+  return std::isfinite(j) ? j : std::numeric_limits<double>::infinity();
+}
+
+double TrackingProblem::EvaluateWithGradient(std::span<const double> x,
+                                             std::span<double> gradient) const {
+  CheckSize(x, "EvaluateWithGradient");
+  if (static_cast<int>(gradient.size()) != dimension_) {
+    throw std::invalid_argument("TrackingProblem::EvaluateWithGradient: gradient has " +
+                                std::to_string(gradient.size()) + " entries; the problem has " +
+                                std::to_string(dimension_));
+  }
+  if (!derivatives_supported_) {
+    throw std::logic_error("TrackingProblem '" + Name() + "' has no gradient: " +
+                           unsupported_reason_);
+  }
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  if (!AllFinite(x)) return kInf;
+  DerivativeWorkspace& workspace = ThreadWorkspace();
+  // The same sum, in the same order, as Evaluate: the value is bit-identical.
+  double j = 0;
+  for (std::size_t i = 0; i < cases_.size(); ++i) {
+    j += cases_[i].weight * derivatives_[i]->CostAndGradient(
+                                x, cases_[i].weight / total_weight_, gradient, &workspace);
+  }
+  j /= total_weight_;
+  if (!std::isfinite(j) || !AllFinite(gradient)) {
+    std::fill(gradient.begin(), gradient.end(), 0.0);
+    return kInf;
+  }
+  return j;
+}
+
+bool TrackingProblem::EvaluateResiduals(std::span<const double> x, std::span<double> residuals,
+                                        std::span<double> jacobian) const {
+  CheckSize(x, "EvaluateResiduals");
+  if (!derivatives_supported_) {
+    throw std::logic_error("TrackingProblem '" + Name() + "' has no residuals: " +
+                           unsupported_reason_);
+  }
+  const std::size_t n = static_cast<std::size_t>(dimension_);
+  if (residuals.size() != static_cast<std::size_t>(num_residuals_) ||
+      (!jacobian.empty() && jacobian.size() != residuals.size() * n)) {
+    throw std::invalid_argument("TrackingProblem::EvaluateResiduals: residuals must have " +
+                                std::to_string(num_residuals_) + " entries and the Jacobian 0 or " +
+                                std::to_string(num_residuals_ * n));
+  }
+  auto fail = [&] {
+    std::fill(residuals.begin(), residuals.end(), kInf);
+    std::fill(jacobian.begin(), jacobian.end(), 0.0);
+    return false;
+  };
+  if (!AllFinite(x)) return fail();
+  DerivativeWorkspace& workspace = ThreadWorkspace();
+  std::size_t row = 0;
+  for (std::size_t i = 0; i < cases_.size(); ++i) {
+    const RolloutDerivatives& d = *derivatives_[i];
+    const std::size_t rows = static_cast<std::size_t>(d.NumResiduals());
+    RolloutDerivatives::ForwardOutputs out;
+    out.residual_scale = std::sqrt(cases_[i].weight / total_weight_);
+    out.residuals = residuals.subspan(row, rows);
+    if (!jacobian.empty()) out.residual_jacobian = jacobian.subspan(row * n, rows * n);
+    if (!d.Forward(x, out, &workspace)) return fail();
+    row += rows;
+  }
+  return true;
+}
+
+solvers::ConstraintBounds TrackingProblem::GetConstraintBounds() const {
+  const double v = options_.wheel_speed_constraint_mps;
+  return {std::vector<double>(num_constraints_, -v), std::vector<double>(num_constraints_, v)};
+}
+
+bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<double> values,
+                                          std::span<double> jacobian) const {
+  CheckSize(x, "EvaluateConstraints");
+  if (num_constraints_ == 0) {
+    throw std::logic_error("TrackingProblem '" + Name() + "' has no constraints (set "
+                           "TrackingProblemOptions::wheel_speed_constraint_mps)");
+  }
+  const std::size_t n = static_cast<std::size_t>(dimension_);
+  if (values.size() != static_cast<std::size_t>(num_constraints_) ||
+      (!jacobian.empty() && jacobian.size() != values.size() * n)) {
+    throw std::invalid_argument("TrackingProblem::EvaluateConstraints: values must have " +
+                                std::to_string(num_constraints_) + " entries and the Jacobian 0 or " +
+                                std::to_string(num_constraints_ * n));
+  }
+  if (!AllFinite(x)) return false;
+  DerivativeWorkspace& workspace = ThreadWorkspace();
+  std::size_t row = 0;
+  for (const auto& d : derivatives_) {
+    const std::size_t rows = static_cast<std::size_t>(d->NumWheelSpeeds());
+    RolloutDerivatives::ForwardOutputs out;
+    out.wheels = values.subspan(row, rows);
+    if (!jacobian.empty()) out.wheel_jacobian = jacobian.subspan(row * n, rows * n);
+    if (!d->Forward(x, out, &workspace)) return false;
+    row += rows;
+  }
+  return true;
+}
+
+}  // namespace kinetune::toolbox

@@ -1,0 +1,168 @@
+#include "kinetune/toolbox/study/study_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "kinetune/toolbox/design/design_output.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/io/version.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+std::string Clock(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char text[32];
+  std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return text;
+}
+
+nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+
+}  // namespace
+
+nlohmann::json OptionMapJson(const solvers::OptionMap& options) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [key, value] : options) {
+    std::visit([&out, &key = key](const auto& v) { out[key] = v; }, value);
+  }
+  return out;
+}
+
+StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& runs) {
+  StudyGrid g;
+  for (const StudySolver& solver : study.solvers) {
+    solvers::OptionMap options = solver.options;
+    options["max_evaluations"] = static_cast<double>(solver.budget);
+    g.grid.variants.push_back({solver.label, solver.name, options, ""});
+  }
+  std::map<std::pair<int, std::string>, int> problem_of;  // (case, integrator) -> problem
+  for (const StudyRun& run : runs) {
+    auto [it, added] = problem_of.try_emplace({run.case_index, run.integrator},
+                                              static_cast<int>(g.grid.problems.size()));
+    if (added) {
+      CaseConfig c = study.cases[run.case_index];
+      c.integrator = run.integrator;
+      std::shared_ptr<const TrackingProblem> problem;
+      try {
+        problem = std::make_shared<const TrackingProblem>(c);
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError("study '" + study.name + "': case '" + c.name + "': " + e.what());
+      }
+      g.grid.problems.push_back({c.name + "/" + run.integrator, problem});
+      g.tracking.push_back(std::move(problem));
+    }
+    g.runs.push_back({run.solver_index, it->second, run.seed});
+  }
+  return g;
+}
+
+nlohmann::json StudyRecord(const StudyConfig& study, const StudyRun& run, const GridRecord& record,
+                           const TrackingProblem& problem) {
+  const StudySolver& solver = study.solvers[run.solver_index];
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& [evaluations, best_f] : record.history) {
+    history.push_back({evaluations, Finite(best_f)});
+  }
+  // J is the objective at the best point evaluated again: equal to best_f (a check that the
+  // solver reports the objective it was given); a failed run has none (null, ranked last).
+  const bool ok = record.ok && !record.best_x.empty();
+  const double J = ok ? problem.Evaluate(record.best_x) : std::numeric_limits<double>::quiet_NaN();
+  nlohmann::json out = {{"key", run.key},
+                        {"case", study.cases[run.case_index].name},
+                        {"integrator", run.integrator},
+                        {"label", solver.label},
+                        {"solver", solver.name},
+                        {"seed_index", run.seed_index},
+                        {"seed", run.seed},
+                        {"budget", solver.budget},
+                        {"J", Finite(J)},
+                        {"evaluations", record.evaluations},
+                        {"iterations", record.iterations},
+                        {"wall_time_s", record.wall_time_s},
+                        {"termination", record.termination},
+                        {"message", record.message},
+                        {"history", history},
+                        {"options", OptionMapJson(record.options)},
+                        {"kinetune_version", kinetune::kVersion}};
+  if (ok) {
+    out["metrics"] = MetricsJson(ComputeMetrics(*problem.cases().front().loop, record.best_x));
+  }
+  return out;
+}
+
+StudyRunCount RunStudy(const StudyConfig& study, StudyResultsFile& results,
+                       const StudyRunOptions& options) {
+  const std::vector<StudyRun> all = EnumerateRuns(study);
+  std::vector<StudyRun> pending;
+  for (const auto& run : all) {
+    if (results.finished().count(run.key) == 0) pending.push_back(run);
+  }
+  StudyRunCount count;
+  count.total = static_cast<int>(all.size());
+  count.skipped = count.total - static_cast<int>(pending.size());
+  const StudyGrid g = MakeStudyGrid(study, pending);
+
+  std::mutex mutex;  // guards the fields below and the progress stream
+  std::map<std::string, double> best_by_case;
+  int done = 0;
+  const auto start = std::chrono::steady_clock::now();
+  auto report_progress = [&]() {
+    if (options.progress == nullptr) return;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int finished = count.skipped + done;
+    const double eta = done > 0 ? elapsed / done * (count.total - finished) : 0.0;
+    std::string best;
+    for (const auto& [name, j] : best_by_case) {
+      char text[96];
+      std::snprintf(text, sizeof text, "%s%s %.4g", best.empty() ? "" : ", ", name.c_str(), j);
+      best += text;
+    }
+    *options.progress << "study " << study.name << ": " << finished << "/" << count.total
+                      << " runs, elapsed " << Clock(elapsed) << ", eta "
+                      << (done > 0 ? Clock(eta) : std::string("?")) << ", best J: " << best
+                      << std::endl;
+  };
+
+  GridOptions grid_options;
+  grid_options.threads = options.jobs;
+  grid_options.stop = options.stop;
+  grid_options.on_record = [&](std::size_t i, const GridRecord& record) {
+    const StudyRun& run = pending[i];
+    nlohmann::json line;
+    try {
+      line = StudyRecord(study, run, record, *g.tracking[g.runs[i].problem]);
+      results.Append(line);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("study " + study.name + ": run " + run.key + ": " + e.what());
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    const std::string& name = study.cases[run.case_index].name;
+    if (line["J"].is_number()) {
+      const double J = line["J"].get<double>();
+      auto it = best_by_case.find(name);
+      if (it == best_by_case.end() || J < it->second) best_by_case[name] = J;
+    }
+    report_progress();
+  };
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    report_progress();
+  }
+  RunGrid(g.grid, g.runs, grid_options);
+  count.done = done;
+  count.interrupted = options.stop != nullptr && options.stop->load();
+  return count;
+}
+
+}  // namespace kinetune::toolbox
