@@ -57,8 +57,7 @@ int main(int argc, char** argv) {
     }, kv::PaperCases()};
     const auto& [variants, problems] = grid;
     const auto seeds = kt::SeedRange(cli.seeds);
-    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
-                                     {.threads = cli.threads, .progress = &std::cerr});
+    const auto records = kv::RunOverSeeds(grid, cli);
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -21,6 +23,12 @@ void AddStudyOptions(CLI::App& app, StudyCommandLine& cli, const std::string& ou
   app.add_option("--seeds", cli.seeds, "seeds 1..N");
   app.add_option("--threads", cli.threads, "worker threads (runs in parallel)");
   app.add_option("--out-dir", cli.out_dir, "where " + outputs + " are written");
+}
+
+std::vector<toolbox::GridRecord> RunOverSeeds(const toolbox::Grid& grid,
+                                              const StudyCommandLine& cli, bool quiet) {
+  return toolbox::RunGrid(grid, toolbox::GridRuns(grid, toolbox::SeedRange(cli.seeds)),
+                          {.threads = cli.threads, .progress = quiet ? nullptr : &std::cerr});
 }
 
 std::vector<toolbox::NamedProblem> PaperCases() {
@@ -62,6 +70,12 @@ std::string Fmt(double v, int significant) {
     os << std::scientific << std::setprecision(significant - 1) << v;
   }
   return os.str();
+}
+
+std::string Format(double v, const char* conversion) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), conversion, v);
+  return buffer;
 }
 
 std::string Table::Markdown() const {

@@ -28,6 +28,11 @@ struct StudyCommandLine {
 /// Adds the shared options to `app`; `outputs` names the files the program writes (for --help).
 void AddStudyOptions(CLI::App& app, StudyCommandLine& cli, const std::string& outputs);
 
+/// Every variant of `grid` on every problem for seeds 1..cli.seeds (toolbox::GridRuns), on
+/// cli.threads threads, with a progress line per run on stderr unless `quiet`.
+std::vector<toolbox::GridRecord> RunOverSeeds(const toolbox::Grid& grid,
+                                              const StudyCommandLine& cli, bool quiet = false);
+
 /// The paper problems: the TrackingProblems of the "paper-circle" and "paper-lemniscate" presets.
 std::vector<toolbox::NamedProblem> PaperCases();
 
@@ -37,6 +42,9 @@ void ParseAssignment(const std::string& assignment, solvers::OptionMap* map);
 
 /// "0.00312", "1.23e-05": `significant` digits, fixed or scientific as shorter.
 std::string Fmt(double v, int significant = 3);
+
+/// `v` by one printf conversion: "%.6g" (default), "%.3f", "%.17g".
+std::string Format(double v, const char* conversion = "%.6g");
 
 /// A Markdown table, the first column left-aligned, the others right-aligned.
 class Table {

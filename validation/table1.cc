@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     };
     const std::vector<kt::SolverVariant>& variants = grid.variants;
     const auto seeds = kt::SeedRange(cli.seeds);
-    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds), {.threads = cli.threads});
+    const auto records = kv::RunOverSeeds(grid, cli, /*quiet=*/true);
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

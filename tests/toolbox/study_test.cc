@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -75,20 +76,10 @@ Grid SmallGrid() {
 }
 
 // Everything of a record but its wall time.
-void ExpectSameOutcome(const GridRecord& a, const GridRecord& b) {
-  EXPECT_EQ(a.variant, b.variant);
-  EXPECT_EQ(a.problem, b.problem);
-  EXPECT_EQ(a.seed, b.seed);
-  EXPECT_EQ(a.finished, b.finished);
-  EXPECT_EQ(a.ok, b.ok);
-  EXPECT_EQ(a.best_f, b.best_f);
-  EXPECT_EQ(a.best_x, b.best_x);
-  EXPECT_EQ(a.evaluations, b.evaluations);
-  EXPECT_EQ(a.iterations, b.iterations);
-  EXPECT_EQ(a.history, b.history);
-  EXPECT_EQ(a.counters, b.counters);
-  EXPECT_EQ(a.stage_best_f, b.stage_best_f);
-  EXPECT_EQ(a.options, b.options);
+auto Outcome(const GridRecord& r) {
+  return std::tie(r.variant, r.problem, r.seed, r.finished, r.ok, r.message, r.best_f, r.best_x,
+                  r.evaluations, r.iterations, r.termination, r.counters, r.history,
+                  r.stage_evaluations, r.stage_best_f, r.stage_spread, r.options);
 }
 
 TEST(Grid, RunsAreVariantThenProblemThenSeed) {
@@ -124,8 +115,8 @@ TEST(Grid, RecordsFollowTheRunsWhateverTheThreadCount) {
     // Seeded per run, serial inside.
     EXPECT_EQ(std::get<double>(one[i].options.at("seed")), static_cast<double>(runs[i].seed));
     EXPECT_EQ(std::get<bool>(one[i].options.at("parallel")), false);
-    ExpectSameOutcome(one[i], three[i]);
-    ExpectSameOutcome(one[i], reversed[runs.size() - 1 - i]);
+    EXPECT_TRUE(Outcome(one[i]) == Outcome(three[i]));
+    EXPECT_TRUE(Outcome(one[i]) == Outcome(reversed[runs.size() - 1 - i]));
   }
   EXPECT_NE(one[0].best_x, one[1].best_x);  // another seed, another run
   const std::vector<const GridRecord*> cell = Cell(one, 1, 1);

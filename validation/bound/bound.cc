@@ -22,18 +22,15 @@
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
+#include "program.h"
+
+using kinetune::validation::Format;
 
 namespace {
 
 // Paper, section 5 of the preset: J after 100 CFA + 100 ABC iterations (Euler, preset reading).
 const std::map<std::string, double> kPaperTargets = {{"paper-circle", 0.0063},
                                                      {"paper-lemniscate", 0.0066}};
-
-std::string Format(double v, const char* fmt = "%.6g") {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), fmt, v);
-  return buffer;
-}
 
 }  // namespace
 
@@ -42,7 +39,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> cases = {"paper-circle", "paper-lemniscate"};
   std::vector<std::string> integrators = {"euler", "exact_zoh"};
   kinetune::toolbox::OpenLoopBoundOptions options;
-  std::string out_dir = KINETUNE_VALIDATION_RESULTS_DIR;
+  std::string out_dir = kinetune::validation::DefaultResultsDir();
   app.add_option("--case", cases, "preset name or case JSON (repeatable)");
   app.add_option("--integrator", integrators, "euler or exact_zoh (repeatable)");
   app.add_option("--solver", options.solver, "ceres or ipopt")->capture_default_str();

@@ -22,8 +22,10 @@
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 #include "kinetune/toolbox/study/grid.h"
 #include "kinetune/toolbox/study/grid_output.h"
+#include "program.h"
 
 namespace kt = kinetune::toolbox;
+using kinetune::validation::Format;
 
 namespace {
 
@@ -44,12 +46,6 @@ std::string LocalEnds(const std::map<std::string, std::int64_t>& counters) {
   return "converged " + std::to_string(converged) + ", stalled " + std::to_string(stalled);
 }
 
-std::string Format(double v, const char* fmt = "%.6g") {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), fmt, v);
-  return buffer;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -60,8 +56,8 @@ int main(int argc, char** argv) {
   double start_scale = 0.1;
   int max_iterations = 300;
   int bound_starts = 8;
+  std::string out_dir = kinetune::validation::DefaultResultsDir();
   int threads = 2;
-  std::string out_dir = KINETUNE_VALIDATION_RESULTS_DIR;
   app.add_option("--case", cases, "preset name or case JSON (repeatable)");
   app.add_option("--seeds", seeds, "seeds per single-start solver")->capture_default_str();
   app.add_option("--starts", starts, "starts of the multi-start runs")->capture_default_str();

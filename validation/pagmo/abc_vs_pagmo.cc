@@ -89,9 +89,8 @@ int main(int argc, char** argv) {
     const int case_dimension = c_grid.problems.front().problem->Dimension();
     c_grid.variants = Variants(case_evaluations, case_dimension);
     const auto seeds = kt::SeedRange(cli.seeds);
-    const auto f_records = kt::RunGrid(f_grid, kt::GridRuns(f_grid, seeds), {.threads = cli.threads});
-    const auto c_records = kt::RunGrid(c_grid, kt::GridRuns(c_grid, seeds),
-                                       {.threads = cli.threads, .progress = &std::cerr});
+    const auto f_records = kv::RunOverSeeds(f_grid, cli, /*quiet=*/true);
+    const auto c_records = kv::RunOverSeeds(c_grid, cli);
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -107,10 +107,11 @@ struct GridOptions {
   std::function<void(std::size_t, const GridRecord&)> on_record = nullptr;
 };
 
-/// Runs `runs` (any list: GridRuns, or runs of one's own) on `options.threads` threads;
-/// record i is of runs[i]. Every variant is built once before any run, so that a bad option
-/// fails first (ConfigError). The first exception of a run or of on_record is rethrown once
-/// the runs in flight have ended.
+/// Runs `runs` (any list: GridRuns, or runs of one's own) on `options.threads` threads, the
+/// calling thread one of them; record i is of runs[i] (an unfinished one names its run only).
+/// Every variant is built once before any run, so that a bad option fails first
+/// (ConfigError). The first exception of a run or of on_record is rethrown once the runs in
+/// flight have ended.
 std::vector<GridRecord> RunGrid(const Grid& grid, const std::vector<GridRun>& runs,
                                 const GridOptions& options = {});
 
@@ -126,10 +127,12 @@ struct CellStats : OrderStatistics {
   double median_evaluations = 0, max_evaluations = 0;
   double median_wall_s = 0, total_wall_s = 0;
 };
+/// All zero for an empty cell.
 CellStats Summarize(const std::vector<const GridRecord*>& cell);
 
 /// Median over the cell of the best-so-far after `evaluations` evaluations (each run's last
-/// history record at or before that count; inf before its first).
+/// history record at or before that count; inf before its first). Throws
+/// std::invalid_argument for an empty cell.
 double MedianBestAt(const std::vector<const GridRecord*>& cell, std::int64_t evaluations);
 
 /// Mean over coordinates of the standard deviation across individuals, as a fraction of the
