@@ -9,6 +9,7 @@ add_library(kinetune_models
   src/mlp_structure.cc
   src/reference_series.cc
   src/sampled_trajectory.cc
+  src/twist_profile_trajectory.cc
   src/vector_sigmoid.cc
 )
 add_library(kinetune::models ALIAS kinetune_models)

@@ -35,7 +35,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/io/version.
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinetune/toolbox/io)
 
 kinetune_toolbox_room(config
-  SOURCES case_builder.cc case_config.cc design_config.cc study_config.cc
+  SOURCES case_builder.cc case_config.cc design_config.cc study_config.cc suite_config.cc
+    trajectory_config.cc general_design.cc
   DEPENDS kinetune::toolbox_io kinetune::models kinetune::solvers)
 
 kinetune_toolbox_room(problem
@@ -54,7 +55,8 @@ kinetune_toolbox_room(export
   DEPENDS kinetune::toolbox_design)
 
 kinetune_toolbox_room(study
-  SOURCES grid.cc grid_output.cc statistics.cc study_report.cc study_results.cc study_runner.cc
+  SOURCES grid.cc grid_output.cc machine.cc profiles.cc statistics.cc study_report.cc study_results.cc
+          study_runner.cc
   DEPENDS kinetune::toolbox_design)
 if(KINETUNE_WITH_MPI)
   target_sources(kinetune_toolbox_study PRIVATE study/src/study_mpi.cc)
@@ -62,13 +64,22 @@ if(KINETUNE_WITH_MPI)
   target_compile_definitions(kinetune_toolbox_study PUBLIC KINETUNE_WITH_MPI)
 endif()
 
+# robustness: Monte Carlo evaluation of a designed controller on a perturbed real robot
+# (`kinetune robustness`); its statistics are the study room's order statistics.
+kinetune_toolbox_room(robustness
+  SOURCES perturbation_sampler.cc robustness_evaluation.cc robustness_options.cc
+          robustness_output.cc robustness_statistics.cc
+  DEPENDS kinetune::toolbox_study)
+
 add_library(kinetune_toolbox INTERFACE)
 add_library(kinetune::toolbox ALIAS kinetune_toolbox)
 set_target_properties(kinetune_toolbox PROPERTIES EXPORT_NAME toolbox)
-target_link_libraries(kinetune_toolbox INTERFACE kinetune::toolbox_study kinetune::toolbox_export)
+target_link_libraries(kinetune_toolbox INTERFACE kinetune::toolbox_study kinetune::toolbox_export
+  kinetune::toolbox_robustness)
 set_property(GLOBAL APPEND PROPERTY KINETUNE_TOOLBOX_ROOMS kinetune_toolbox)
 
-add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc)
+add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc
+  cli/suite_command.cc cli/robustness_command.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

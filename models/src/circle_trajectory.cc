@@ -22,9 +22,13 @@ ReferenceSample CircleTrajectory::At(double t_s) const {
   const double w = params_.angular_rate_radps;
   const double phase = w * t_s;
   ReferenceSample r;
+  // The heading is the direction of motion: the tangent pi/2 ahead of the phase when the
+  // circle runs counter-clockwise (w > 0), pi/2 behind it when it runs clockwise; the speed is
+  // |R w|, never negative, and the turn rate w carries the direction.
+  const double heading = w < 0 ? phase - std::numbers::pi / 2 : std::numbers::pi / 2 + phase;
   r.pose = {params_.center_x_m + params_.radius_m * std::cos(phase),
-            params_.center_y_m + params_.radius_m * std::sin(phase), std::numbers::pi / 2 + phase};
-  r.twist = {params_.radius_m * w, w};
+            params_.center_y_m + params_.radius_m * std::sin(phase), heading};
+  r.twist = {params_.radius_m * std::abs(w), w};
   return r;
 }
 

@@ -88,8 +88,10 @@ WheelSpeeds<double> MlpDerivatives::Forward(std::span<const double> w, const Con
   const double out1 = ((acc1[0] + acc1[1]) + (acc1[2] + acc1[3])) - b2[1];
   t[kOut0] = out0;
   t[kOut1] = out1;
-  return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps, out0, out1,
-                          t + kMaskRight);
+  const Twist<double> reference{s[static_cast<int>(ControllerSignal::kReferenceSpeed)],
+                                s[static_cast<int>(ControllerSignal::kReferenceTurnRate)]};
+  return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps, reference,
+                          out0, out1, t + kMaskRight);
 }
 
 void MlpDerivatives::Reverse(std::span<const double> w, const double* t,

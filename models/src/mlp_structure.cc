@@ -15,7 +15,8 @@ constexpr MlpInput kAllInputs[] = {
     MlpInput::kReferenceTurnRate};
 constexpr Activation kAllActivations[] = {Activation::kBipolarSigmoid, Activation::kTanh,
                                           Activation::kLogistic};
-constexpr MlpOutput kAllOutputs[] = {MlpOutput::kWheelSpeeds, MlpOutput::kTwist};
+constexpr MlpOutput kAllOutputs[] = {MlpOutput::kWheelSpeeds, MlpOutput::kTwist,
+                                     MlpOutput::kFeedforwardTwist};
 
 template <typename Enum, std::size_t N>
 Enum FromString(const std::string& field, const std::string& name, const Enum (&all)[N]) {
@@ -58,6 +59,7 @@ std::string ToString(MlpOutput output) {
   switch (output) {
     case MlpOutput::kWheelSpeeds: return "wheel_speeds";
     case MlpOutput::kTwist: return "twist";
+    case MlpOutput::kFeedforwardTwist: return "feedforward_twist";
   }
   return "unknown";
 }

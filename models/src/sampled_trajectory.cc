@@ -134,4 +134,21 @@ ReferenceSample SampledTrajectory::At(double t_s) const {
   return r;
 }
 
+std::string SampleAsCsv(const Trajectory& path, double duration_s, double step_s) {
+  if (!(step_s > 0) || !(duration_s >= 0)) {
+    throw std::invalid_argument("SampleAsCsv: needs step_s > 0 and duration_s >= 0");
+  }
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "t,x,y,theta\n";
+  const auto row = [&](double t) {
+    const ReferenceSample r = path.At(t);
+    csv << t << "," << r.pose.x << "," << r.pose.y << "," << r.pose.theta << "\n";
+  };
+  int i = 0;
+  for (; i * step_s < duration_s; ++i) row(i * step_s);
+  row(duration_s);
+  return csv.str();
+}
+
 }  // namespace kinetune::models

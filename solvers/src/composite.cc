@@ -83,13 +83,23 @@ const OptionTable<MultiStartOptions>& MultiStartOptions::Table() {
     t.push_back(RealField<O>("start_scale", [](auto& o) -> auto& { return o.start_scale; },
                              Rule::OpenClosed(0, 1),
                              "sampled starts shrunk towards the box centre by this factor"));
+    t.push_back(BoolField<O>("fill_budget", [](auto& o) -> auto& { return o.fill_budget; },
+                             "restart from new points until the budget is spent"));
     return t;
   }();
   return table;
 }
 
 bool MultiStartOptions::IsValid(std::string* why) const {
-  return CheckOptionFields(*this, Table(), "MultiStartOptions", why);
+  if (!CheckOptionFields(*this, Table(), "MultiStartOptions", why)) return false;
+  if (fill_budget && stop.max_evaluations <= 0 && stop.time_limit_s <= 0.0) {
+    if (why != nullptr) {
+      *why = "MultiStartOptions::fill_budget = true; needs a budget to fill: max_evaluations > 0 "
+             "or time_limit_s > 0";
+    }
+    return false;
+  }
+  return true;
 }
 
 void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const StageFactory& stage) {
@@ -122,6 +132,58 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
   std::string best_message;
   bool stop_now = false;
   std::int64_t total_evaluations = initial;
+  // Takes run i's Summary into the composite (in run order) and applies the stop rules.
+  auto absorb = [&](int i, Summary& s) {
+    // AbsorbStage counts the stages' evaluations only; the starts' evaluations are added back
+    // by the forwarded record below.
+    context.AbsorbStage(s, "stage");
+    total_evaluations += s.evaluations;
+    if (s.termination == TerminationReason::kConverged) ++converged;
+    if (IsFailure(s.termination)) {
+      ++failed;
+      if (first_failure.empty()) {
+        first_failure = "start " + std::to_string(i) + ": " + s.message;
+        first_failure_reason = s.termination;
+      }
+    }
+    // A run that failed after finding a finite point (a local solver stalling) still counts.
+    if (!s.best_x.empty() && std::isfinite(s.best_f)) {
+      bests.push_back(s.best_x);
+      best_fs.push_back(s.best_f);
+      if (best_run < 0 || s.best_f < best_fs[best_run]) {
+        best_run = static_cast<int>(bests.size()) - 1;
+        std::ostringstream os;
+        os << "start " << i << " (f = " << s.best_f << "): " << s.message;
+        best_message = os.str();
+      }
+    }
+    IterationRecord record;
+    record.solver = s.solver;
+    record.evaluations = total_evaluations;
+    record.best_f = context.best_f();
+    record.best_x = context.best_x();
+    record.population_best_f = std::max(s.best_f, context.best_f());
+    record.elapsed_s = context.ElapsedSeconds();
+    if (context.ForwardStageIteration(record, 0) == ObserverAction::kStop) {
+      context.Stop(TerminationReason::kUserStop, "stopped by an observer");
+      stop_now = true;
+    } else if (context.best_f() <= stop.target_f) {
+      std::ostringstream os;
+      os << "best objective " << context.best_f() << " <= target_f " << stop.target_f;
+      context.Stop(TerminationReason::kTargetReached, os.str());
+      stop_now = true;
+    } else if (stop.max_evaluations > 0 && context.evaluations() >= stop.max_evaluations) {
+      std::ostringstream os;
+      os << context.evaluations() << " evaluations, budget " << stop.max_evaluations;
+      context.Stop(TerminationReason::kBudgetExhausted, os.str());
+      stop_now = true;
+    } else if (stop.time_limit_s > 0.0 && context.ElapsedSeconds() >= stop.time_limit_s) {
+      std::ostringstream os;
+      os << "time limit " << stop.time_limit_s << " s";
+      context.Stop(TerminationReason::kTimeLimit, os.str());
+      stop_now = true;
+    }
+  };
   for (int begin = 0; begin < starts && !stop_now; begin += threads) {
     const int end = std::min(starts, begin + threads);
     std::vector<Summary> runs(end - begin);
@@ -152,64 +214,63 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
     }
     // In start order, as a serial loop would.
     for (int b = 0; b < end - begin; ++b) {
-      const int i = begin + b;
       if (stop_now) {
         ++discarded;
         continue;
       }
-      Summary& s = runs[b];
-      // AbsorbStage counts the stages' evaluations only; the starts' evaluations are added back
-      // by the forwarded record below.
-      context.AbsorbStage(s, "stage");
-      total_evaluations += s.evaluations;
-      if (s.termination == TerminationReason::kConverged) ++converged;
-      if (IsFailure(s.termination)) {
-        ++failed;
-        if (first_failure.empty()) {
-          first_failure = "start " + std::to_string(i) + ": " + s.message;
-          first_failure_reason = s.termination;
-        }
-      }
-      // A run that failed after finding a finite point (a local solver stalling) still counts.
-      if (!s.best_x.empty() && std::isfinite(s.best_f)) {
-        bests.push_back(s.best_x);
-        best_fs.push_back(s.best_f);
-        if (best_run < 0 || s.best_f < best_fs[best_run]) {
-          best_run = static_cast<int>(bests.size()) - 1;
-          std::ostringstream os;
-          os << "start " << i << " (f = " << s.best_f << "): " << s.message;
-          best_message = os.str();
-        }
-      }
-      IterationRecord record;
-      record.solver = s.solver;
-      record.evaluations = total_evaluations;
-      record.best_f = context.best_f();
-      record.best_x = context.best_x();
-      record.population_best_f = std::max(s.best_f, context.best_f());
-      record.elapsed_s = context.ElapsedSeconds();
-      if (context.ForwardStageIteration(record, 0) == ObserverAction::kStop) {
-        context.Stop(TerminationReason::kUserStop, "stopped by an observer");
-        stop_now = true;
-      } else if (context.best_f() <= stop.target_f) {
-        std::ostringstream os;
-        os << "best objective " << context.best_f() << " <= target_f " << stop.target_f;
-        context.Stop(TerminationReason::kTargetReached, os.str());
-        stop_now = true;
-      } else if (stop.max_evaluations > 0 && context.evaluations() >= stop.max_evaluations) {
-        std::ostringstream os;
-        os << context.evaluations() << " evaluations, budget " << stop.max_evaluations;
-        context.Stop(TerminationReason::kBudgetExhausted, os.str());
-        stop_now = true;
-      } else if (stop.time_limit_s > 0.0 && context.ElapsedSeconds() >= stop.time_limit_s) {
-        std::ostringstream os;
-        os << "time limit " << stop.time_limit_s << " s";
-        context.Stop(TerminationReason::kTimeLimit, os.str());
-        stop_now = true;
-      }
+      absorb(begin + b, runs[b]);
     }
   }
+  // Restarts: the budget the starts left, spent from new points of the box.
+  int restarts = 0;
+  for (int i = starts; o.fill_budget && !stop_now && !context.stopped(); ++i) {
+    StageLimits own;
+    own.target_f = stop.target_f;
+    own.parallel = false;
+    own.threads = 1;
+    own.seed = MixSeed(o.seed + static_cast<std::uint64_t>(i));
+    if (stop.time_limit_s > 0.0) {
+      own.time_limit_s = stop.time_limit_s - context.ElapsedSeconds();
+      if (own.time_limit_s <= 0.0) {
+        std::ostringstream os;
+        os << "time limit " << stop.time_limit_s << " s (" << restarts << " restarts)";
+        context.Stop(TerminationReason::kTimeLimit, os.str());
+        break;
+      }
+    }
+    // A sampled point shrunk towards the centre, as the sampled starts are.
+    std::vector<double> x = context.SamplePoint();
+    const Bounds& box = context.bounds();
+    for (std::size_t m = 0; m < x.size() && o.start_scale != 1.0; ++m) {
+      const double c = 0.5 * (box.lower[m] + box.upper[m]);
+      x[m] = std::clamp(c + o.start_scale * (x[m] - c), box.lower[m], box.upper[m]);
+    }
+    double f = 0.0;
+    if (!context.Evaluate(x, &f)) {
+      context.Stop(TerminationReason::kBudgetExhausted,
+                   std::to_string(context.evaluations()) + " evaluations, budget " +
+                       std::to_string(stop.max_evaluations));
+      break;
+    }
+    ++total_evaluations;
+    if (stop.max_evaluations > 0) {
+      own.max_evaluations = stop.max_evaluations - total_evaluations;
+      if (own.max_evaluations <= 0) {
+        // The last evaluation went to the restart's point itself (it competes as a sample).
+        std::ostringstream os;
+        os << total_evaluations << " evaluations, budget " << stop.max_evaluations << " ("
+           << restarts << " restarts)";
+        context.Stop(TerminationReason::kBudgetExhausted, os.str());
+        break;
+      }
+    }
+    ++restarts;
+    std::unique_ptr<Solver> solver = stage(own);
+    Summary s = solver->Minimize(problem, Start{{x}, {f}});
+    absorb(i, s);
+  }
   context.AddCounter("starts", starts);
+  if (o.fill_budget) context.AddCounter("restarts", restarts);
   context.AddCounter("failed_runs", failed);
   context.AddCounter("converged_runs", converged);
   context.AddCounter("discarded_runs", discarded);

@@ -21,6 +21,20 @@ TerminationReason LocalTermination(LocalOutcome outcome, bool improved) {
   return TerminationReason::kProblemError;
 }
 
+bool CheckLocalRestarts(const char* struct_name, LocalRestarts restarts, const StopCriteria& stop,
+                        std::string* why) {
+  if (restarts != LocalRestarts::kFillBudget || stop.max_evaluations > 0 ||
+      stop.time_limit_s > 0.0) {
+    return true;
+  }
+  if (why != nullptr) {
+    *why = std::string(struct_name) +
+           "::restarts = fill_budget; needs a budget to fill: max_evaluations > 0 or "
+           "time_limit_s > 0";
+  }
+  return false;
+}
+
 LocalSolverRun::LocalSolverRun(SolverContext& context)
     : context_(context),
       best_f_(std::numeric_limits<double>::infinity()),

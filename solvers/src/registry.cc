@@ -15,6 +15,7 @@ namespace {
 struct Registered {
   SolverFactory factory;
   std::vector<OptionDoc> docs;
+  std::vector<std::string> budget_bound_caps;
 };
 
 std::mutex& RegistryMutex() {
@@ -41,11 +42,41 @@ std::vector<std::string> SolverNames() {
   return names;
 }
 
-bool RegisterSolver(const std::string& name, SolverFactory factory, std::vector<OptionDoc> docs) {
+bool RegisterSolver(const std::string& name, SolverFactory factory, std::vector<OptionDoc> docs,
+                    std::vector<std::string> budget_bound_caps) {
   const auto builtin = BuiltinNames();
   if (!factory || std::find(builtin.begin(), builtin.end(), name) != builtin.end()) return false;
   std::lock_guard<std::mutex> lock(RegistryMutex());
-  return Extensions().emplace(name, Registered{std::move(factory), std::move(docs)}).second;
+  return Extensions()
+      .emplace(name, Registered{std::move(factory), std::move(docs), std::move(budget_bound_caps)})
+      .second;
+}
+
+bool HasBudget(const OptionMap& options) {
+  for (const char* key : {"max_evaluations", "time_limit_s"}) {
+    auto it = options.find(key);
+    if (it == options.end()) continue;
+    const double* v = std::get_if<double>(&it->second);
+    if (v != nullptr && *v > 0) return true;
+  }
+  return false;
+}
+
+std::vector<std::string> BudgetBoundCaps(std::string_view name) {
+  if (name == "firefly" || name == "cfa" || name == "abc") return {"max_iterations"};
+  // The CFA stage's iteration cap is where the paper hands over to ABC; ABC's is the end.
+  if (name == "cfa_abc") return {"abc.max_iterations"};
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
+    return it->second.budget_bound_caps;
+  }
+  return {};
+}
+
+OptionMap LiftDefaultIterationCaps(std::string_view name, OptionMap options) {
+  if (!HasBudget(options)) return options;
+  for (const std::string& key : BudgetBoundCaps(name)) options.try_emplace(key, 0.0);
+  return options;
 }
 std::vector<std::string> PresetNames() { return {"kinetune", "paper"}; }
 
@@ -85,8 +116,9 @@ std::vector<OptionDoc> Docs(const O& defaults) {
 
 }  // namespace
 
-std::unique_ptr<Solver> MakeSolver(std::string_view name, const OptionMap& options,
+std::unique_ptr<Solver> MakeSolver(std::string_view name, const OptionMap& given,
                                    std::string* error) {
+  const OptionMap options = LiftDefaultIterationCaps(name, given);
   {
     SolverFactory factory;
     {

@@ -2,9 +2,11 @@
 # gradient-based solvers (issue 4). The Jet cross-check needs Ceres' headers; the solver tests
 # need the adapters that were built.
 set(gradient_test_sources
+  budget_binds_test.cc
   derivative_allocation_test.cc
   local_solver_conformance_test.cc
   open_loop_bound_test.cc
+  practical_objective_test.cc
   solver_composites_test.cc
   tracking_gradient_test.cc)
 if(TARGET kinetune::solvers_ceres)

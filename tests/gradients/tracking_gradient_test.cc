@@ -82,6 +82,11 @@ std::vector<Variant> Variants() {
   c.controller.mlp.inputs.push_back(MlpInput::kReferenceTurnRate);
   c.controller.mlp.hidden_size = 9;
   v.push_back({"lemniscate/lead0_feedforward_h9", c});
+  // The network corrects the reference's twist: only the forward pass reads v_ref, w_ref.
+  c = Case("paper-lemniscate", "exact_zoh");
+  c.controller.mlp.output = MlpOutput::kFeedforwardTwist;
+  c.controller.mlp.wheel_speed_limit_mps = 0.5;
+  v.push_back({"lemniscate/feedforward_twist_saturation", c});
   c = Case("paper-circle", "euler");
   c.initial_pose.theta += 4.0;  // heading error -4 rad at k = 0: the wrap is active
   v.push_back({"circle/wrapped_heading", c});
@@ -102,6 +107,11 @@ std::vector<Variant> Variants() {
   c.controller.linear.output = MlpOutput::kTwist;
   c.controller.linear.wheel_speed_limit_mps = 0.3;
   v.push_back({"linear/lemniscate/exact_zoh_twist_feedforward_saturation", c});
+  c = Case("paper-circle", "euler");
+  c.controller.type = "linear";
+  c.controller.linear.output = MlpOutput::kFeedforwardTwist;
+  c.controller.linear.wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
+  v.push_back({"linear/circle/feedforward_twist_saturation", c});
   return v;
 }
 

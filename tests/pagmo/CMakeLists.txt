@@ -8,6 +8,7 @@ endif()
 kinetune_add_test_binary(pagmo_test
   pagmo_conformance_test.cc
   pagmo_solvers_test.cc
+  pagmo_budget_test.cc
   pagmo_cli_test.cc)
 target_include_directories(pagmo_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/tests/solvers)

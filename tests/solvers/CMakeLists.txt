@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(kinetune_solvers_tests
   abc_test.cc
   benchmarks_test.cc
+  budget_test.cc
   cfa_abc_test.cc
   conformance_test.cc
   evaluation_test.cc

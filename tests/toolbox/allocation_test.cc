@@ -3,6 +3,7 @@
 // test binary (the count is only read here).
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 
@@ -43,6 +44,25 @@ TEST(HotPath, EvaluateAllocatesNothing) {
   const long before = Allocations();
   problem.Evaluate(gains);
   EXPECT_EQ(Allocations() - before, 0) << "kanayama";
+}
+
+TEST(HotPath, PerturbedRolloutAllocatesNothing) {  // kinetune robustness's runs
+  const CaseConfig config = PresetCase("paper-circle");
+  const auto loop = BuildClosedLoop<double>(config);
+  const auto w = testing::TestVector();
+  std::vector<double> pose(3 * config.timing.horizon, 0.001);
+  std::vector<double> wheels(2 * config.timing.horizon, -0.002);
+  models::LoopPerturbation perturbation;
+  perturbation.wheel_speed_gain = {1.02, 0.97};
+  perturbation.pose_noise = pose;
+  perturbation.wheel_speed_noise = wheels;
+  double sum = 0;
+  const auto add = [&sum](const models::StepRecord<double>& s) { sum += s.error.x; };
+  loop->Run(std::span<const double>(w), perturbation, add);
+  const long before = Allocations();
+  loop->Run(std::span<const double>(w), perturbation, add);
+  EXPECT_EQ(Allocations() - before, 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 TEST(HotPath, CounterSeesAllocations) {  // the oracle itself works

@@ -28,6 +28,7 @@ std::string ErrorOf(const std::string& text) {
 
 TEST(DesignConfig, PresetsAreThePapersCases) {
   for (const std::string& name : DesignPresetNames()) {
+    if (name == "general") continue;  // below
     const DesignConfig d = PresetDesign(name);
     EXPECT_EQ(d.name, name);
     EXPECT_EQ(d.solver, "cfa_abc");
@@ -40,6 +41,29 @@ TEST(DesignConfig, PresetsAreThePapersCases) {
               kinetune ? "kinetune" : "paper");
   }
   EXPECT_THROW(PresetDesign("paper-square"), ConfigError);
+}
+
+TEST(DesignConfig, TheGeneralDesignTrainsOnASuiteAndValidatesOnAnother) {
+  const DesignConfig d = PresetDesign("general");
+  EXPECT_EQ(d.name, "general");
+  ASSERT_TRUE(d.suite.has_value());
+  ASSERT_TRUE(d.validation_suite.has_value());
+  EXPECT_NE(d.suite->seed, d.validation_suite->seed);
+  EXPECT_EQ(d.cases.size(), 32u);
+  EXPECT_EQ(d.validation_cases.size(), 20u);
+  // One structure, limits and objective for every training and validation case.
+  const CaseConfig& first = d.cases.front().config;
+  EXPECT_EQ(first.controller.mlp.output, models::ControllerOutput::kFeedforwardTwist);
+  EXPECT_EQ(first.actuators.max_wheel_speed_mps, 0.5);
+  EXPECT_GT(first.objective_terms.wheel_rate_weight, 0.0);
+  for (const auto& c : d.validation_cases) {
+    EXPECT_EQ(c.controller.mlp.NumParameters(), first.controller.mlp.NumParameters());
+    EXPECT_EQ(c.actuators.max_wheel_speed_mps, first.actuators.max_wheel_speed_mps);
+  }
+  // Its JSON (what show-design prints and controller.json records) reads back to it.
+  const DesignConfig again = ParseDesignConfig(d.ToJson(), "general.json");
+  ASSERT_EQ(again.cases.size(), d.cases.size());
+  EXPECT_EQ(again.cases.back().config.ToJson(), d.cases.back().config.ToJson());
 }
 
 TEST(DesignConfig, ShippedExamplesLoad) {
@@ -140,7 +164,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "paper-lemniscate) or the path of a readable case file"},
         BadField{R"({"case": {"extends": "paper-circle", "dt_s": -1}})",
                  "d.json (case): dt_s = -1; must be a finite number > 0"},
-        BadField{R"({"case": "paper-circle", "cases": []})", "either \"case\" or \"cases\""},
+        BadField{R"({"case": "paper-circle", "cases": []})",
+                 "one of \"case\", \"cases\" or \"suite\", not several"},
         BadField{R"({"cases": []})", "cases = []; must be a non-empty list"},
         BadField{R"({"cases": [{"case": "paper-circle", "weight": 0}]})",
                  "cases[0].weight = 0; must be a finite number > 0"},

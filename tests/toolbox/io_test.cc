@@ -129,10 +129,10 @@ TEST(TimeSeriesCsv, NonFiniteValuesHaveOneSpelling) {
   std::getline(in, last);
   EXPECT_EQ(first.substr(0, first.find(",0,0,0,0")), "0,0,0.10000000000000001,nan,nan");
   EXPECT_NE(first.find(",inf,-inf,"), std::string::npos) << first;
-  EXPECT_EQ(last, "1,0.5,nan,0,0,,,,,,,,,,,,,,,,,");
-  // Every line has the header's 22 columns.
+  EXPECT_EQ(last, "1,0.5,nan,0,0,,,,,,,,,,,,,,,,,,,");
+  // Every line has the header's 24 columns.
   for (const std::string& line : {header, first, last}) {
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 21) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 23) << line;
   }
 }
 

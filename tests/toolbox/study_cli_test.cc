@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -105,10 +106,24 @@ TEST_F(StudyCli, MpiRanksGiveTheThreadResults) {
   const std::string mpirun =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe ";
   const int status = std::system((mpirun + KINETUNE_CLI + " study " + StudyFile() +
-                                  " --no-report --quiet --output " + Path("mpi") + " >/dev/null 2>&1")
+                                  " --jobs 1 --no-report --quiet --output " + Path("mpi") +
+                                  " >/dev/null 2>" + Path("mpi.log"))
                                      .c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   EXPECT_EQ(Comparable(Path("mpi/results.jsonl")), Comparable(Path("threads/results.jsonl")));
+  // Rank 0 runs designs too: both ranks ran some of the 12 runs ("runs by MPI rank: 0: a 1: b").
+  std::ifstream log(Path("mpi.log"));
+  std::string line, by_rank;
+  while (std::getline(log, line)) {
+    if (line.find("runs by MPI rank:") != std::string::npos) by_rank = line;
+  }
+  int rank0 = -1, rank1 = -1;
+  ASSERT_EQ(std::sscanf(by_rank.c_str(), "kinetune: runs by MPI rank: 0: %d 1: %d", &rank0, &rank1),
+            2)
+      << by_rank;
+  EXPECT_GT(rank0, 0);
+  EXPECT_GT(rank1, 0);
+  EXPECT_EQ(rank0 + rank1, 12);
 }
 #else
 TEST_F(StudyCli, MpiRanksGiveTheThreadResults) { GTEST_SKIP() << "built without MPI"; }

@@ -12,6 +12,9 @@
 //   kinetune export CONTROLLER.json --language c|cpp [--precision double|float] --output DIR
 //                   [--case CASE] [--force]
 //                                                   the controller as self-contained C or C++
+//   kinetune robustness CONTROLLER.json [--suite SUITE] [--samples N] [--seed S] [--jobs T]
+//                       [--output DIR] [--force] [perturbation sizes]
+//                                                   Monte Carlo robustness of a controller
 // Every error is one line on stderr naming the input and what is allowed; exit status 2 for
 // bad input, 1 for a failure while running, 130 for a design interrupted by SIGINT/SIGTERM
 // (its best-so-far controller is written all the same).
@@ -40,6 +43,8 @@
 #include "kinetune/solvers/pagmo_solvers.h"
 #endif
 #include "study_commands.h"
+#include "suite_command.h"
+#include "robustness_command.h"
 #include "kinetune/toolbox/io/atomic_file.h"
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
@@ -118,7 +123,8 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
   const LoadedRollout r = Load(args);
   std::vector<toolbox::TrackingCase> tracking;
   for (std::size_t i = 0; i < r.cases.size(); ++i) {
-    tracking.push_back({r.cases[i].config.name, r.loops[i], r.cases[i].weight});
+    tracking.push_back({r.cases[i].config.name, r.loops[i], r.cases[i].weight,
+                        r.cases[i].config.objective_terms});
   }
   toolbox::TrackingProblem problem(std::move(tracking));
   std::string case_names;
@@ -128,16 +134,27 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
                       " offers no gradient in this build");
   }
   // The objective exactly as a solver sees it (weighted mean over the cases; +infinity, null
-  // here, whenever a rollout diverged): what a design recorded as its J.
+  // here, whenever a rollout diverged): what a design recorded as its objective. J is the
+  // tracking error of eq. 38 alone (their weighted mean), what a design recorded as its J;
+  // the two are the same number when no case adds objective terms.
   std::vector<double> g;
-  double J = 0;
+  double objective = 0;
   if (gradient) {
     g.assign(r.weights.size(), 0.0);
-    J = problem.EvaluateWithGradient(r.weights, g);
+    objective = problem.EvaluateWithGradient(r.weights, g);
   } else {
-    J = problem.Evaluate(r.weights);
+    objective = problem.Evaluate(r.weights);
   }
-  const bool finite = std::isfinite(J);
+  std::vector<toolbox::TrackingMetrics> metrics;
+  double J = 0, total_weight = 0;  // Evaluate's sum and order: the same bits
+  for (std::size_t i = 0; i < r.cases.size(); ++i) {
+    metrics.push_back(toolbox::ComputeMetrics(*r.loops[i], r.weights,
+                                              r.cases[i].config.objective_terms));
+    J += r.cases[i].weight * metrics.back().J;
+    total_weight += r.cases[i].weight;
+  }
+  J /= total_weight;
+  const bool finite = std::isfinite(objective) && std::isfinite(J);
   nlohmann::json out;
   out["kinetune_version"] = kinetune::kVersion;
   out["case"] = case_names;
@@ -145,12 +162,13 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
   out["controller"] = r.cases.front().config.controller.type;
   out["weights_file"] = args.weights_file;
   out["J"] = finite ? nlohmann::json(J) : nlohmann::json(nullptr);
+  out["objective"] = finite ? nlohmann::json(objective) : nlohmann::json(nullptr);
   out["finite"] = finite;
   if (r.cases.size() == 1) {
-    const toolbox::TrackingMetrics m = toolbox::ComputeMetrics(*r.loops.front(), r.weights);
-    nlohmann::json metrics = toolbox::MetricsJson(m);
-    metrics.erase("J");
-    out.update(metrics);
+    nlohmann::json case_metrics = toolbox::MetricsJson(metrics.front());
+    case_metrics.erase("J");
+    case_metrics.erase("objective");
+    out.update(case_metrics);
     out["config"] = r.cases.front().config.ToJson();
   } else {
     out["cases"] = nlohmann::json::array();
@@ -158,7 +176,7 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
       out["cases"].push_back(
           {{"name", r.cases[i].config.name},
            {"weight", r.cases[i].weight},
-           {"metrics", toolbox::MetricsJson(toolbox::ComputeMetrics(*r.loops[i], r.weights))},
+           {"metrics", toolbox::MetricsJson(metrics[i])},
            {"config", r.cases[i].config.ToJson()}});
     }
   }
@@ -293,6 +311,14 @@ int main(int argc, char** argv) {
   auto* show = app.add_subcommand("show-case", "print a case as editable JSON");
   show->add_option("case", shown_case, "preset name or case file")->required();
 
+  kinetune::cli::ShowSuiteArgs suite_args;
+  auto* show_suite = app.add_subcommand(
+      "show-suite", "print a training suite's generated cases as plain case JSON");
+  show_suite->add_option("suite", suite_args.suite, "suite file, or design file with a suite")
+      ->required();
+  show_suite->add_option("--paths", suite_args.paths_dir,
+                         "also write each case's path as DIR/<case>.csv with DIR/<case>.json");
+
   auto* designs = app.add_subcommand("designs", "list the built-in designs");
   std::string shown_design;
   auto* show_design = app.add_subcommand("show-design", "print a design config as JSON");
@@ -356,6 +382,8 @@ int main(int argc, char** argv) {
   auto* study = kinetune::cli::AddStudyCommand(app, study_args);
   kinetune::cli::ReportArgs report_args;
   auto* report = kinetune::cli::AddReportCommand(app, report_args);
+  kinetune::cli::RobustnessArgs robustness_args;
+  auto* robustness = kinetune::cli::AddRobustnessCommand(app, robustness_args);
 
   try {
     app.parse(argc, argv);
@@ -374,6 +402,7 @@ int main(int argc, char** argv) {
       std::cout << toolbox::LoadCaseConfig(shown_case).ToJson().dump(2) << "\n";
       return 0;
     }
+    if (*show_suite) return kinetune::cli::RunShowSuiteCommand(suite_args);
     if (*designs) {
       for (const auto& name : toolbox::DesignPresetNames()) std::cout << name << "\n";
       return 0;
@@ -388,6 +417,7 @@ int main(int argc, char** argv) {
     if (*export_command) return Export(export_args);
     if (*study) return kinetune::cli::RunStudyCommand(study_args, &argc, &argv);
     if (*report) return kinetune::cli::RunReportCommand(report_args);
+    if (*robustness) return kinetune::cli::RunRobustnessCommand(robustness_args);
   } catch (const ConfigError& e) {
     std::cerr << "kinetune: error: " << e.what() << "\n";
     return 2;

@@ -22,7 +22,8 @@ CLI::App* AddStudyCommand(CLI::App& app, StudyArgs& args) {
   cmd->add_option("study", args.study_file, "study file (JSON)")->required();
   cmd->add_option("--output,-o", args.output,
                   "folder for results.jsonl and report/ (default: out/<study name>)");
-  cmd->add_option("--jobs,-j", args.jobs, "runs in parallel (default: all cores)")
+  cmd->add_option("--jobs,-j", args.jobs,
+                  "runs in parallel (default: all cores); under mpirun, per rank")
       ->check(CLI::Range(0, 1024));
   cmd->add_flag("--force", args.force,
                 "start the results anew when they belong to another (or an edited) study");
@@ -76,6 +77,13 @@ int RunStudyCommand(const StudyArgs& args, int* argc, char*** argv) {
   }
   std::cerr << "kinetune: study " << study.name << ": " << count.done << " runs now, "
             << count.skipped << " already done; results in " << results_path << "\n";
+  if (!count.runs_by_rank.empty()) {
+    std::cerr << "kinetune: runs by MPI rank:";
+    for (std::size_t r = 0; r < count.runs_by_rank.size(); ++r) {
+      std::cerr << " " << r << ": " << count.runs_by_rank[r];
+    }
+    std::cerr << "\n";
+  }
   if (!args.no_report) {
     const std::string report =
         toolbox::WriteStudyReport(results_path, (folder / "report").string(), study.targets);

@@ -27,7 +27,7 @@ if(BUILD_TESTING)
            COMMAND gradient_comparison --seeds 1 --threads 2 --max-iterations 3 --multi-starts 2
                    --bound-starts 1 --no-plot --out-dir ${bound_smoke_dir})
   add_test(NAME validation.generalisation_smoke
-           COMMAND generalisation --seeds 1 --threads 2 --evaluations 300 --ceres-iterations 3
+           COMMAND generalisation --seeds 1 --paths 2 --budget 300 --kanayama-budget 100
                    --out-dir ${bound_smoke_dir})
   set_tests_properties(validation.gradient_comparison_smoke validation.generalisation_smoke
                        PROPERTIES LABELS validation)

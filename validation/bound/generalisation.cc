@@ -1,27 +1,44 @@
-// generalisation: does a controller designed on a set of cases (the paper's two paths, each
-// from three initial poses: the weighted multi-case TrackingProblem) track paths and poses that
-// no design saw better than one designed on the paper's circle alone? Both are designed by the
-// same solver with the same budget and seeds; both are then evaluated (J, eq. 38) on unseen
-// cases: the s-curve CSV path, a wider circle, a larger and slower lemniscate, and the paper's
-// paths from other initial poses.
+// generalisation: does the toolbox's recommended design, `kinetune design general`, track
+// paths it never saw better than Kanayama's law tuned on each of those paths itself?
 //
-//   build/validation/bound/generalisation [--seeds 5] [--threads 2] [--evaluations 23000]
-//       [--ceres-iterations 300] [--out-dir validation/results]
+// The held-out paths are a suite drawn here from a seed of its own (never a seed of the
+// design's training or validation suites), over the ranges of issue 14's bar: speeds
+// 0.03-0.2 m/s, turning either way, turn rates up to the tips of the paper's figure-eight
+// (0.95 rad/s) and curvatures up to theirs (14.2 1/m), starts up to 0.5 m and 1 rad off the
+// path, horizons 60-90 s. Each path is written as a CSV file (t,x,y,theta every 0.1 s) and
+// tracked as a `csv` case, on the paper's Euler model at dt = 0.5 s with the design's own
+// controller structure, robot limits and objective options. On every path:
+//   - `design general` with seeds 1..S (J of each; the bar compares their median);
+//   - Kanayama's law with gains tuned on that path alone (CFA-ABC then Ceres, on the same
+//     objective, the same robot limits);
+//   - Kanayama's law tuned once on the general design's training suite;
+//   - the paper's network (the paper-circle CFA-ABC design, seed 1) with its own structure;
+//   - the path's open-loop bound (the best wheel speeds found for that path alone).
+// And, on the paper circle, the general controller's wheel speeds and wheel-speed rate RMS
+// beside the paper-preset design's.
 //
-// Writes generalisation.md and generalisation.csv (every design on every case).
+//   build/validation/bound/generalisation [--seeds 3] [--paths 24] [--path-seed 20261216]
+//       [--budget N] [--kanayama-budget 3000] [--out-dir validation/results]
+//
+// Writes generalisation.md and generalisation.csv (every controller on every path).
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <numbers>
 #include <sstream>
 
-#include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/models/sampled_trajectory.h"
 #include "kinetune/toolbox/config/case_builder.h"
-#include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/toolbox/config/design_config.h"
+#include "kinetune/toolbox/design/design.h"
+#include "kinetune/toolbox/io/atomic_file.h"
+#include "kinetune/toolbox/io/plots.h"
+#include "kinetune/toolbox/io/version.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/study/grid_output.h"
 #include "kinetune/toolbox/study/statistics.h"
 #include "program.h"
@@ -31,168 +48,266 @@ namespace kt = kinetune::toolbox;
 
 namespace {
 
-kt::CaseConfig WithPose(kt::CaseConfig c, const std::string& name, double dx, double dy,
-                        double dtheta) {
-  c.name = name;
-  c.initial_pose.x += dx;
-  c.initial_pose.y += dy;
-  c.initial_pose.theta += dtheta;
-  return c;
+kt::TrackingMetrics MetricsOf(const kt::CaseConfig& c, const std::vector<double>& x) {
+  return kt::ComputeMetrics(*kt::BuildClosedLoop<double>(c), x, c.objective_terms);
 }
 
-// The training set: each paper path from its own pose and two others.
-std::vector<kt::CaseConfig> TrainingSet() {
-  std::vector<kt::CaseConfig> set;
-  for (const std::string preset : {"paper-circle", "paper-lemniscate"}) {
-    const kt::CaseConfig base = kt::PresetCase(preset);
-    set.push_back(base);
-    set.push_back(WithPose(base, preset + " pose +", 0.2, -0.2, 0.4));
-    set.push_back(WithPose(base, preset + " pose -", -0.2, 0.2, -0.4));
-  }
-  return set;
-}
-
-// Cases no design saw. The s-curve is the CSV path of examples/cases (0.1 m/s, like the
-// paper's paths), here with the paper's network, the Euler integrator and dt = 0.5 s.
-std::vector<kt::CaseConfig> UnseenCases(const std::string& s_curve_csv) {
+// The bar's paths, as CSV cases in `folder`, with `base`'s structure, limits and objective.
+std::vector<kt::CaseConfig> HeldOutPaths(const kt::CaseConfig& base, std::uint64_t seed,
+                                         int count, const std::string& folder) {
+  kt::SuiteConfig s;
+  s.name = "held-out";
+  s.seed = seed;
+  const int per = std::max(1, count / 6);
+  s.counts = {{"circle", per}, {"figure_eight", per}, {"weave", per}, {"lane_change", per},
+              {"curve", std::max(1, count - 5 * per - (count >= 6 ? 1 : 0))}};
+  if (count >= 6) s.counts["straight"] = 1;
+  s.speed_mps = {0.03, 0.2};
+  s.max_turn_rate_radps = 0.95;
+  s.max_curvature_1pm = 14.2;
+  s.horizon_s = {60.0, 90.0};
+  s.position_offset_m = 0.5;
+  s.heading_offset_rad = 1.0;
+  s.base = base;
+  std::filesystem::create_directories(folder);
   std::vector<kt::CaseConfig> cases;
-  const kt::CaseConfig circle = kt::PresetCase("paper-circle");
-  const kt::CaseConfig lemniscate = kt::PresetCase("paper-lemniscate");
-  cases.push_back(WithPose(circle, "circle, pose (-0.3, +0.2, +0.8)", -0.3, 0.2, 0.8));
-  cases.push_back(WithPose(circle, "circle, pose (+0.3, -0.3, -0.6)", 0.3, -0.3, -0.6));
-  cases.push_back(WithPose(lemniscate, "lemniscate, pose (+0.3, +0.2, -0.7)", 0.3, 0.2, -0.7));
-  kt::CaseConfig wide = circle;
-  wide.name = "circle r = 1.5 m, 0.08 rad/s";
-  wide.trajectory.circle.radius_m = 1.5;
-  wide.trajectory.circle.angular_rate_radps = 0.08;
-  wide.initial_pose = {1.6, -0.5, std::numbers::pi / 2};
-  cases.push_back(wide);
-  kt::CaseConfig big = lemniscate;
-  big.name = "lemniscate 1.0 x 1.3 m, period 60 s";
-  big.trajectory.lemniscate.amplitude_x_m = 1.0;
-  big.trajectory.lemniscate.amplitude_y_m = 1.3;
-  big.trajectory.lemniscate.center_x_m = 1.0;
-  big.trajectory.lemniscate.period_s = 60.0;
-  big.timing.horizon = 110;
-  big.initial_pose = {0.95, -0.02, std::numbers::pi / 2};
-  cases.push_back(big);
-  kt::CaseConfig s = circle;
-  s.name = "s-curve (CSV)";
-  s.trajectory.type = "csv";
-  s.trajectory.csv_file = s_curve_csv;
-  s.timing.horizon = 110;
-  s.initial_pose = {-0.1, 0.1, 0.0};
-  cases.push_back(s);
+  for (kt::CaseConfig c : kt::GenerateSuite(s)) {
+    const double duration_s = (c.timing.horizon + c.timing.reference_lead + 1) * c.timing.dt_s;
+    const std::string csv = folder + "/" + c.name + ".csv";
+    kt::WriteFileAtomically(csv, kinetune::models::SampleAsCsv(*kt::MakeTrajectory(c.trajectory),
+                                                                duration_s, 0.1));
+    c.trajectory = kt::TrajectoryConfig{};
+    c.trajectory.type = "csv";
+    c.trajectory.csv_file = csv;
+    cases.push_back(std::move(c));
+  }
   return cases;
 }
 
-std::shared_ptr<const kt::TrackingProblem> ProblemOf(const std::vector<kt::CaseConfig>& configs) {
-  std::vector<kt::TrackingCase> cases;
-  for (const kt::CaseConfig& c : configs) {
-    cases.push_back({c.name, kt::BuildClosedLoop<double>(c), 1.0});
+// budget 0: the design's own.
+kt::DesignResult Design(kt::DesignConfig d, std::uint64_t seed, std::int64_t budget) {
+  d.seed = seed;
+  if (budget > 0) d.max_evaluations = budget;
+  kt::DesignRunOptions options;
+  options.open_loop_bound = false;
+  return kt::RunDesign(d, options);
+}
+
+// Kanayama's law on `c`'s path, limits and objective, gains tuned on `cases`.
+kt::DesignConfig KanayamaDesign(std::vector<kt::CaseConfig> cases, std::int64_t budget) {
+  kt::DesignConfig d;
+  d.name = "kanayama";
+  for (kt::CaseConfig& c : cases) {
+    c.controller = kt::ControllerConfig{};
+    c.controller.type = "kanayama";
+    c.controller.gain_bound = 20.0;
+    d.cases.push_back({std::move(c), 1.0});
   }
-  return std::make_shared<kt::TrackingProblem>(std::move(cases));
+  d.solver = "cfa_abc_then_ceres";
+  d.solver_options = {{"preset", std::string("kinetune")}};
+  d.max_evaluations = budget;
+  return d;
+}
+
+std::string Range(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return kv::Fmt(v.front(), 3) + ".." + kv::Fmt(v.back(), 3);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"A controller designed on a set of cases against one designed on the circle"};
-  int num_seeds = 5;
-  int threads = 2;
-  double evaluations = 23000;
-  double ceres_iterations = 300;
+  CLI::App app{"kinetune design general on held-out paths, against Kanayama tuned per path"};
+  int num_seeds = 3;
+  int num_paths = 24;
+  std::uint64_t path_seed = 20261216;
+  std::int64_t budget = 0;
+  std::int64_t kanayama_budget = 3000;
   std::string out_dir = kv::DefaultResultsDir();
-  std::string s_curve = std::string(KINETUNE_SOURCE_DIR) + "/examples/cases/s-curve.csv";
-  app.add_option("--seeds", num_seeds, "seeds 1..N per design")->capture_default_str();
-  app.add_option("--threads", threads, "worker threads (designs in parallel)")->capture_default_str();
-  app.add_option("--evaluations", evaluations, "CFA-ABC evaluations of each design")
+  app.add_option("--seeds", num_seeds, "design general with seeds 1..N")->capture_default_str();
+  app.add_option("--paths", num_paths, "held-out paths (>= 6: every family)")
       ->capture_default_str();
-  app.add_option("--ceres-iterations", ceres_iterations, "Ceres iterations after CFA-ABC")
+  app.add_option("--path-seed", path_seed, "seed of the held-out paths")->capture_default_str();
+  app.add_option("--budget", budget, "override the general design's budget (0: its own)")
       ->capture_default_str();
-  app.add_option("--s-curve", s_curve, "the s-curve CSV path")->capture_default_str();
+  app.add_option("--kanayama-budget", kanayama_budget, "evaluations of each Kanayama tuning")
+      ->capture_default_str();
   app.add_option("--out-dir", out_dir, "where generalisation.md and .csv are written")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  if (num_seeds < 1 || threads < 1 || evaluations < 1 || ceres_iterations < 1) {
-    std::cerr << "generalisation: --seeds, --threads, --evaluations and --ceres-iterations must "
-                 "be >= 1\n";
+  if (num_seeds < 1 || num_paths < 1 || budget < 0 || kanayama_budget < 1) {
+    std::cerr << "generalisation: --seeds, --paths and --kanayama-budget must be >= 1, --budget "
+                 ">= 0\n";
     return 2;
   }
 
   const auto t0 = std::chrono::steady_clock::now();
   try {
     const kt::ResultsFolder out(out_dir, &std::cerr);
-    const std::vector<kt::CaseConfig> training = TrainingSet();
-    const std::vector<kt::CaseConfig> unseen = UnseenCases(s_curve);
-    const kt::Grid grid = {
-        {{"cfa_abc_then_ceres", "cfa_abc_then_ceres",
-          {{"preset", std::string("kinetune")},
-           {"cfa_abc.max_evaluations", evaluations},
-           {"ceres.max_iterations", ceres_iterations}},
-          "CFA-ABC kinetune, then Ceres from its best"}},
-        {{"circle alone", ProblemOf({kt::PresetCase("paper-circle")})},
-         {"set of 6 cases", ProblemOf(training)}}};
-    const auto& [variants, designs] = grid;
-    const auto seeds = kt::SeedRange(num_seeds);
-    const auto records =
-        kt::RunGrid(grid, kt::GridRuns(grid, seeds), {.threads = threads, .progress = &std::cerr});
+    const kt::DesignConfig general = kt::PresetDesign("general");
+    const kt::CaseConfig& base = general.suite->base;
+    const std::string paths_dir =
+        (std::filesystem::temp_directory_path() /
+         ("kinetune-held-out-" + std::to_string(path_seed))).string();
+    const std::vector<kt::CaseConfig> paths = HeldOutPaths(base, path_seed, num_paths, paths_dir);
 
-    // Every design on every case, training and unseen.
-    std::vector<std::pair<kt::CaseConfig, bool>> all;
-    for (const auto& c : training) all.push_back({c, true});
-    for (const auto& c : unseen) all.push_back({c, false});
-    std::ostringstream csv;
-    csv << "design,seed,case,seen_by_set,J\n";
-    kv::Table t({"case", "seen by", "circle alone: median J", "best..worst",
-                 "set: median J", "best..worst", "set / circle (medians)"});
-    int set_wins_unseen = 0;
-    for (const auto& [config, in_set] : all) {
-      const kt::TrackingProblem problem(config);
-      std::vector<double> j[2];
-      for (int d = 0; d < 2; ++d) {
-        for (const kt::GridRecord* r : kt::Cell(records, 0, d)) {
-          const double J = r->ok ? problem.Evaluate(r->best_x) : INFINITY;
-          j[d].push_back(J);
-          char line[256];
-          std::snprintf(line, sizeof(line), "%s,%llu,%s,%d,%.17g\n", designs[d].name.c_str(),
-                        static_cast<unsigned long long>(r->seed), config.name.c_str(),
-                        in_set ? 1 : 0, J);
-          csv << line;
-        }
+    // The general designs, their training and validation J.
+    std::vector<kt::DesignResult> designs;
+    kv::Table seeds_table({"seed", "training J (mean of " + std::to_string(general.cases.size()) +
+                                       ")",
+                           "validation J (mean of " +
+                               std::to_string(general.validation_cases.size()) + ")",
+                           "evaluations", "wall time (s)"});
+    for (int seed = 1; seed <= num_seeds; ++seed) {
+      std::cerr << "generalisation: design general, seed " << seed << "\n";
+      designs.push_back(Design(general, seed, budget));
+      const kt::DesignResult& r = designs.back();
+      double validation = 0;
+      for (const auto& c : general.validation_cases) {
+        validation += MetricsOf(c, r.summary.best_x).J / general.validation_cases.size();
       }
-      const double m0 = kt::Median(j[0]);
-      const double m1 = kt::Median(j[1]);
-      if (!in_set && m1 < m0) ++set_wins_unseen;
-      auto range = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return kv::Fmt(v.front(), 4) + ".." + kv::Fmt(v.back(), 4);
-      };
-      const std::string seen = config.name == "paper-circle" ? "both" : (in_set ? "set" : "neither");
-      t.AddRow({config.name, seen, kv::Fmt(m0, 4), range(j[0]), kv::Fmt(m1, 4), range(j[1]),
-                kv::Fmt(m1 / m0, 3)});
+      seeds_table.AddRow({std::to_string(seed), kv::Fmt(r.J, 4), kv::Fmt(validation, 4),
+                          std::to_string(r.summary.evaluations),
+                          kv::Fmt(r.summary.wall_time_s, 3)});
+    }
+
+    std::cerr << "generalisation: Kanayama on the training suite, the paper's network\n";
+    std::vector<kt::CaseConfig> training;
+    for (const auto& c : general.cases) training.push_back(c.config);
+    const kt::DesignResult kanayama_suite =
+        Design(KanayamaDesign(training, 4 * kanayama_budget), 1, 0);
+    const kt::DesignResult paper = Design(kt::PresetDesign("paper-circle-cfa-abc"), 1, 0);
+
+    std::ostringstream csv;
+    csv << "path,controller,seed,J,objective,max_wheel_speed,wheel_rate_rms\n";
+    const auto record = [&csv](const std::string& path, const std::string& controller, int seed,
+                               const kt::TrackingMetrics& m) {
+      char line[512];
+      std::snprintf(line, sizeof line, "%s,%s,%d,%.17g,%.17g,%.17g,%.17g\n", path.c_str(),
+                    controller.c_str(), seed, m.J, m.objective, m.max_wheel_speed,
+                    m.wheel_rate_rms);
+      csv << line;
+    };
+    kv::Table table({"held-out path", "general: median J", "seeds", "Kanayama tuned on the path",
+                     "general / Kanayama", "Kanayama tuned on the suite", "paper network",
+                     "open-loop bound"});
+    int wins = 0;
+    std::vector<double> ratios;
+    std::ostringstream dat;  // the figure's data: path, general (median), Kanayama, bound
+    dat << "# path general_median_J kanayama_per_path_J open_loop_bound\n";
+    for (const kt::CaseConfig& path : paths) {
+      std::cerr << "generalisation: " << path.name << "\n";
+      std::vector<double> j;
+      for (std::size_t s = 0; s < designs.size(); ++s) {
+        const kt::TrackingMetrics m = MetricsOf(path, designs[s].summary.best_x);
+        j.push_back(m.J);
+        record(path.name, "general", static_cast<int>(s + 1), m);
+      }
+      kt::DesignConfig tuned = KanayamaDesign({path}, kanayama_budget);
+      kt::DesignRunOptions with_bound;
+      const kt::DesignResult k = [&] {
+        tuned.seed = 1;
+        return kt::RunDesign(tuned, with_bound);
+      }();
+      const kt::CaseConfig kanayama_case = tuned.cases.front().config;
+      const kt::TrackingMetrics mk = MetricsOf(kanayama_case, k.summary.best_x);
+      record(path.name, "kanayama-per-path", 1, mk);
+      const kt::TrackingMetrics ms = MetricsOf(kanayama_case, kanayama_suite.summary.best_x);
+      record(path.name, "kanayama-suite", 1, ms);
+      kt::CaseConfig paper_case = path;
+      paper_case.controller = kt::PresetCase("paper-circle").controller;
+      const kt::TrackingMetrics mp = MetricsOf(paper_case, paper.summary.best_x);
+      record(path.name, "paper-network", 1, mp);
+      const double median = kt::Median(j);
+      wins += median < mk.J;
+      ratios.push_back(median / mk.J);
+      const std::optional<double> bound = k.cases.front().open_loop_bound;
+      dat << path.name << " " << kv::Format(median, "%.17g") << " " << kv::Format(mk.J, "%.17g")
+          << " " << (bound ? kv::Format(*bound, "%.17g") : "nan") << "\n";
+      table.AddRow({path.name, kv::Fmt(median, 4), Range(j), kv::Fmt(mk.J, 4),
+                    kv::Fmt(median / mk.J, 3), kv::Fmt(ms.J, 4), kv::Fmt(mp.J, 4),
+                    bound ? kv::Fmt(*bound, 4) : "-"});
+    }
+
+    // The paper circle under the general design's structure and limits.
+    kt::CaseConfig circle = base;
+    const kt::CaseConfig paper_circle = kt::PresetCase("paper-circle");
+    circle.name = "paper-circle";
+    circle.trajectory = paper_circle.trajectory;
+    circle.timing = paper_circle.timing;
+    circle.initial_pose = paper_circle.initial_pose;
+    kv::Table circle_table({"controller", "J", "max wheel speed (m/s)",
+                            "wheel-speed rate RMS (m/s)"});
+    const kt::TrackingMetrics paper_m = MetricsOf(paper_circle, paper.summary.best_x);
+    circle_table.AddRow({"paper preset (CFA-ABC, seed 1)", kv::Fmt(paper_m.J, 4),
+                         kv::Fmt(paper_m.max_wheel_speed, 3), kv::Fmt(paper_m.wheel_rate_rms, 3)});
+    for (std::size_t s = 0; s < designs.size(); ++s) {
+      const kt::TrackingMetrics m = MetricsOf(circle, designs[s].summary.best_x);
+      circle_table.AddRow({"general, seed " + std::to_string(s + 1), kv::Fmt(m.J, 4),
+                           kv::Fmt(m.max_wheel_speed, 3), kv::Fmt(m.wheel_rate_rms, 3)});
     }
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kt::HeaderMarkdown("Generalisation: designed on a set of cases vs on the circle alone",
-                             std::span<char*>(argv, argc), seeds, threads);
-    md << "Two designs of the paper's network (189 weights) by the same solver, budget and "
-          "seeds: on `paper-circle` alone, and on a set of 6 cases (the paper's circle and "
-          "lemniscate, each from its own initial pose and from poses shifted by (+0.2 m, "
-          "-0.2 m, +0.4 rad) and (-0.2 m, +0.2 m, -0.4 rad); J of the set = the mean of the six "
-          "J, the toolbox's weighted multi-case TrackingProblem with weights 1). Each design is "
-          "then evaluated on every case below; `neither` marks paths and poses no design saw. "
-          "J is eq. 38 on each case's own horizon (Euler, dt = 0.5 s).\n\n";
-    md << t.Markdown() << "\n";
-    md << "On the " << unseen.size() << " unseen cases the set-designed controller has the lower "
-       << "median J on " << set_wins_unseen << ".\n\n";
-    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s.\n\n";
-    md << kt::SettingsMarkdown(variants);
+    std::string command;
+    for (int i = 0; i < argc; ++i) {
+      command += (i ? " " : "") + (i ? std::string(argv[i])
+                                     : std::filesystem::path(argv[0]).filename().string());
+    }
+    md << "# Generalisation: `kinetune design general` on held-out paths\n\n"
+       << "- kinetune version: " << kinetune::kVersion << "\n- command: `" << command << "`\n"
+       << "- designs: `general` with seeds 1.." << num_seeds
+       << " (its own solver settings: CFA-ABC then Ceres, parallel evaluation); results do not "
+          "depend on the thread count\n"
+       << "- wall times are of this machine, shared with other jobs: indicative only\n\n";
+    md << "The recommended design (`kinetune show-design general` prints its config) is run "
+          "with seeds 1.." << num_seeds << ". Its training suite has " << general.cases.size()
+       << " cases and its validation suite " << general.validation_cases.size()
+       << "; the " << paths.size() << " held-out paths below come from another seed ("
+       << path_seed << "), are tracked as CSV files (t, x, y, theta every 0.1 s) on the "
+          "paper's Euler model at dt = 0.5 s, with the design's controller structure, robot "
+          "limits and objective options. J is eq. 38 (the tracking error alone, whatever the "
+          "objective adds). Kanayama's gains are tuned on each path alone (CFA-ABC then Ceres, "
+       << kanayama_budget << " evaluations, the same objective and limits), and once on the "
+          "general design's training suite. The paper network is the paper-preset CFA-ABC "
+          "design of the paper circle (seed 1), with its own structure. The open-loop bound is "
+          "the best wheel-speed sequence found for the path (a local optimum: a controller can "
+          "score below it from a hard start).\n\n";
+    md << "## The general designs\n\n" << seeds_table.Markdown() << "\n";
+    md << "## Held-out paths\n\n" << table.Markdown() << "\n";
+    md << "The median over seeds of `design general` scores a lower J than Kanayama tuned on "
+          "the path itself on **" << wins << " of " << paths.size()
+       << "** held-out paths; the median over paths of the ratio general / Kanayama is "
+       << kv::Fmt(kt::Median(ratios), 3) << ".\n\n";
+    md << "![J on every held-out path: general against Kanayama tuned on the path]"
+          "(generalisation.png)\n\n";
+    md << "## The paper circle: wheel speeds\n\n" << circle_table.Markdown() << "\n";
+    md << "Program wall time: " << kv::Fmt(total_s, 3) << " s.\n";
     out.Write("generalisation.md", md.str());
     out.Write("generalisation.csv", csv.str());
-    std::cout << t.Markdown();
+    out.Write("generalisation-paths.dat", dat.str());
+    std::string script;
+    for (const char* terminal : {"pngcairo size 900,650", "svg size 900,650"}) {
+      const std::string file =
+          std::string("generalisation.") + (terminal[0] == 'p' ? "png" : "svg");
+      script += std::string("set terminal ") + terminal + "\nset output '" + file +
+                "'\nset logscale xy\nset grid\nset key left top noenhanced\n"
+                "set title 'Held-out paths: design general (median of seeds) vs Kanayama "
+                "tuned on each path' noenhanced\n"
+                "set xlabel 'J, Kanayama tuned on the path'\n"
+                "set ylabel 'J, design general'\n"
+                "plot x title 'equal J' dt 2 lc 'gray', "
+                "'generalisation-paths.dat' using 3:2 with points pt 7 ps 1.3 lc 'blue' "
+                "title 'one held-out path (below the line: general wins)'\nunset output\n";
+    }
+    const kt::PlotResult plot =
+        kt::RunPlotScript(out.folder(), "generalisation.gp", script,
+                          {"generalisation.png", "generalisation.svg"},
+                          {"general vs Kanayama", "general vs Kanayama (SVG)"});
+    if (!plot.warning.empty()) std::cerr << "generalisation: " << plot.warning << "\n";
+    std::cout << table.Markdown() << "\nwins " << wins << " / " << paths.size() << "\n"
+              << circle_table.Markdown();
   } catch (const std::exception& e) {
     std::cerr << "generalisation: " << e.what() << "\n";
     return 1;

@@ -143,6 +143,10 @@ const OptionTable<CeresOptions>& CeresOptions::Table() {
     t.push_back(RealField<O>("start_scale", [](auto& o) -> auto& { return o.start_scale; },
                              Rule::OpenClosed(0, 1),
                              "sampled starts shrunk towards the box centre by this factor"));
+    t.push_back(EnumField<O, LocalRestarts>(
+        "restarts", [](auto& o) -> auto& { return o.restarts; },
+        {{"none", LocalRestarts::kNone}, {"fill_budget", LocalRestarts::kFillBudget}},
+        "fill_budget: restart from new points until the budget is spent, best kept"));
     t.push_back(BoolField<O>("ignore_constraints",
                              [](auto& o) -> auto& { return o.ignore_constraints; },
                              "run on a problem with general constraints, ignoring them"));
@@ -156,6 +160,7 @@ const OptionTable<CeresOptions>& CeresOptions::Table() {
 
 bool CeresOptions::IsValid(std::string* why) const {
   if (!CheckOptionFields(*this, Table(), "CeresOptions", why)) return false;
+  if (!CheckLocalRestarts("CeresOptions", restarts, stop, why)) return false;
   if (trust_region == CeresTrustRegion::kDogleg && linear_solver == CeresLinearSolver::kCgnr) {
     if (why != nullptr) {
       *why = "CeresOptions::linear_solver = cgnr; trust_region = dogleg needs an exact solver "
@@ -177,13 +182,15 @@ bool CeresOptions::IsValid(std::string* why) const {
 OptionMap CeresSolver::GetOptions() const { return GetOptionFields(options_, CeresOptions::Table()); }
 
 void CeresSolver::Run(SolverContext& context) const {
-  if (options_.starts > 1) {
+  if (options_.starts > 1 || options_.restarts == LocalRestarts::kFillBudget) {
     MultiStartOptions ms;
     static_cast<SolverOptions&>(ms) = options_;
     ms.starts = options_.starts;
     ms.start_scale = options_.start_scale;
+    ms.fill_budget = options_.restarts == LocalRestarts::kFillBudget;
     CeresOptions single = options_;
     single.starts = 1;
+    single.restarts = LocalRestarts::kNone;
     RunMultiStart(context, ms, [single](const StageLimits& limits) {
       CeresOptions o = single;
       ApplyStageLimits(limits, &o);
@@ -343,7 +350,8 @@ bool RegisterCeresSolvers() {
     // table reads globals of another translation unit, not yet initialised at this point).
     const bool a = RegisterSolver("ceres", MakeCeres, Docs(CeresOptions{}));
     const bool b = RegisterSolver("cfa_abc_then_ceres", MakeCfaAbcThenCeres,
-                                  CfaAbcThenDocs<CeresOptions>("ceres"));
+                                  CfaAbcThenDocs<CeresOptions>("ceres"),
+                                  CfaAbcThenBudgetCaps("ceres"));
     return a && b;
   }();
   return registered;

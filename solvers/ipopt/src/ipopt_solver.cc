@@ -300,26 +300,33 @@ const OptionTable<IpoptOptions>& IpoptOptions::Table() {
     t.push_back(RealField<O>("start_scale", [](auto& o) -> auto& { return o.start_scale; },
                              Rule::OpenClosed(0, 1),
                              "sampled starts shrunk towards the box centre by this factor"));
+    t.push_back(EnumField<O, LocalRestarts>(
+        "restarts", [](auto& o) -> auto& { return o.restarts; },
+        {{"none", LocalRestarts::kNone}, {"fill_budget", LocalRestarts::kFillBudget}},
+        "fill_budget: restart from new points until the budget is spent, best kept"));
     return t;
   }();
   return table;
 }
 
 bool IpoptOptions::IsValid(std::string* why) const {
-  return CheckOptionFields(*this, Table(), "IpoptOptions", why);
+  if (!CheckOptionFields(*this, Table(), "IpoptOptions", why)) return false;
+  return CheckLocalRestarts("IpoptOptions", restarts, stop, why);
 }
 
 OptionMap IpoptSolver::GetOptions() const { return GetOptionFields(options_, IpoptOptions::Table()); }
 
 void IpoptSolver::Run(SolverContext& context) const {
-  if (options_.starts > 1) {
+  if (options_.starts > 1 || options_.restarts == LocalRestarts::kFillBudget) {
     MultiStartOptions ms;
     static_cast<SolverOptions&>(ms) = options_;
     ms.starts = options_.starts;
     ms.start_scale = options_.start_scale;
+    ms.fill_budget = options_.restarts == LocalRestarts::kFillBudget;
     ms.stage_thread_safe = false;
     IpoptOptions single = options_;
     single.starts = 1;
+    single.restarts = LocalRestarts::kNone;
     RunMultiStart(context, ms, [single](const StageLimits& limits) {
       IpoptOptions o = single;
       ApplyStageLimits(limits, &o);
@@ -505,7 +512,8 @@ bool RegisterIpoptSolvers() {
     // table reads globals of another translation unit, not yet initialised at this point).
     const bool a = RegisterSolver("ipopt", MakeIpopt, Docs(IpoptOptions{}));
     const bool b = RegisterSolver("cfa_abc_then_ipopt", MakeCfaAbcThenIpopt,
-                                  CfaAbcThenDocs<IpoptOptions>("ipopt"));
+                                  CfaAbcThenDocs<IpoptOptions>("ipopt"),
+                                  CfaAbcThenBudgetCaps("ipopt"));
     return a && b;
   }();
   return registered;

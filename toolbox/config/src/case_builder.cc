@@ -11,6 +11,9 @@ std::unique_ptr<models::Trajectory> MakeTrajectory(const TrajectoryConfig& confi
     if (config.type == "lemniscate") {
       return std::make_unique<models::LemniscateTrajectory>(config.lemniscate);
     }
+    if (config.type == "twist_profile") {
+      return std::make_unique<models::TwistProfileTrajectory>(config.twist_profile);
+    }
     if (config.type == "csv") {
       return std::make_unique<models::SampledTrajectory>(
           models::SampledTrajectory::FromCsvFile(config.csv_file));
@@ -19,7 +22,7 @@ std::unique_ptr<models::Trajectory> MakeTrajectory(const TrajectoryConfig& confi
     throw ConfigError(e.what());
   }
   throw ConfigError("trajectory.type = \"" + config.type +
-                    "\"; must be one of: circle, lemniscate, csv");
+                    "\"; must be one of: circle, lemniscate, twist_profile, csv");
 }
 
 std::shared_ptr<const std::vector<models::ReferenceSample>> SampleCaseReference(

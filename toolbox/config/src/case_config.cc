@@ -26,50 +26,6 @@ void Validate(const Params& params, const std::string& source) {
   if (!params.IsValid(&error)) throw ConfigError(source + ": " + error);
 }
 
-void ReadCircle(JsonReader& in, models::CircleParams& p) {
-  p.radius_m = in.Number("radius_m", p.radius_m);
-  p.angular_rate_radps = in.Number("angular_rate_radps", p.angular_rate_radps);
-  p.center_x_m = in.Number("center_x_m", p.center_x_m);
-  p.center_y_m = in.Number("center_y_m", p.center_y_m);
-}
-
-void ReadLemniscate(JsonReader& in, models::LemniscateParams& p) {
-  p.center_x_m = in.Number("center_x_m", p.center_x_m);
-  p.center_y_m = in.Number("center_y_m", p.center_y_m);
-  p.amplitude_x_m = in.Number("amplitude_x_m", p.amplitude_x_m);
-  p.amplitude_y_m = in.Number("amplitude_y_m", p.amplitude_y_m);
-  p.period_s = in.Number("period_s", p.period_s);
-}
-
-void ReadTrajectory(JsonReader in, TrajectoryConfig& t, const std::string& source,
-                    const std::string& base_dir) {
-  const std::string type = in.String("type", t.type);
-  if (type != t.type) {  // a new type starts from its defaults
-    t = TrajectoryConfig{};
-    t.type = type;
-  }
-  if (type == "circle") {
-    ReadCircle(in, t.circle);
-    Validate(t.circle, source);
-  } else if (type == "lemniscate") {
-    ReadLemniscate(in, t.lemniscate);
-    Validate(t.lemniscate, source);
-  } else if (type == "csv") {
-    std::filesystem::path file = in.String("file", t.csv_file.empty() ? std::nullopt
-                                                      : std::optional<std::string>(t.csv_file));
-    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
-    std::error_code error;  // a name the system refuses (e.g. too long) is no CSV file either
-    if (!std::filesystem::is_regular_file(file, error)) {
-      throw ConfigError(in.Field("file") + " = \"" + file.string() +
-                        "\"; must name an existing CSV file with rows t,x,y,theta");
-    }
-    t.csv_file = file.lexically_normal().string();
-  } else {
-    in.Fail("type", "one of: circle, lemniscate, csv");
-  }
-  in.RejectUnknownKeys();
-}
-
 // The fields the configurable controllers share: inputs, output mode, wheel-speed limit.
 template <typename Structure>
 void ReadSignalsAndOutput(JsonReader& in, Structure& s, const std::string& source) {
@@ -155,8 +111,14 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
   JsonReader robot = in.Object("robot");
   c.robot.axle_length_m = robot.Number("axle_length_m", c.robot.axle_length_m);
   c.robot.wheel_radius_m = robot.Number("wheel_radius_m", c.robot.wheel_radius_m);
+  c.actuators.max_wheel_speed_mps =
+      robot.Number("max_wheel_speed_mps", c.actuators.max_wheel_speed_mps);
+  c.actuators.max_wheel_acceleration_mps2 =
+      robot.Number("max_wheel_acceleration_mps2", c.actuators.max_wheel_acceleration_mps2);
+  c.actuators.delay_steps = robot.Integer("actuation_delay_steps", c.actuators.delay_steps);
   robot.RejectUnknownKeys();
   Validate(c.robot, source);
+  Validate(c.actuators, source);
 
   c.timing.dt_s = in.Number("dt_s", c.timing.dt_s);
   if (!(c.timing.dt_s > 0) || !std::isfinite(c.timing.dt_s)) {
@@ -173,7 +135,9 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
     in.Fail("integrator", "one of: " + JoinNames(integrators));
   }
 
-  if (in.Has("trajectory")) ReadTrajectory(in.Object("trajectory"), c.trajectory, source, base_dir);
+  if (in.Has("trajectory")) {
+    ReadTrajectoryConfig(in.Object("trajectory"), c.trajectory, source, base_dir);
+  }
 
   JsonReader pose = in.Object("initial_pose");
   c.initial_pose.x = pose.Number("x_m", c.initial_pose.x);
@@ -197,6 +161,16 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": objective." + e.what());
   }
+  ObjectiveTerms& terms = c.objective_terms;
+  terms.control_effort_weight =
+      objective.Number("control_effort_weight", terms.control_effort_weight);
+  if (!(terms.control_effort_weight >= 0) || !std::isfinite(terms.control_effort_weight)) {
+    objective.Fail("control_effort_weight", "a finite number >= 0 (0: no effort term)");
+  }
+  terms.wheel_rate_weight = objective.Number("wheel_rate_weight", terms.wheel_rate_weight);
+  if (!(terms.wheel_rate_weight >= 0) || !std::isfinite(terms.wheel_rate_weight)) {
+    objective.Fail("wheel_rate_weight", "a finite number >= 0 (0: no wheel-rate term)");
+  }
   objective.RejectUnknownKeys();
   in.RejectUnknownKeys();
   return c;
@@ -219,24 +193,14 @@ nlohmann::json CaseConfig::ToJson() const {
   nlohmann::json j;
   j["name"] = name;
   j["robot"] = {{"axle_length_m", robot.axle_length_m},
-                {"wheel_radius_m", robot.wheel_radius_m}};
+                {"wheel_radius_m", robot.wheel_radius_m},
+                {"max_wheel_speed_mps", actuators.max_wheel_speed_mps},
+                {"max_wheel_acceleration_mps2", actuators.max_wheel_acceleration_mps2},
+                {"actuation_delay_steps", actuators.delay_steps}};
   j["dt_s"] = timing.dt_s;
   j["horizon"] = timing.horizon;
   j["integrator"] = integrator;
-  nlohmann::json t = {{"type", trajectory.type}};
-  if (trajectory.type == "circle") {
-    const auto& p = trajectory.circle;
-    t.update({{"radius_m", p.radius_m}, {"angular_rate_radps", p.angular_rate_radps},
-              {"center_x_m", p.center_x_m}, {"center_y_m", p.center_y_m}});
-  } else if (trajectory.type == "lemniscate") {
-    const auto& p = trajectory.lemniscate;
-    t.update({{"center_x_m", p.center_x_m}, {"center_y_m", p.center_y_m},
-              {"amplitude_x_m", p.amplitude_x_m}, {"amplitude_y_m", p.amplitude_y_m},
-              {"period_s", p.period_s}});
-  } else {
-    t["file"] = trajectory.csv_file;
-  }
-  j["trajectory"] = t;
+  j["trajectory"] = trajectory.ToJson();
   j["initial_pose"] = {{"x_m", initial_pose.x}, {"y_m", initial_pose.y},
                        {"theta_rad", initial_pose.theta}};
   nlohmann::json ctl = {{"type", controller.type}};
@@ -259,8 +223,34 @@ nlohmann::json CaseConfig::ToJson() const {
   }
   j["controller"] = ctl;
   j["objective"] = {{"reference_lead", timing.reference_lead},
-                    {"heading", models::ToString(heading)}};
+                    {"heading", models::ToString(heading)},
+                    {"control_effort_weight", objective_terms.control_effort_weight},
+                    {"wheel_rate_weight", objective_terms.wheel_rate_weight}};
   return j;
 }
+
+CaseConfig ResolveCaseValue(const nlohmann::json& value, const std::string& source,
+                            const std::string& field, const std::string& base_dir) {
+  if (value.is_object()) return ParseCaseConfig(value, source + " (" + field + ")", base_dir);
+  if (!value.is_string()) {
+    throw ConfigError(source + ": " + field + " = " + value.dump() +
+                      "; must be a case preset name (" + JoinNames(PresetCaseNames()) +
+                      "), the path of a case file, or a case object {...}");
+  }
+  const std::string name = value.get<std::string>();
+  const auto presets = PresetCaseNames();
+  if (std::find(presets.begin(), presets.end(), name) != presets.end()) return PresetCase(name);
+  std::filesystem::path path(name);
+  if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
+  std::error_code error;  // a name the system refuses (e.g. too long) is no case file either
+  if (!std::filesystem::is_regular_file(path, error)) {
+    throw ConfigError(source + ": " + field + " = " + value.dump() +
+                      "; must be a case preset name (" + JoinNames(presets) +
+                      ") or the path of a readable case file (relative paths are relative to "
+                      "the config file)");
+  }
+  return LoadCaseConfig(path.string());
+}
+
 
 }  // namespace kinetune::toolbox

@@ -6,6 +6,7 @@
 #include "kinetune/models/integrator_registry.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/io/json_reader.h"
 
 namespace kinetune::toolbox {
@@ -49,29 +50,6 @@ std::int64_t ReadWholeNumber(const nlohmann::json& object, const std::string& ke
     FailField(source, key, &v, rule);
   }
   return static_cast<std::int64_t>(d);
-}
-
-CaseConfig ReadCase(const nlohmann::json& value, const std::string& source,
-                    const std::string& field, const std::string& base_dir) {
-  if (value.is_object()) return ParseCaseConfig(value, source + " (" + field + ")", base_dir);
-  if (!value.is_string()) {
-    FailField(source, field, &value,
-              "a case preset name (" + JoinNames(PresetCaseNames()) +
-                  "), the path of a case file, or a case object {...}");
-  }
-  const std::string name = value.get<std::string>();
-  const auto presets = PresetCaseNames();
-  if (std::find(presets.begin(), presets.end(), name) != presets.end()) return PresetCase(name);
-  std::filesystem::path path(name);
-  if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
-  std::error_code error;  // a name the system refuses (e.g. too long) is no case file either
-  if (!std::filesystem::is_regular_file(path, error)) {
-    FailField(source, field, &value,
-              "a case preset name (" + JoinNames(presets) +
-                  ") or the path of a readable case file (relative paths are relative to the "
-                  "design file)");
-  }
-  return LoadCaseConfig(path.string());
 }
 
 solvers::OptionMap ReadSolverOptions(const nlohmann::json& options, const std::string& source) {
@@ -126,7 +104,9 @@ solvers::OptionMap DesignConfig::SolverOptionMap() const {
 nlohmann::json DesignConfig::ToJson() const {
   nlohmann::json j;
   j["name"] = name;
-  if (cases.size() == 1 && cases.front().weight == 1.0) {
+  if (suite) {
+    j["suite"] = suite->ToJson();
+  } else if (cases.size() == 1 && cases.front().weight == 1.0) {
     j["case"] = cases.front().config.ToJson();
   } else {
     j["cases"] = nlohmann::json::array();
@@ -134,6 +114,7 @@ nlohmann::json DesignConfig::ToJson() const {
       j["cases"].push_back({{"case", c.config.ToJson()}, {"weight", c.weight}});
     }
   }
+  if (validation_suite) j["validation_suite"] = validation_suite->ToJson();
   nlohmann::json options = nlohmann::json::object();
   for (const auto& [key, value] : solver_options) options[key] = OptionToJson(value);
   j["solver"] = {{"name", solver}, {"options", options}};
@@ -146,10 +127,11 @@ nlohmann::json DesignConfig::ToJson() const {
 
 std::vector<std::string> DesignPresetNames() {
   return {"paper-circle-cfa-abc", "paper-circle-cfa-abc-kinetune", "paper-lemniscate-cfa-abc",
-          "paper-lemniscate-cfa-abc-kinetune"};
+          "paper-lemniscate-cfa-abc-kinetune", "general"};
 }
 
 DesignConfig PresetDesign(const std::string& name) {
+  if (name == "general") return GeneralDesign();
   for (const std::string case_name : {"paper-circle", "paper-lemniscate"}) {
     for (const std::string preset : {"paper", "kinetune"}) {
       DesignConfig d = CfaAbcDesign(case_name, preset);
@@ -170,7 +152,8 @@ void ValidateDesignSolver(const DesignConfig& config, const std::string& source)
 DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& source,
                                const std::string& base_dir) {
   JsonReader in(json, source);  // throws unless `json` is an object
-  RejectKeysExcept(json, {"extends", "name", "case", "cases", "solver", "seed", "budget",
+  RejectKeysExcept(json, {"extends", "name", "case", "cases", "suite", "validation_suite",
+                          "solver", "seed", "budget",
                           "integrator", "output"},
                    source, "");
   const std::string extends = in.String("extends", "");
@@ -185,11 +168,16 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
   d.name = in.String("name", d.name);
   if (d.name.empty()) in.Fail("name", "a non-empty string");
 
-  if (json.contains("case") && json.contains("cases")) {
-    throw ConfigError(source + ": give either \"case\" or \"cases\", not both");
+  if (json.contains("case") + json.contains("cases") + json.contains("suite") > 1) {
+    throw ConfigError(source + ": give one of \"case\", \"cases\" or \"suite\", not several");
   }
-  if (json.contains("case")) {
-    d.cases = {WeightedCase{ReadCase(json.at("case"), source, "case", base_dir), 1.0}};
+  if (json.contains("case") || json.contains("cases")) d.suite.reset();
+  if (json.contains("suite")) {
+    d.suite = ParseSuiteConfig(json.at("suite"), source, "suite", base_dir);
+    d.cases.clear();
+    for (CaseConfig& c : GenerateSuite(*d.suite)) d.cases.push_back({std::move(c), 1.0});
+  } else if (json.contains("case")) {
+    d.cases = {WeightedCase{ResolveCaseValue(json.at("case"), source, "case", base_dir), 1.0}};
   } else if (json.contains("cases")) {
     const nlohmann::json& list = json.at("cases");
     if (!list.is_array() || list.empty()) {
@@ -203,7 +191,7 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
       RejectKeysExcept(list[i], {"case", "weight"}, source, path);
       if (!list[i].contains("case")) FailField(source, path + ".case", nullptr, "a case");
       WeightedCase c;
-      c.config = ReadCase(list[i].at("case"), source, path + ".case", base_dir);
+      c.config = ResolveCaseValue(list[i].at("case"), source, path + ".case", base_dir);
       c.weight = item.Number("weight", 1.0);
       if (!(c.weight > 0) || !std::isfinite(c.weight)) {
         item.Fail("weight", "a finite number > 0");
@@ -213,7 +201,8 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
   } else if (d.cases.empty()) {
     throw ConfigError(source + ": case = (missing); must be a case preset name (" +
                       JoinNames(PresetCaseNames()) +
-                      "), the path of a case file or a case object (or give \"cases\")");
+                      "), the path of a case file or a case object (or give \"cases\" or "
+                      "\"suite\")");
   }
 
   if (json.contains("solver")) {
@@ -255,8 +244,16 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
       in.Fail("integrator", "one of: " + JoinNames(integrators));
     }
   }
+  if (json.contains("validation_suite")) {
+    d.validation_suite =
+        ParseSuiteConfig(json.at("validation_suite"), source, "validation_suite", base_dir);
+    d.validation_cases = GenerateSuite(*d.validation_suite);
+  }
   for (auto& c : d.cases) {
     if (!d.integrator.empty()) c.config.integrator = d.integrator;
+  }
+  for (auto& c : d.validation_cases) {
+    if (!d.integrator.empty()) c.integrator = d.integrator;
   }
   d.output = in.String("output", d.output);
   if (json.contains("output") && d.output.empty()) in.Fail("output", "a non-empty folder path");

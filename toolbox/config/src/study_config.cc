@@ -89,8 +89,14 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
   if (s.seeds < 1 || s.seeds > kMaxSeeds) {
     in.Fail("seeds", "an integer between 1 and " + std::to_string(kMaxSeeds));
   }
-  const double budget = in.Number("budget");
-  if (!(budget >= 1) || budget != std::floor(budget) || budget > 1e12) {
+  const double time_limit_s = in.Number("time_limit_s", 0.0);
+  if (!(time_limit_s >= 0) || !std::isfinite(time_limit_s)) {
+    in.Fail("time_limit_s", "a number of seconds >= 0 (wall-clock limit per run, 0 = none)");
+  }
+  // A time limit alone is a budget too (equal-time comparisons); one of the two is needed.
+  const double budget = time_limit_s > 0 && !in.Has("budget") ? 0.0 : in.Number("budget");
+  if (!(budget >= 1 || (time_limit_s > 0 && budget == 0)) || budget != std::floor(budget) ||
+      budget > 1e12) {
     in.Fail("budget", "an integer >= 1 (objective evaluations per run)");
   }
 
@@ -124,19 +130,35 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
     solver.name = entry.String("name");
     solver.label = entry.String("label", solver.name);
     const double own_budget = entry.Number("budget", budget);
-    if (!(own_budget >= 1) || own_budget != std::floor(own_budget) || own_budget > 1e12) {
+    if (!(own_budget >= 1 || (time_limit_s > 0 && own_budget == 0)) ||
+        own_budget != std::floor(own_budget) || own_budget > 1e12) {
       entry.Fail("budget", "an integer >= 1 (objective evaluations per run)");
     }
     solver.budget = static_cast<std::int64_t>(own_budget);
+    solver.time_limit_s = entry.Number("time_limit_s", time_limit_s);
+    if (!(solver.time_limit_s >= 0) || !std::isfinite(solver.time_limit_s)) {
+      entry.Fail("time_limit_s", "a number of seconds >= 0 (wall-clock limit per run, 0 = none)");
+    }
+    if (solver.budget == 0 && solver.time_limit_s == 0) {
+      entry.Fail("budget", "an integer >= 1, or a time_limit_s > 0 (a run needs a budget)");
+    }
     if (entry.Has("options")) {
       entry.Object("options");  // marks the key as known; read below as a free map
       solver.options = ReadOptions(list[i]["options"], field + ".options", source);
     }
-    for (const char* owned : {"seed", "max_evaluations"}) {
+    for (const char* owned : {"seed", "max_evaluations", "time_limit_s", "restarts"}) {
       if (solver.options.count(owned) != 0) {
         throw ConfigError(source + ": " + field + ".options." + owned +
-                          " is set by the study (seed per run, budget); remove it");
+                          " is set by the study (seed per run, budget, time_limit_s, restarts "
+                          "beside \"options\"); remove it");
       }
+    }
+    if (entry.Has("restarts")) {
+      const std::string restarts = entry.String("restarts");
+      if (restarts != "none" && restarts != "fill_budget") {
+        entry.Fail("restarts", "\"none\" or \"fill_budget\" (restarts of a local solver)");
+      }
+      solver.options["restarts"] = restarts;
     }
     entry.RejectUnknownKeys();
     if (!labels.insert(solver.label).second) {
@@ -145,8 +167,13 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
     }
     solvers::OptionMap probe = solver.options;
     probe["max_evaluations"] = static_cast<double>(solver.budget);
+    probe["time_limit_s"] = solver.time_limit_s;
     std::string error;
     if (solvers::MakeSolver(solver.name, probe, &error) == nullptr) {
+      if (solver.options.count("restarts") != 0 && error.find("'restarts'") != std::string::npos) {
+        throw ConfigError(source + ": " + field + ".restarts: solver '" + solver.name +
+                          "' has no restarts (allowed for the local solvers ceres and ipopt)");
+      }
       throw ConfigError(source + ": " + field + ": " + error);
     }
     s.solvers.push_back(std::move(solver));

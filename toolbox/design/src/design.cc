@@ -1,7 +1,9 @@
 #include "kinetune/toolbox/design/design.h"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
+#include <limits>
 #include <memory>
 
 #include "kinetune/solvers/observers.h"
@@ -67,7 +69,7 @@ void AddOpenLoopBound(DesignCaseResult* r) {
 TrackingProblem MakeDesignProblem(const DesignConfig& config) {
   std::vector<TrackingCase> cases;
   for (const WeightedCase& c : config.cases) {
-    cases.push_back({c.config.name, BuildClosedLoop<double>(c.config), c.weight});
+    cases.push_back(MakeTrackingCase(c.config, c.weight));
   }
   try {
     return TrackingProblem(std::move(cases));
@@ -107,16 +109,32 @@ DesignResult RunDesign(const DesignConfig& config, const DesignRunOptions& optio
   if (!result.Ok()) return result;
 
   const std::vector<double>& x = result.summary.best_x;
-  result.J = problem.Evaluate(x);
+  result.objective = problem.Evaluate(x);
+  double weighted_j = 0, total_weight = 0;  // Evaluate's sum and order: the same bits
   for (const TrackingCase& c : problem.cases()) {
     DesignCaseResult r;
     r.name = c.name;
     r.weight = c.weight;
-    r.metrics = ComputeMetrics(*c.loop, x);
+    r.metrics = ComputeMetrics(*c.loop, x, c.terms);
+    weighted_j += c.weight * r.metrics.J;
+    total_weight += c.weight;
     r.series = Simulate(*c.loop, x);
     r.config = config.cases[result.cases.size()].config;
     if (options.open_loop_bound) AddOpenLoopBound(&r);
     result.cases.push_back(std::move(r));
+  }
+  result.J = weighted_j / total_weight;
+  if (!std::isfinite(result.J)) result.J = std::numeric_limits<double>::infinity();
+  for (const CaseConfig& v : config.validation_cases) {
+    DesignCaseResult r;
+    r.name = v.name;
+    r.config = v;
+    r.metrics = ComputeMetrics(*BuildClosedLoop<double>(v), x, v.objective_terms);
+    result.validation_J += r.metrics.J / static_cast<double>(config.validation_cases.size());
+    result.validation.push_back(std::move(r));
+  }
+  if (!std::isfinite(result.validation_J)) {
+    result.validation_J = std::numeric_limits<double>::infinity();
   }
   double weighted = 0, weights = 0;
   bool all = options.open_loop_bound;

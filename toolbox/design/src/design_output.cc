@@ -87,6 +87,10 @@ nlohmann::json MetricsJson(const TrackingMetrics& m) {
   j["effort_mean_sq_wheel"] = Num(m.effort_mean_sq_wheel);
   j["max_wheel_speed"] = Num(m.max_wheel_speed);
   j["mean_linear_speed"] = Num(m.mean_linear_speed);
+  j["max_wheel_acceleration"] = Num(m.max_wheel_acceleration);
+  j["wheel_rate_rms"] = Num(m.wheel_rate_rms);
+  j["max_commanded_wheel_speed"] = Num(m.max_commanded_wheel_speed);
+  j["objective"] = Num(m.objective);
   j["q_final"] = {Num(m.q_final.x), Num(m.q_final.y), Num(m.q_final.theta)};
   return j;
 }
@@ -102,6 +106,7 @@ nlohmann::json ControllerJson(const DesignResult& result) {
   // `kinetune evaluate --weights controller.json` reproduces J bit for bit.
   j["weights"] = s.best_x;
   j["J"] = Num(result.J);
+  j["objective"] = Num(result.objective);
   j["open_loop_bound"] =
       result.open_loop_bound ? Num(*result.open_loop_bound) : nlohmann::json(nullptr);
   if (result.cases.size() == 1) {
@@ -116,6 +121,15 @@ nlohmann::json ControllerJson(const DesignResult& result) {
                             {"open_loop_bound", c.open_loop_bound ? Num(*c.open_loop_bound)
                                                                   : nlohmann::json(nullptr)},
                             {"config", c.config.ToJson()}});
+    }
+  }
+  if (!result.validation.empty()) {
+    j["validation_J"] = Num(result.validation_J);
+    j["validation"] = nlohmann::json::array();
+    for (const DesignCaseResult& c : result.validation) {
+      j["validation"].push_back({{"name", c.name},
+                                 {"metrics", MetricsJson(c.metrics)},
+                                 {"config", c.config.ToJson()}});
     }
   }
   nlohmann::json options = nlohmann::json::object();
@@ -169,7 +183,12 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << " evaluations: the controller below is the best found until then.\n\n";
   }
   md << "## Result\n\n| | this design |\n|---|---|\n"
-     << "| J (objective) | " << Fixed(result.J) << " |\n"
+     << (result.objective != result.J ? "| J (eq. 38, tracking error) | " : "| J (objective) | ")
+     << Fixed(result.J) << " |\n"
+     << (result.objective != result.J
+             ? "| objective (J plus the cases' effort and wheel-rate terms) | " +
+                   Fixed(result.objective) + " |\n"
+             : std::string())
      << "| J of the initial population's best | " << Fixed(s.initial_f) << " |\n"
      << "| solver | `" << s.solver << "` |\n"
      << "| seed | " << s.seed << " |\n"
@@ -186,6 +205,10 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << " | " << Fixed(*result.open_loop_bound) << " |\n"
        << "| gap to the bound, J / bound - 1 | " << Gap(result.J, *result.open_loop_bound)
        << " |\n";
+  }
+  if (!result.validation.empty()) {
+    md << "| validation J (mean of " << result.validation.size()
+       << " cases never optimised over) | " << Fixed(result.validation_J) << " |\n";
   }
   md << "\n";
   if (result.open_loop_bound) {
@@ -220,6 +243,10 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << "| control effort, mean VR^2 + VL^2 (m^2/s^2) | " << Fixed(m.effort_mean_sq_wheel)
        << " |" << none << "\n"
        << "| largest wheel speed (m/s) | " << Fixed(m.max_wheel_speed) << " |" << none << "\n"
+       << "| largest wheel acceleration (m/s^2) | " << Fixed(m.max_wheel_acceleration) << " |"
+       << none << "\n"
+       << "| wheel-speed rate RMS, step to step (m/s) | " << Fixed(m.wheel_rate_rms) << " |"
+       << none << "\n"
        << "| mean linear speed (m/s) | " << Fixed(m.mean_linear_speed) << " |" << none << "\n"
        << "| open-loop bound | "
        << (c.open_loop_bound ? Fixed(*c.open_loop_bound) + " (gap " + Gap(m.J, *c.open_loop_bound) + ")"
@@ -231,6 +258,20 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << c.config.controller.type << "` (full config in controller.json).";
     if (!c.bound_note.empty()) md << " Open-loop bound: " << c.bound_note << ".";
     md << "\n\n";
+  }
+
+  if (!result.validation.empty()) {
+    md << "## Validation cases\n\nThe designed controller on cases the solver never saw "
+          "(the config's validation suite), beside the training cases above: training J "
+       << Fixed(result.J) << ", validation J " << Fixed(result.validation_J)
+       << " (means).\n\n| case | J | max wheel speed (m/s) | wheel-speed rate RMS (m/s) |\n"
+          "|---|---:|---:|---:|\n";
+    for (const DesignCaseResult& c : result.validation) {
+      md << "| " << c.name << " | " << Fixed(c.metrics.J) << " | "
+         << Fixed(c.metrics.max_wheel_speed) << " | " << Fixed(c.metrics.wheel_rate_rms)
+         << " |\n";
+    }
+    md << "\n";
   }
 
   md << "## Solver settings\n\n| option | value |\n|---|---|\n";
@@ -261,6 +302,7 @@ void CheckOutputFolder(const std::string& folder, bool force) {
 
 DesignOutputSummary WriteDesignOutput(const DesignResult& result, const std::string& folder,
                                       const DesignOutputOptions& options) {
+  constexpr std::size_t kMaxCasesWithFigures = 4;
   if (!result.Ok()) {
     throw std::invalid_argument("WriteDesignOutput: the design produced no controller (" +
                                 result.summary.message + ")");
@@ -281,7 +323,11 @@ DesignOutputSummary WriteDesignOutput(const DesignResult& result, const std::str
     const DesignCaseResult& c = result.cases[i];
     const std::string prefix = i == 0 ? "" : "case" + std::to_string(i + 1) + "-";
     write(prefix + "timeseries.csv", ToCsv(c.series, c.config.timing.dt_s));
-    plots.cases.push_back({c.name, prefix + "timeseries.csv", prefix});
+    // A suite's dozens of cases would make hundreds of figures: the first few are drawn, every
+    // case keeps its time series.
+    if (i < kMaxCasesWithFigures) {
+      plots.cases.push_back({c.name, prefix + "timeseries.csv", prefix});
+    }
   }
   write("history.csv", HistoryCsv(result));
   plots.history_csv = "history.csv";

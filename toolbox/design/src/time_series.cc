@@ -14,7 +14,7 @@ TimeSeries Simulate(const models::ClosedLoop<double>& loop, std::span<const doub
   series.final_pose = loop.Run(params, [&](const models::StepRecord<double>& s) {
     series.rows.push_back({s.k, s.k * dt, s.pose, s.reference.pose, s.error, s.error_robot,
                            s.wheels, models::ToWheelAngularSpeeds(s.wheels, robot), s.twist,
-                           s.reference.twist});
+                           s.reference.twist, s.command});
   });
   return series;
 }
@@ -38,7 +38,8 @@ void Append(std::string* out, double v, const char* format = "%.17g") {
 std::string ToCsv(const TimeSeries& series, double dt_s) {
   std::string out =
       "k,t_s,x_m,y_m,theta_rad,xr_m,yr_m,thetar_rad,ex_m,ey_m,eth_rad,exm_m,eym_m,ethm_rad,"
-      "vr_mps,vl_mps,wr_radps,wl_radps,v_mps,omega_radps,vref_mps,wref_radps\n";
+      "vr_mps,vl_mps,wr_radps,wl_radps,v_mps,omega_radps,vref_mps,wref_radps,vr_cmd_mps,"
+      "vl_cmd_mps\n";
   for (const auto& r : series.rows) {
     out += std::to_string(r.k) + ",";
     Append(&out, r.t_s, "%.6g");
@@ -46,7 +47,8 @@ std::string ToCsv(const TimeSeries& series, double dt_s) {
                      r.reference.theta, r.error.x, r.error.y, r.error.theta, r.error_robot.x,
                      r.error_robot.y, r.error_robot.theta, r.wheels.right, r.wheels.left,
                      r.wheel_rates_radps.right, r.wheel_rates_radps.left, r.twist.v,
-                     r.twist.omega, r.reference_twist.v, r.reference_twist.omega}) {
+                     r.twist.omega, r.reference_twist.v, r.reference_twist.omega,
+                     r.commanded.right, r.commanded.left}) {
       out += ",";
       Append(&out, v);
     }
@@ -60,7 +62,7 @@ std::string ToCsv(const TimeSeries& series, double dt_s) {
     out += ",";
     Append(&out, v);
   }
-  out += ",,,,,,,,,,,,,,,,,\n";
+  out += ",,,,,,,,,,,,,,,,,,,\n";
   return out;
 }
 

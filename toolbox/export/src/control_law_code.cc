@@ -65,7 +65,7 @@ std::string InputVectorCode(const std::vector<ControllerSignal>& inputs, const C
 }
 
 std::string OutputStageCode(models::ControllerOutput output, const models::DiffDriveParams& robot,
-                            double limit_mps, const CodeDialect& dialect) {
+                            double limit_mps, const CodeDialect& dialect, ControlLawCode* law) {
   // (out0, out1) as wheel speeds, or as a twist (diff_drive.h's ToWheelSpeeds).
   constexpr const char* kTwist =
       R"(  /* (out0, out1) is the twist (V, Omega); the wheel speeds are V +- Omega L / 2. */
@@ -76,10 +76,25 @@ std::string OutputStageCode(models::ControllerOutput output, const models::DiffD
   right = out0;
   left = out1;
 )";
-  std::string out =
-      output == models::ControllerOutput::kTwist
-          ? dialect.Fill(kTwist, {{"half_axle", dialect.Real(0.5 * robot.axle_length_m)}})
-          : kWheels;
+  // output_stage.h: V = v_ref + out0 and Omega = w_ref + out1 first, then the wheels.
+  constexpr const char* kFeedforwardTwist =
+      R"(  /* (out0, out1) corrects the reference's twist: V = v_ref + out0, Omega = w_ref + out1;
+     the wheel speeds are V +- Omega L / 2. */
+  right = (@v_ref@ + out0) + (@w_ref@ + out1) * @half_axle@;
+  left = (@v_ref@ + out0) - (@w_ref@ + out1) * @half_axle@;
+)";
+  const std::string half_axle = dialect.Real(0.5 * robot.axle_length_m);
+  std::string out = kWheels;
+  if (output == models::ControllerOutput::kTwist) {
+    out = dialect.Fill(kTwist, {{"half_axle", half_axle}});
+  } else if (output == models::ControllerOutput::kFeedforwardTwist) {
+    law->reads[static_cast<int>(ControllerSignal::kReferenceSpeed)] = true;
+    law->reads[static_cast<int>(ControllerSignal::kReferenceTurnRate)] = true;
+    out = dialect.Fill(kFeedforwardTwist,
+                       {{"half_axle", half_axle},
+                        {"v_ref", SignalExpression(ControllerSignal::kReferenceSpeed, dialect)},
+                        {"w_ref", SignalExpression(ControllerSignal::kReferenceTurnRate, dialect)}});
+  }
   if (limit_mps > 0) {
     out += dialect.Fill(R"(  /* Saturation: |VR|, |VL| <= @limit@ m/s. */
   if (right > @limit@) {
@@ -107,9 +122,13 @@ std::string InputsDescription(const std::vector<ControllerSignal>& inputs) {
 }
 
 std::string OutputDescription(models::ControllerOutput output, double limit_mps) {
-  const std::string out = output == models::ControllerOutput::kTwist
-                              ? "outputs: the twist (V, Omega), turned into wheel speeds"
-                              : "outputs: the wheel speeds (VR, VL)";
+  const std::string out =
+      output == models::ControllerOutput::kTwist
+          ? "outputs: the twist (V, Omega), turned into wheel speeds"
+      : output == models::ControllerOutput::kFeedforwardTwist
+          ? "outputs: a correction to the reference's twist (v_ref + out0, w_ref + out1), turned "
+            "into wheel speeds"
+          : "outputs: the wheel speeds (VR, VL)";
   if (limit_mps <= 0) return out + "; no saturation";
   return out + "; wheel speeds saturated at +-" + ShortestDecimal(limit_mps) + " m/s";
 }

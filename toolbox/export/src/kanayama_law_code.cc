@@ -36,7 +36,7 @@ ControlLawCode KanayamaLawCode(const models::DiffDriveParams& robot, std::span<c
   const kt_real out1 = @w_ref@ + @v_ref@ * (kt_ky * @ey@ + kt_kth * @sin@(@eth@));
 )",
                           values);
-  law.body += OutputStageCode(models::ControllerOutput::kTwist, robot, 0.0, dialect);
+  law.body += OutputStageCode(models::ControllerOutput::kTwist, robot, 0.0, dialect, &law);
   return law;
 }
 

@@ -34,7 +34,8 @@ ControlLawCode LinearLawCode(const models::LinearStructure& structure,
   out0 += kt_b[0];
   out1 += kt_b[1];
 )";
-  law.body += OutputStageCode(structure.output, robot, structure.wheel_speed_limit_mps, dialect);
+  law.body += OutputStageCode(structure.output, robot, structure.wheel_speed_limit_mps, dialect,
+                              &law);
   return law;
 }
 

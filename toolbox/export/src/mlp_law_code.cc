@@ -213,7 +213,8 @@ enum { KT_NUM_INPUTS = @m@, KT_NUM_HIDDEN = @h@ };
              dialect.Fill(kHiddenLayer, {{"zero", dialect.Real(0)}});
   AddActivation(structure.activation, dialect, &law);
   law.body += kOutputLayer;
-  law.body += OutputStageCode(structure.output, robot, structure.wheel_speed_limit_mps, dialect);
+  law.body += OutputStageCode(structure.output, robot, structure.wheel_speed_limit_mps, dialect,
+                              &law);
   return law;
 }
 

@@ -48,10 +48,13 @@ std::string PlotScript(const PlotRequest& request, std::vector<std::string>* fil
      << "set datafile separator comma\n"
      // pngcairo draws anti-aliased lines; the libgd png terminal is the fallback.
      << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-     << "  set terminal pngcairo size 960,640 enhanced font 'Sans,11' linewidth 1.5\n"
+     << "  set terminal pngcairo size 960,640 noenhanced font 'Sans,11' linewidth 1.5\n"
      << "} else {\n"
-     << "  set terminal png size 960,640 enhanced\n"
+     << "  set terminal png size 960,640 noenhanced\n"
      << "}\n"
+     // Labels are names, shown as written: a case called paper_circle keeps its underscore
+     // (enhanced text would read it as a subscript). Greek letters are UTF-8.
+     << "set encoding utf8\n"
      << "set grid\nset key box opaque\n";
   for (const PlotCase& c : request.cases) {
     const std::string f = Quote(c.series_csv);
@@ -89,7 +92,7 @@ std::string PlotScript(const PlotRequest& request, std::vector<std::string>* fil
        << "set xlabel 't (s)'\nset ylabel 'error (m, rad)'\n"
        << "plot " << f << " skip 1 using 2:9 with lines lw 2 title 'e_x (m)', '' skip 1 using "
        << "2:10 with lines lw 2 title 'e_y (m)', '' skip 1 using 2:11 with lines lw 2 title "
-       << "'e_{/Symbol q} (rad)', 0 with lines lc rgb 'black' notitle\n";
+       << "'e_θ (rad)', 0 with lines lc rgb 'black' notitle\n";
 
     AddFigure(gp, p + "wheels.png", c.title + ": wheel speeds", files, titles);
     gp << "set multiplot layout 2,1 title " << Quote(c.title + ": wheel speeds") << "\n"
@@ -106,9 +109,9 @@ std::string PlotScript(const PlotRequest& request, std::vector<std::string>* fil
        << Quote(c.title + ": linear velocity V and angular velocity Omega") << "\n"
        << "unset title\nset xlabel ''\nset ylabel 'V (m/s)'\n"
        << "plot " << f << " skip 1 using 2:19 with steps lw 2 title 'V'\n"
-       << "set xlabel 't (s)'\nset ylabel '{/Symbol W} (rad/s)'\n"
+       << "set xlabel 't (s)'\nset ylabel 'Ω (rad/s)'\n"
        << "plot " << f << " skip 1 using 2:20 with steps lw 2 lc rgb '#2ca02c' title "
-       << "'{/Symbol W}'\n"
+       << "'Ω'\n"
        << "unset multiplot\n";
   }
 
@@ -130,12 +133,19 @@ std::string PlotScript(const PlotRequest& request, std::vector<std::string>* fil
 }
 
 PlotResult WritePlots(const PlotRequest& request) {
-  PlotResult result;
-  const std::filesystem::path folder(request.folder);
   std::vector<std::string> files;
   std::vector<std::string> titles;
-  WriteFileAtomically((folder / request.script_name).string(),
-                      PlotScript(request, &files, &titles));
+  const std::string script = PlotScript(request, &files, &titles);
+  return RunPlotScript(request.folder, request.script_name, script, files, titles,
+                       request.gnuplot);
+}
+
+PlotResult RunPlotScript(const std::string& folder_name, const std::string& script_name,
+                         const std::string& script, const std::vector<std::string>& files,
+                         const std::vector<std::string>& titles, const std::string& gnuplot) {
+  PlotResult result;
+  const std::filesystem::path folder(folder_name);
+  WriteFileAtomically((folder / script_name).string(), script);
 
   const std::string log = (folder / "gnuplot.log").string();
   const pid_t pid = ::fork();
@@ -145,14 +155,14 @@ PlotResult WritePlots(const PlotRequest& request) {
   }
   if (pid == 0) {
     // Child: only async-signal-safe calls until exec.
-    if (::chdir(request.folder.c_str()) != 0) ::_exit(126);
+    if (::chdir(folder_name.c_str()) != 0) ::_exit(126);
     const int fd = ::open("gnuplot.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       ::dup2(fd, STDOUT_FILENO);
       ::dup2(fd, STDERR_FILENO);
       ::close(fd);
     }
-    ::execlp(request.gnuplot.c_str(), request.gnuplot.c_str(), request.script_name.c_str(),
+    ::execlp(gnuplot.c_str(), gnuplot.c_str(), script_name.c_str(),
              static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -166,9 +176,9 @@ PlotResult WritePlots(const PlotRequest& request) {
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
     std::filesystem::remove(log);
-    result.warning = "figures skipped: '" + request.gnuplot +
+    result.warning = "figures skipped: '" + gnuplot +
                      "' was not found in PATH (install gnuplot to get the PNG figures; the "
-                     "script " + request.script_name + " is in the folder)";
+                     "script " + script_name + " is in the folder)";
     return result;
   }
   std::vector<std::string> missing;

@@ -25,12 +25,46 @@ enum TapeField : int {
   kEmx,   // robot-frame error em[k]
   kEmy,
   kEmth,
-  kRight,  // applied wheel speeds
+  kRight,  // applied wheel speeds u[k] (after the actuators)
   kLeft,
-  kSpeed,  // twist (V, Omega)
+  kSpeed,  // twist (V, Omega) of u[k]
   kTurnRate,
+  kCommandRight,  // commanded wheel speeds c[k] (the controller's output)
+  kCommandLeft,
+  kPreviousRight,  // u[k-1]
+  kPreviousLeft,
+  kDriveSlopeRight,  // the actuators' slopes (models::ActuatorSlopes)
+  kDriveSlopeLeft,
+  kHoldSlopeRight,
+  kHoldSlopeLeft,
   kLoopFixed
 };
+
+// The loop state a step carries to the next.
+enum StateField : int {
+  kStateX,  // q[k]
+  kStateY,
+  kStateTheta,
+  kStatePreviousEmx,  // em[k-1]
+  kStatePreviousEmy,
+  kStatePreviousEmth,
+  kStateCommandRight,  // c[k-1], the controller's "previous wheel speeds"
+  kStateCommandLeft,
+  kStatePendingRight,  // the actuators' pending command
+  kStatePendingLeft,
+  kStateAppliedRight,  // u[k-1]
+  kStateAppliedLeft,
+  kStateSize
+};
+
+models::ActuatorSlopes SlopesOf(const double* t) {
+  models::ActuatorSlopes s;
+  s.drive[0] = t[kDriveSlopeRight];
+  s.drive[1] = t[kDriveSlopeLeft];
+  s.previous[0] = t[kHoldSlopeRight];
+  s.previous[1] = t[kHoldSlopeLeft];
+  return s;
+}
 
 bool AllFinite(const double* v, int n) {
   double sum = 0.0;
@@ -52,9 +86,17 @@ std::string RolloutDerivatives::Unsupported(const models::ClosedLoop<double>& lo
   return "";
 }
 
-RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop)
-    : loop_(std::move(loop)) {
+RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop,
+                                       ObjectiveTerms terms)
+    : loop_(std::move(loop)), terms_(terms) {
   if (!loop_) throw std::invalid_argument("RolloutDerivatives: no loop");
+  for (double w : {terms_.control_effort_weight, terms_.wheel_rate_weight}) {
+    if (!(w >= 0) || !std::isfinite(w)) {
+      throw std::invalid_argument("RolloutDerivatives: objective term weights must be finite "
+                                  "and >= 0");
+    }
+  }
+  actuators_ = loop_->actuators();
   const std::string why = Unsupported(*loop_);
   if (!why.empty()) throw std::invalid_argument("RolloutDerivatives: " + why);
   controller_ = loop_->controller().Derivatives();
@@ -92,6 +134,11 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   }
 }
 
+int RolloutDerivatives::NumResiduals() const {
+  return 3 * horizon_ + (terms_.control_effort_weight > 0 ? 2 * horizon_ : 0) +
+         (terms_.wheel_rate_weight > 0 ? 2 * horizon_ : 0);
+}
+
 int RolloutDerivatives::TapeBlock() const {
   return kLoopFixed + controller_tape_ + integrator_tape_;
 }
@@ -127,8 +174,21 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   const models::ControllerSignals signals = {em.x,     em.y,     em.theta, state[3],  state[4],
                                              state[5], state[6], state[7], r.twist.v,
                                              r.twist.omega};
-  const models::WheelSpeeds<double> wheels =
+  const models::WheelSpeeds<double> command =
       controller_->Forward(params, signals, t + kLoopFixed);
+  models::ActuatorState<double> actuator{{state[kStatePendingRight], state[kStatePendingLeft]},
+                                         {state[kStateAppliedRight], state[kStateAppliedLeft]}};
+  models::ActuatorSlopes slopes;
+  const models::WheelSpeeds<double> wheels =
+      models::ApplyActuators(actuators_, dt_s_, command, &actuator, &slopes);
+  t[kCommandRight] = command.right;
+  t[kCommandLeft] = command.left;
+  t[kPreviousRight] = state[kStateAppliedRight];
+  t[kPreviousLeft] = state[kStateAppliedLeft];
+  t[kDriveSlopeRight] = slopes.drive[0];
+  t[kDriveSlopeLeft] = slopes.drive[1];
+  t[kHoldSlopeRight] = slopes.previous[0];
+  t[kHoldSlopeLeft] = slopes.previous[1];
   t[kRight] = wheels.right;
   t[kLeft] = wheels.left;
   const models::Twist<double> twist = models::ToTwist(wheels, loop_->robot());
@@ -142,8 +202,12 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   state[3] = em.x;
   state[4] = em.y;
   state[5] = em.theta;
-  state[6] = wheels.right;
-  state[7] = wheels.left;
+  state[kStateCommandRight] = command.right;
+  state[kStateCommandLeft] = command.left;
+  state[kStatePendingRight] = actuator.pending.right;
+  state[kStatePendingLeft] = actuator.pending.left;
+  state[kStateAppliedRight] = wheels.right;
+  state[kStateAppliedLeft] = wheels.left;
 }
 
 double RolloutDerivatives::CostAndGradient(std::span<const double> params, double scale,
@@ -160,23 +224,43 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
 
   // ---- forward sweep: the rollout, recording the tape ----
   const models::Pose<double>& q0 = loop_->initial_pose();
-  double state[8] = {q0.x, q0.y, q0.theta, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double state[kStateSize] = {q0.x, q0.y, q0.theta};
+  const bool terms = terms_.Any();
   double sum_sq = 0.0;
+  double sum_u2 = 0.0;
+  double sum_du2 = 0.0;
   for (int k = 0; k < n; ++k) {
     double* t = tape + static_cast<std::size_t>(k) * block;
     Step(params, k, /*with_derivatives=*/true, state, t);
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];  // as TrackingCost
+    if (terms) {  // as TrackingObjective
+      sum_u2 += t[kRight] * t[kRight] + t[kLeft] * t[kLeft];
+      const double d_right = t[kRight] - t[kPreviousRight];
+      const double d_left = t[kLeft] - t[kPreviousLeft];
+      sum_du2 += d_right * d_right + d_left * d_left;
+    }
   }
-  const double cost = sum_sq * (0.5 / n);
+  const double mean = 0.5 / n;
+  const double cost =
+      terms ? sum_sq * mean +
+                  (terms_.control_effort_weight * sum_u2 + terms_.wheel_rate_weight * sum_du2) *
+                      mean
+            : sum_sq * (0.5 / n);
   if (!std::isfinite(cost)) return cost;
 
-  // ---- backward sweep: adjoints of q[k+1], em[k] (as step k+1's previous error) and
-  // (VR, VL)[k] (as step k+1's previous wheel speeds) ----
+  // ---- backward sweep: adjoints of q[k+1], em[k] (as step k+1's previous error), c[k] (as
+  // step k+1's previous wheel speeds) and the actuators' state after step k (the pending
+  // command, u[k] as step k+1's u[k-1]) ----
   const double inv_axle = 1.0 / axle_length_m_;
   const double seed = scale / n;  // dJ/de[k] = e[k] / N
+  const double effort_seed = scale * terms_.control_effort_weight / n;
+  const double rate_seed = scale * terms_.wheel_rate_weight / n;
+  const bool transparent = actuators_.IsTransparent();
   double q_bar[3] = {0.0, 0.0, 0.0};
   double prev_em_bar[3] = {0.0, 0.0, 0.0};
   double prev_wheel_bar[2] = {0.0, 0.0};
+  double pending_bar[2] = {0.0, 0.0};
+  double applied_bar[2] = {0.0, 0.0};
   for (int k = n - 1; k >= 0; --k) {
     const double* t = tape + static_cast<std::size_t>(k) * block;
     const double c = t[kCos];
@@ -188,10 +272,37 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
                          twist_bar);
     double c_bar = trig_bar[0];
     double s_bar = trig_bar[1];
-    // Twist of the wheels, plus the wheels' use at step k+1; then the controller.
-    const models::WheelSpeeds<double> wheel_bar{
-        prev_wheel_bar[0] + 0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
-        prev_wheel_bar[1] + 0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
+    // u[k]: its twist, its uses at step k+1 and the objective's terms; then the actuators
+    // (c[k] itself when they are transparent: then both adjoints are c[k]'s) and the
+    // command's use at step k+1; then the controller.
+    const double carried[2] = {transparent ? prev_wheel_bar[0] + applied_bar[0] : applied_bar[0],
+                               transparent ? prev_wheel_bar[1] + applied_bar[1] : applied_bar[1]};
+    models::WheelSpeeds<double> u_bar{carried[0] + 0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
+                                      carried[1] + 0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
+    double previous_u_bar[2] = {0.0, 0.0};  // the rate term's share of u[k-1]'s adjoint
+    if (terms) {
+      const double d_right = t[kRight] - t[kPreviousRight];
+      const double d_left = t[kLeft] - t[kPreviousLeft];
+      u_bar.right += effort_seed * t[kRight] + rate_seed * d_right;
+      u_bar.left += effort_seed * t[kLeft] + rate_seed * d_left;
+      previous_u_bar[0] = -rate_seed * d_right;
+      previous_u_bar[1] = -rate_seed * d_left;
+    }
+    models::WheelSpeeds<double> wheel_bar = u_bar;
+    if (transparent) {
+      applied_bar[0] = previous_u_bar[0];
+      applied_bar[1] = previous_u_bar[1];
+    } else {
+      models::WheelSpeeds<double> command_bar;
+      models::ActuatorState<double> state_bar;
+      models::ActuatorReverse(actuators_, SlopesOf(t), u_bar, {pending_bar[0], pending_bar[1]},
+                              &command_bar, &state_bar);
+      wheel_bar = {prev_wheel_bar[0] + command_bar.right, prev_wheel_bar[1] + command_bar.left};
+      pending_bar[0] = state_bar.pending.right;
+      pending_bar[1] = state_bar.pending.left;
+      applied_bar[0] = state_bar.applied.right + previous_u_bar[0];
+      applied_bar[1] = state_bar.applied.left + previous_u_bar[1];
+    }
     double signal_bar[models::kNumStateSignals] = {};
     controller_->Reverse(params, t + kLoopFixed, wheel_bar, gradient, signal_bar);
     const double em_bar[3] = {prev_em_bar[0] + signal_bar[0], prev_em_bar[1] + signal_bar[1],
@@ -235,15 +346,16 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
                                 std::to_string(params.size()) + " entries; expected " +
                                 std::to_string(p));
   }
-  check(out.residuals, static_cast<std::size_t>(3) * n, "residuals");
-  check(out.residual_jacobian, static_cast<std::size_t>(3) * n * p, "residual_jacobian");
+  const std::size_t num_residuals = static_cast<std::size_t>(NumResiduals());
+  check(out.residuals, num_residuals, "residuals");
+  check(out.residual_jacobian, num_residuals * p, "residual_jacobian");
   check(out.wheels, static_cast<std::size_t>(2) * n, "wheels");
   check(out.wheel_jacobian, static_cast<std::size_t>(2) * n * p, "wheel_jacobian");
   const bool sensitivities = !out.residual_jacobian.empty() || !out.wheel_jacobian.empty();
 
   // Workspace: one tape block, then (with sensitivities) the rows of dS/dw.
   const int block = TapeBlock();
-  constexpr int kRows = 15;
+  constexpr int kRows = 21;
   double* t = workspace->Get(block + (sensitivities ? static_cast<std::size_t>(kRows) * p : 0));
   double* rows = t + block;
   double* sq[3] = {rows, rows + p, rows + 2 * p};                 // dq[k]/dw
@@ -252,28 +364,51 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   double* swheel[2] = {rows + 9 * p, rows + 10 * p};              // d(VR, VL)[k-1]/dw
   double* sout[2] = {rows + 11 * p, rows + 12 * p};               // d(VR, VL)[k]/dw
   double* stwist[2] = {rows + 13 * p, rows + 14 * p};             // d(V, Omega)[k]/dw
+  double* spending[2] = {rows + 15 * p, rows + 16 * p};           // the pending command's
+  double* sapplied[2] = {rows + 17 * p, rows + 18 * p};           // du[k-1]/dw
+  double* su[2] = {rows + 19 * p, rows + 20 * p};                 // du[k]/dw
   if (sensitivities) std::fill(rows, rows + static_cast<std::size_t>(kRows) * p, 0.0);
 
   const double residual_factor = out.residual_scale / std::sqrt(2.0 * n);
   const double inv_axle = 1.0 / axle_length_m_;
+  // The objective terms' residuals follow the 3N tracking ones, 2N per term.
+  const double effort_factor =
+      out.residual_scale * std::sqrt(terms_.control_effort_weight / (2.0 * n));
+  const double rate_factor = out.residual_scale * std::sqrt(terms_.wheel_rate_weight / (2.0 * n));
+  const int effort_row = terms_.control_effort_weight > 0 ? 3 * n : -1;
+  const int rate_row = terms_.wheel_rate_weight > 0
+                           ? 3 * n + (terms_.control_effort_weight > 0 ? 2 * n : 0)
+                           : -1;
+  const bool transparent = actuators_.IsTransparent();
 
   const models::Pose<double>& q0 = loop_->initial_pose();
-  double state[8] = {q0.x, q0.y, q0.theta, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double state[kStateSize] = {q0.x, q0.y, q0.theta};
   bool finite = true;
   double sum_sq = 0.0;  // J's sum: finite residuals whose squares overflow are not finite
   for (int k = 0; k < n; ++k) {
     Step(params, k, sensitivities, state, t);
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];
+    const double d_right = t[kRight] - t[kPreviousRight];
+    const double d_left = t[kLeft] - t[kPreviousLeft];
     if (!out.residuals.empty()) {
       out.residuals[3 * k] = residual_factor * t[kEx];
       out.residuals[3 * k + 1] = residual_factor * t[kEy];
       out.residuals[3 * k + 2] = residual_factor * t[kEth];
+      if (effort_row >= 0) {
+        out.residuals[effort_row + 2 * k] = effort_factor * t[kRight];
+        out.residuals[effort_row + 2 * k + 1] = effort_factor * t[kLeft];
+      }
+      if (rate_row >= 0) {
+        out.residuals[rate_row + 2 * k] = rate_factor * d_right;
+        out.residuals[rate_row + 2 * k + 1] = rate_factor * d_left;
+      }
     }
     if (!out.wheels.empty()) {
-      out.wheels[2 * k] = t[kRight];
-      out.wheels[2 * k + 1] = t[kLeft];
+      out.wheels[2 * k] = t[kCommandRight];
+      out.wheels[2 * k + 1] = t[kCommandLeft];
     }
-    finite = finite && std::isfinite(t[kEx] + t[kEy] + t[kEth] + t[kRight] + t[kLeft]);
+    finite = finite && std::isfinite(t[kEx] + t[kEy] + t[kEth] + t[kRight] + t[kLeft] +
+                                     t[kCommandRight] + t[kCommandLeft]);
     if (!sensitivities) continue;
 
     const double c = t[kCos];
@@ -314,11 +449,33 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
                   out.wheel_jacobian.data() + static_cast<std::size_t>(2 * k + a) * p);
       }
     }
+    // The actuators: du[k]/dw (c[k]'s rows when they are transparent; then u[k-1] = c[k-1]).
+    double* const* u_rows = sout;
+    const double* const* previous_u_rows = swheel;
+    if (!transparent) {
+      models::ActuatorTangent(actuators_, SlopesOf(t), p, sout, spending, sapplied, su);
+      u_rows = su;
+      previous_u_rows = sapplied;
+    }
+    if (!out.residual_jacobian.empty()) {
+      for (int a = 0; a < 2; ++a) {
+        if (effort_row >= 0) {
+          double* row =
+              out.residual_jacobian.data() + static_cast<std::size_t>(effort_row + 2 * k + a) * p;
+          for (int j = 0; j < p; ++j) row[j] = effort_factor * u_rows[a][j];
+        }
+        if (rate_row >= 0) {
+          double* row =
+              out.residual_jacobian.data() + static_cast<std::size_t>(rate_row + 2 * k + a) * p;
+          for (int j = 0; j < p; ++j) row[j] = rate_factor * (u_rows[a][j] - previous_u_rows[a][j]);
+        }
+      }
+    }
     // The robot: d(V, Omega) = (d(VR + VL) / 2, d(VR - VL) / L); then the integrator:
     // dq[k+1]/dw.
     for (int j = 0; j < p; ++j) {
-      stwist[0][j] = 0.5 * (sout[0][j] + sout[1][j]);
-      stwist[1][j] = (sout[0][j] - sout[1][j]) * inv_axle;
+      stwist[0][j] = 0.5 * (u_rows[0][j] + u_rows[1][j]);
+      stwist[1][j] = (u_rows[0][j] - u_rows[1][j]) * inv_axle;
     }
     integrator_->Tangent(PointOf(t, k), t + kLoopFixed + controller_tape_, p, sq, stwist[0],
                          stwist[1]);
@@ -328,13 +485,18 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
     std::swap(sprev[2], sem[2]);
     std::swap(swheel[0], sout[0]);
     std::swap(swheel[1], sout[1]);
+    if (!transparent) {
+      std::swap(sapplied[0], su[0]);
+      std::swap(sapplied[1], su[1]);
+    }
   }
   finite = finite && std::isfinite(sum_sq);
   if (sensitivities && finite) {
     // The sensitivities are linear recurrences: a non-finite entry anywhere stays non-finite
     // in the final pose's rows.
     finite = AllFinite(sq[0], p) && AllFinite(sq[1], p) && AllFinite(sq[2], p) &&
-             AllFinite(swheel[0], p) && AllFinite(swheel[1], p);
+             AllFinite(swheel[0], p) && AllFinite(swheel[1], p) &&
+             AllFinite(sapplied[0], p) && AllFinite(sapplied[1], p);
   }
   return finite;
 }

@@ -49,10 +49,25 @@ TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProble
     throw std::invalid_argument(
         "TrackingProblemOptions::wheel_speed_constraint_mps must be a finite number >= 0");
   }
+  if (!(options_.wheel_acceleration_constraint_mps2 >= 0) ||
+      !std::isfinite(options_.wheel_acceleration_constraint_mps2)) {
+    throw std::invalid_argument(
+        "TrackingProblemOptions::wheel_acceleration_constraint_mps2 must be a finite number >= 0");
+  }
+  for (const auto& c : cases_) {
+    for (double w : {c.terms.control_effort_weight, c.terms.wheel_rate_weight}) {
+      if (!(w >= 0) || !std::isfinite(w)) {
+        throw std::invalid_argument("TrackingProblem: case '" + c.name +
+                                    "' objective term weights must be finite numbers >= 0");
+      }
+    }
+  }
+  const bool constrained = options_.wheel_speed_constraint_mps > 0 ||
+                           options_.wheel_acceleration_constraint_mps2 > 0;
   derivatives_supported_ = true;
   for (const auto& c : cases_) {
     try {
-      derivatives_.push_back(std::make_shared<const RolloutDerivatives>(c.loop));
+      derivatives_.push_back(std::make_shared<const RolloutDerivatives>(c.loop, c.terms));
     } catch (const std::invalid_argument& e) {
       // Not an error of the problem: it still evaluates, only without derivatives.
       derivatives_supported_ = false;
@@ -64,20 +79,27 @@ TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProble
     if (options_.wheel_speed_constraint_mps > 0) {
       num_constraints_ += derivatives_.back()->NumWheelSpeeds();
     }
+    if (options_.wheel_acceleration_constraint_mps2 > 0) {
+      num_constraints_ += derivatives_.back()->NumWheelSpeeds();
+    }
   }
   if (!derivatives_supported_) {
     num_residuals_ = 0;
     num_constraints_ = 0;
   }
-  if (!derivatives_supported_ && options_.wheel_speed_constraint_mps > 0) {
+  if (!derivatives_supported_ && constrained) {
     throw std::invalid_argument("TrackingProblem: wheel-speed constraints need derivatives; " +
                                 unsupported_reason_);
   }
 }
 
+TrackingCase MakeTrackingCase(const CaseConfig& config, double weight) {
+  return TrackingCase(config.name, BuildClosedLoop<double>(config), weight,
+                      config.objective_terms);
+}
+
 TrackingProblem::TrackingProblem(const CaseConfig& config, TrackingProblemOptions options)
-    : TrackingProblem(std::vector<TrackingCase>{{config.name, BuildClosedLoop<double>(config), 1.0}},
-                      options) {}
+    : TrackingProblem(std::vector<TrackingCase>{MakeTrackingCase(config)}, options) {}
 
 std::string TrackingProblem::Name() const {
   std::string name;
@@ -106,7 +128,7 @@ double TrackingProblem::Evaluate(std::span<const double> x) const {
     if (!std::isfinite(v)) return std::numeric_limits<double>::infinity();
   }
   double j = 0;
-  for (const auto& c : cases_) j += c.weight * TrackingCost(*c.loop, x);
+  for (const auto& c : cases_) j += c.weight * TrackingObjective(*c.loop, c.terms, x);
   j /= total_weight_;
   // NaN weights and overflowing rollouts both end here: +inf keeps every solver's ordering
   // well defined.
@@ -178,8 +200,18 @@ bool TrackingProblem::EvaluateResiduals(std::span<const double> x, std::span<dou
 }
 
 solvers::ConstraintBounds TrackingProblem::GetConstraintBounds() const {
-  const double v = options_.wheel_speed_constraint_mps;
-  return {std::vector<double>(num_constraints_, -v), std::vector<double>(num_constraints_, v)};
+  solvers::ConstraintBounds bounds;
+  for (const auto& d : derivatives_) {
+    const std::size_t rows = static_cast<std::size_t>(d->NumWheelSpeeds());
+    for (double limit : {options_.wheel_speed_constraint_mps,
+                         options_.wheel_acceleration_constraint_mps2}) {
+      if (limit > 0) {
+        bounds.lower.insert(bounds.lower.end(), rows, -limit);
+        bounds.upper.insert(bounds.upper.end(), rows, limit);
+      }
+    }
+  }
+  return bounds;
 }
 
 bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<double> values,
@@ -198,13 +230,47 @@ bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<d
   }
   if (!AllFinite(x)) return false;
   DerivativeWorkspace& workspace = ThreadWorkspace();
+  const bool speeds = options_.wheel_speed_constraint_mps > 0;
+  const bool accelerations = options_.wheel_acceleration_constraint_mps2 > 0;
   std::size_t row = 0;
   for (const auto& d : derivatives_) {
     const std::size_t rows = static_cast<std::size_t>(d->NumWheelSpeeds());
+    // The commanded wheel speeds go to their constraint rows, or (accelerations only) to the
+    // calling thread's scratch, which grows once.
+    thread_local std::vector<double> scratch_wheels, scratch_jacobian;
+    std::span<double> wheels, wheel_jacobian;
+    if (speeds) {
+      wheels = values.subspan(row, rows);
+      if (!jacobian.empty()) wheel_jacobian = jacobian.subspan(row * n, rows * n);
+      row += rows;
+    } else {
+      if (scratch_wheels.size() < rows) scratch_wheels.resize(rows);
+      wheels = std::span<double>(scratch_wheels.data(), rows);
+      if (!jacobian.empty()) {
+        if (scratch_jacobian.size() < rows * n) scratch_jacobian.resize(rows * n);
+        wheel_jacobian = std::span<double>(scratch_jacobian.data(), rows * n);
+      }
+    }
     RolloutDerivatives::ForwardOutputs out;
-    out.wheels = values.subspan(row, rows);
-    if (!jacobian.empty()) out.wheel_jacobian = jacobian.subspan(row * n, rows * n);
+    out.wheels = wheels;
+    out.wheel_jacobian = wheel_jacobian;
     if (!d->Forward(x, out, &workspace)) return false;
+    if (!accelerations) continue;
+    // (c[k] - c[k-1]) / dt, c[-1] = 0, and its rows.
+    const double inv_dt = 1.0 / d->loop().timing().dt_s;
+    for (std::size_t i = 0; i < rows; ++i) {
+      const double previous = i >= 2 ? wheels[i - 2] : 0.0;
+      values[row + i] = (wheels[i] - previous) * inv_dt;
+      if (jacobian.empty()) continue;
+      double* target = jacobian.data() + (row + i) * n;
+      const double* now = wheel_jacobian.data() + i * n;
+      if (i >= 2) {
+        const double* before = wheel_jacobian.data() + (i - 2) * n;
+        for (std::size_t j = 0; j < n; ++j) target[j] = (now[j] - before[j]) * inv_dt;
+      } else {
+        for (std::size_t j = 0; j < n; ++j) target[j] = now[j] * inv_dt;
+      }
+    }
     row += rows;
   }
   return true;

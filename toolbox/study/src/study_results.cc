@@ -14,6 +14,7 @@
 #include "kinetune/toolbox/io/atomic_file.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/io/version.h"
+#include "kinetune/toolbox/study/machine.h"
 
 namespace kinetune::toolbox {
 
@@ -81,7 +82,8 @@ StudyResultsFile::StudyResultsFile(std::string path, const std::string& study_na
   nlohmann::json header = {{"format", kFormat},
                            {"study", study_name},
                            {"fingerprint", fingerprint},
-                           {"kinetune_version", kinetune::kVersion}};
+                           {"kinetune_version", kinetune::kVersion},
+                           {"machine", MachineDescription()}};
   std::error_code exists_error;
   if (std::filesystem::exists(path_, exists_error)) {
     nlohmann::json existing;

@@ -12,7 +12,10 @@
 #include "kinetune/toolbox/design/design_output.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/io/version.h"
+#include "kinetune/solvers/registry.h"
+#include "kinetune/toolbox/problem/open_loop_bound.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/study/machine.h"
 
 namespace kinetune::toolbox {
 
@@ -26,6 +29,25 @@ std::string Clock(double seconds) {
 }
 
 nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+
+// As a design computes it (design.cc): one start from the feedforward speeds, with Ceres or,
+// without it, Ipopt; deterministic, so every rank and thread count records the same value.
+double StudyOpenLoopBound(const CaseConfig& config) {
+  const std::vector<std::string> names = solvers::SolverNames();
+  const auto has = [&](const char* n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
+  OpenLoopBoundOptions o;
+  o.solver = has("ceres") ? "ceres" : has("ipopt") ? "ipopt" : "";
+  o.starts = 1;
+  o.parallel = false;
+  if (o.solver.empty()) return std::numeric_limits<double>::quiet_NaN();
+  try {
+    return ComputeOpenLoopBound(config, o).J;
+  } catch (const std::exception&) {  // an integrator without derivatives (cvode), say
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
 
 }  // namespace
 
@@ -41,7 +63,9 @@ StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& r
   StudyGrid g;
   for (const StudySolver& solver : study.solvers) {
     solvers::OptionMap options = solver.options;
-    options["max_evaluations"] = static_cast<double>(solver.budget);
+    // The budget binds: the registry lifts the solver's default iteration caps for it.
+    if (solver.budget > 0) options["max_evaluations"] = static_cast<double>(solver.budget);
+    if (solver.time_limit_s > 0) options["time_limit_s"] = solver.time_limit_s;
     g.grid.variants.push_back({solver.label, solver.name, options, ""});
   }
   std::map<std::pair<int, std::string>, int> problem_of;  // (case, integrator) -> problem
@@ -59,6 +83,7 @@ StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& r
       }
       g.grid.problems.push_back({c.name + "/" + run.integrator, problem});
       g.tracking.push_back(std::move(problem));
+      g.open_loop_bounds.push_back(StudyOpenLoopBound(c));
     }
     g.runs.push_back({run.solver_index, it->second, run.seed});
   }
@@ -66,7 +91,7 @@ StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& r
 }
 
 nlohmann::json StudyRecord(const StudyConfig& study, const StudyRun& run, const GridRecord& record,
-                           const TrackingProblem& problem) {
+                           const TrackingProblem& problem, double open_loop_bound) {
   const StudySolver& solver = study.solvers[run.solver_index];
   nlohmann::json history = nlohmann::json::array();
   for (const auto& [evaluations, best_f] : record.history) {
@@ -84,6 +109,7 @@ nlohmann::json StudyRecord(const StudyConfig& study, const StudyRun& run, const 
                         {"seed_index", run.seed_index},
                         {"seed", run.seed},
                         {"budget", solver.budget},
+                        {"time_limit_s", solver.time_limit_s},
                         {"J", Finite(J)},
                         {"evaluations", record.evaluations},
                         {"iterations", record.iterations},
@@ -93,6 +119,9 @@ nlohmann::json StudyRecord(const StudyConfig& study, const StudyRun& run, const 
                         {"history", history},
                         {"options", OptionMapJson(record.options)},
                         {"kinetune_version", kinetune::kVersion}};
+  if (std::isfinite(open_loop_bound)) out["open_loop_bound"] = open_loop_bound;
+  // A run under a time limit depends on the machine it ran on: say which.
+  if (solver.time_limit_s > 0) out["machine"] = MachineDescription();
   if (ok) {
     out["metrics"] = MetricsJson(ComputeMetrics(*problem.cases().front().loop, record.best_x));
   }
@@ -140,7 +169,8 @@ StudyRunCount RunStudy(const StudyConfig& study, StudyResultsFile& results,
     const StudyRun& run = pending[i];
     nlohmann::json line;
     try {
-      line = StudyRecord(study, run, record, *g.tracking[g.runs[i].problem]);
+      const int problem = g.runs[i].problem;
+      line = StudyRecord(study, run, record, *g.tracking[problem], g.open_loop_bounds[problem]);
       results.Append(line);
     } catch (const std::exception& e) {
       throw std::runtime_error("study " + study.name + ": run " + run.key + ": " + e.what());

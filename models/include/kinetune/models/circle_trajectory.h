@@ -2,6 +2,8 @@
 // Case study 1 (paper section 7, preset section 2): a circle travelled counter-clockwise,
 //   xr = cx + R cos(w t),  yr = cy + R sin(w t),  thetar = pi/2 + w t,
 // with vr = R w and wr = w. The paper's circle: R = 1 m, w = 0.1 rad/s, centre at the origin.
+// A negative w runs the circle clockwise: the heading is then w t - pi/2 (the direction of
+// motion) and vr = R |w|, so that the reference always drives forwards.
 
 #include "kinetune/models/trajectory.h"
 

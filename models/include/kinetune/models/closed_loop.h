@@ -2,8 +2,13 @@
 // The closed-loop rollout of the paper (figure 2): at every control step k = 0..N-1
 //   e[k]  = r[k + lead] - q[k]           (eq. 21, heading wrapped)
 //   em[k] = Rot(theta[k]) e[k]           (eq. 22)
-//   (VR, VL)[k] = controller(em[k], em[k-1], VR[k-1], VL[k-1])
+//   c[k] = controller(em[k], em[k-1], c[k-1])   (the commanded wheel speeds; c[-1] = 0)
+//   (VR, VL)[k] = actuators(c[k], ...)          (the robot's limits and delay, actuator.h;
+//                                                c[k] itself unless the case sets them)
 //   q[k+1] = integrator(q[k], twist(VR, VL)[k], dt)
+// Run(params, perturbation, on_step) runs the same loop on a real robot that differs from the
+// model (perturbation.h: measured-pose noise, wheel-speed gains and noise), for robustness
+// evaluation; without one the loop is exactly the above.
 // Parameters (robot, controller structure, reference samples) are immutable and shared;
 // the rollout state lives on the stack of Run, so Run is const, thread-safe and allocates
 // nothing.
@@ -16,9 +21,11 @@
 #include <string>
 #include <vector>
 
+#include "kinetune/models/actuator.h"
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/integrator.h"
+#include "kinetune/models/perturbation.h"
 #include "kinetune/models/trajectory.h"
 #include "kinetune/models/tracking_error.h"
 
@@ -34,6 +41,7 @@ struct StepRecord {
   const Pose<T>& error_robot;          ///< em[k]
   const WheelSpeeds<T>& wheels;        ///< (VR, VL)[k] applied over [t_k, t_k+1)
   const Twist<T>& twist;               ///< (V, Omega)[k]
+  const WheelSpeeds<T>& command;       ///< c[k], what the controller commanded at k
 };
 
 /// The constant part of a case: how many steps, how often, where the robot starts.
@@ -47,19 +55,21 @@ template <typename T>
 class ClosedLoop {
  public:
   /// `reference` must hold at least horizon + reference_lead samples taken every dt_s from
-  /// t = 0. Throws std::invalid_argument otherwise.
+  /// t = 0; `actuators` valid. Throws std::invalid_argument otherwise.
   ClosedLoop(DiffDriveParams robot, std::shared_ptr<const Controller<T>> controller,
              std::shared_ptr<const Integrator<T>> integrator,
              std::shared_ptr<const std::vector<ReferenceSample>> reference,
-             Pose<double> initial_pose, LoopTiming timing)
+             Pose<double> initial_pose, LoopTiming timing, ActuatorParams actuators = {})
       : robot_(robot),
         controller_(std::move(controller)),
         integrator_(std::move(integrator)),
         reference_(std::move(reference)),
         initial_pose_(initial_pose),
-        timing_(timing) {
+        timing_(timing),
+        actuators_(actuators) {
     std::string error;
     if (!robot_.IsValid(&error)) throw std::invalid_argument(error);
+    if (!actuators_.IsValid(&error)) throw std::invalid_argument(error);
     if (!controller_ || !integrator_ || !reference_) {
       throw std::invalid_argument("ClosedLoop: controller, integrator and reference are required");
     }
@@ -77,13 +87,32 @@ class ClosedLoop {
   const Integrator<T>& integrator() const { return *integrator_; }
   const DiffDriveParams& robot() const { return robot_; }
   const LoopTiming& timing() const { return timing_; }
+  const ActuatorParams& actuators() const { return actuators_; }
   const Pose<double>& initial_pose() const { return initial_pose_; }
   const std::vector<ReferenceSample>& reference() const { return *reference_; }
 
   /// Runs the N steps with controller parameters `params`, calling on_step(StepRecord<T>)
-  /// after each control is chosen. Returns the final pose q[N].
+  /// after each control is chosen and applied. Returns the final pose q[N].
   template <typename OnStep>
   Pose<T> Run(std::span<const T> params, OnStep&& on_step) const {
+    return RunWith(params, nullptr, on_step);
+  }
+
+  /// Run on a real robot that differs from the model as `perturbation` says (perturbation.h);
+  /// the StepRecords hold the true pose and its error, the error the controller saw (of the
+  /// measured pose) as error_robot, and the wheel speeds the real wheels made. Throws std::invalid_argument when the perturbation does not fit the horizon.
+  template <typename OnStep>
+  Pose<T> Run(std::span<const T> params, const LoopPerturbation& perturbation,
+              OnStep&& on_step) const {
+    std::string error;
+    if (!perturbation.IsValid(timing_.horizon, &error)) throw std::invalid_argument(error);
+    return RunWith(params, &perturbation, on_step);
+  }
+
+ private:
+  template <typename OnStep>
+  Pose<T> RunWith(std::span<const T> params, const LoopPerturbation* perturbation,
+                  OnStep& on_step) const {
     const int workspace_size = controller_->WorkspaceSize();
     if constexpr (std::is_arithmetic_v<T>) {
       if (workspace_size > 0) {
@@ -92,33 +121,54 @@ class ClosedLoop {
         std::array<T, Controller<T>::kMaxWorkspace> workspace;
         const std::span<T> used(workspace.data(), static_cast<std::size_t>(workspace_size));
         controller_->Prepare(params, used);
-        return RunSteps(params, used, on_step);
+        return RunSteps(params, used, perturbation, on_step);
       }
     }
-    return RunSteps(params, std::span<const T>(), on_step);
+    return RunSteps(params, std::span<const T>(), perturbation, on_step);
   }
 
- private:
+  // `perturbation` null: the nominal loop, exactly the paper's arithmetic.
   template <typename OnStep>
   Pose<T> RunSteps(std::span<const T> params, std::span<const T> workspace,
-                   OnStep& on_step) const {
+                   const LoopPerturbation* perturbation, OnStep& on_step) const {
     Pose<T> q{T(initial_pose_.x), T(initial_pose_.y), T(initial_pose_.theta)};
     ControllerInput<T> input;
     input.previous_wheels = {T(0.0), T(0.0)};
+    ActuatorState<T> actuator_state{{T(0.0), T(0.0)}, {T(0.0), T(0.0)}};
     const std::vector<ReferenceSample>& reference = *reference_;
     for (int k = 0; k < timing_.horizon; ++k) {
       const ReferenceSample& r = reference[k + timing_.reference_lead];
       const Pose<T> error = GlobalError(r.pose, q);
       const HeadingTrig<T> trig = TrigOf(q.theta);
-      input.error = ToRobotFrame(error, trig.cos, trig.sin);
+      if (perturbation != nullptr && !perturbation->pose_noise.empty()) {
+        // The controller sees the error of the measured pose, in the measured frame.
+        const double* n = perturbation->pose_noise.data() + 3 * k;
+        const Pose<T> measured{q.x + n[0], q.y + n[1], q.theta + n[2]};
+        const HeadingTrig<T> measured_trig = TrigOf(measured.theta);
+        input.error = ToRobotFrame(GlobalError(r.pose, measured), measured_trig.cos,
+                                   measured_trig.sin);
+      } else {
+        input.error = ToRobotFrame(error, trig.cos, trig.sin);
+      }
       if (k == 0) input.previous_error = input.error;
       input.reference_twist = r.twist;
-      const WheelSpeeds<T> wheels = controller_->Compute(params, workspace, input);
+      const WheelSpeeds<T> command = controller_->Compute(params, workspace, input);
+      WheelSpeeds<T> wheels =
+          ApplyActuators(actuators_, timing_.dt_s, command, &actuator_state, nullptr);
+      if (perturbation != nullptr) {
+        wheels.right = wheels.right * perturbation->wheel_speed_gain[0];
+        wheels.left = wheels.left * perturbation->wheel_speed_gain[1];
+        if (!perturbation->wheel_speed_noise.empty()) {
+          const double* n = perturbation->wheel_speed_noise.data() + 2 * k;
+          wheels.right = wheels.right + n[0];
+          wheels.left = wheels.left + n[1];
+        }
+      }
       const Twist<T> twist = ToTwist(wheels, robot_);
-      on_step(StepRecord<T>{k, q, r, error, input.error, wheels, twist});
+      on_step(StepRecord<T>{k, q, r, error, input.error, wheels, twist, command});
       q = integrator_->Advance(q, trig, twist, timing_.dt_s);
       input.previous_error = input.error;
-      input.previous_wheels = wheels;
+      input.previous_wheels = command;
     }
     return q;
   }
@@ -129,6 +179,7 @@ class ClosedLoop {
   const std::shared_ptr<const std::vector<ReferenceSample>> reference_;
   const Pose<double> initial_pose_;
   const LoopTiming timing_;
+  const ActuatorParams actuators_;
 };
 
 }  // namespace kinetune::models

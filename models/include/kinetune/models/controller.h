@@ -33,7 +33,15 @@ inline constexpr int kNumControllerSignals = 10;
 enum class ControllerOutput {
   kWheelSpeeds,  ///< "wheel_speeds": the two outputs are (VR, VL) (eq. 25-26)
   kTwist,        ///< "twist": the outputs are (V, Omega), turned into wheel speeds by the robot
+  /// "feedforward_twist": the outputs are a correction to the reference's own twist,
+  /// (V, Omega) = (v_ref + out0, w_ref + out1): the feedforward drives the path and the
+  /// controller supplies only the feedback, so a zero output tracks an error-free robot.
+  kFeedforwardTwist,
 };
+/// Whether the two outputs are (or correct) a twist rather than the wheel speeds.
+inline constexpr bool IsTwistOutput(ControllerOutput output) {
+  return output != ControllerOutput::kWheelSpeeds;
+}
 /// The first signals, which depend on the parameters through the loop's state; the reference
 /// twist does not.
 inline constexpr int kNumStateSignals = 8;

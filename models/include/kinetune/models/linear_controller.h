@@ -56,7 +56,7 @@ namespace linear_law {
 // (if not null).
 template <typename T, typename Signal>
 WheelSpeeds<T> Apply(const LinearStructure& s, const DiffDriveParams& robot, const T* w,
-                     const Signal& signal, double* mask) {
+                     const Signal& signal, const Twist<double>& reference, double* mask) {
   const int m = s.NumInputs();
   const T* k0 = w;
   const T* k1 = w + m;
@@ -69,7 +69,7 @@ WheelSpeeds<T> Apply(const LinearStructure& s, const DiffDriveParams& robot, con
   }
   out0 += b[0];
   out1 += b[1];
-  return ApplyOutputStage(s.output, robot, s.wheel_speed_limit_mps, out0, out1, mask);
+  return ApplyOutputStage(s.output, robot, s.wheel_speed_limit_mps, reference, out0, out1, mask);
 }
 
 }  // namespace linear_law
@@ -88,7 +88,10 @@ class LinearDerivatives final : public ControllerDerivatives {
     for (int i = 0; i < structure_.NumInputs(); ++i) {
       x[i] = s[static_cast<int>(structure_.inputs[i])];
     }
-    return linear_law::Apply(structure_, robot_, w.data(), [x](int i) { return x[i]; }, t);
+    const Twist<double> reference{s[static_cast<int>(ControllerSignal::kReferenceSpeed)],
+                                  s[static_cast<int>(ControllerSignal::kReferenceTurnRate)]};
+    return linear_law::Apply(structure_, robot_, w.data(), [x](int i) { return x[i]; },
+                             reference, t);
   }
 
   void Reverse(std::span<const double> w, const double* t, const WheelSpeeds<double>& u_bar,
@@ -165,7 +168,8 @@ class LinearController final : public Controller<T> {
         T(in.reference_twist.v), T(in.reference_twist.omega)};
     const auto& inputs = structure_.inputs;
     return linear_law::Apply(structure_, robot_, w.data(),
-                             [&](int i) { return all[static_cast<int>(inputs[i])]; }, nullptr);
+                             [&](int i) { return all[static_cast<int>(inputs[i])]; },
+                             in.reference_twist, nullptr);
   }
 
   const ControllerDerivatives* Derivatives() const override {

@@ -125,8 +125,8 @@ class MlpController final : public Controller<T> {
       out0 -= b2[0];
       out1 -= b2[1];
     }
-    return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps, out0, out1,
-                            nullptr);
+    return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps,
+                            in.reference_twist, out0, out1, nullptr);
   }
 
  private:

@@ -1,7 +1,8 @@
 #pragma once
 // The last stage of the configurable controllers (the MLP, the linear law), with its
-// derivatives beside it: the two raw outputs (o0, o1) are the wheel speeds (VR, VL) or a twist
-// (V, Omega) that the robot turns into wheel speeds (eq. 15-16), then each wheel speed passes
+// derivatives beside it: the two raw outputs (o0, o1) are the wheel speeds (VR, VL), a twist
+// (V, Omega), or a correction to the reference's twist (v_ref + o0, w_ref + o1); a twist is
+// turned into wheel speeds by the robot (eq. 15-16). Then each wheel speed passes
 // an optional symmetric saturation |V| <= limit. The saturation's slope is 1 while the value is
 // inside the limits (ends included) and 0 strictly outside, where the output is a constant.
 
@@ -14,13 +15,18 @@
 namespace kinetune::models {
 
 /// The stage's wheel speeds; `mask` (if not null, two entries) gets each wheel's saturation
-/// slope. limit_mps = 0: no saturation.
+/// slope. limit_mps = 0: no saturation. `reference` is the step's reference twist (read by
+/// kFeedforwardTwist only; it does not depend on the parameters, so the derivatives below are
+/// those of kTwist).
 template <typename T>
 WheelSpeeds<T> ApplyOutputStage(ControllerOutput output, const DiffDriveParams& robot,
-                                double limit_mps, const T& o0, const T& o1, double* mask) {
-  WheelSpeeds<T> wheels = output == ControllerOutput::kTwist
-                              ? ToWheelSpeeds(Twist<T>{o0, o1}, robot)
-                              : WheelSpeeds<T>{o0, o1};
+                                double limit_mps, const Twist<double>& reference, const T& o0,
+                                const T& o1, double* mask) {
+  WheelSpeeds<T> wheels =
+      output == ControllerOutput::kTwist ? ToWheelSpeeds(Twist<T>{o0, o1}, robot)
+      : output == ControllerOutput::kFeedforwardTwist
+          ? ToWheelSpeeds(Twist<T>{reference.v + o0, reference.omega + o1}, robot)
+          : WheelSpeeds<T>{o0, o1};
   T* both[2] = {&wheels.right, &wheels.left};
   for (int o = 0; o < 2; ++o) {
     const bool clamped = limit_mps > 0 && (*both[o] > limit_mps || *both[o] < -limit_mps);
@@ -36,7 +42,7 @@ inline std::array<double, 2> OutputStageAdjoint(ControllerOutput output,
                                                 const WheelSpeeds<double>& u_bar) {
   const double right_bar = u_bar.right * mask[0];
   const double left_bar = u_bar.left * mask[1];
-  if (output == ControllerOutput::kTwist) {
+  if (IsTwistOutput(output)) {
     return {right_bar + left_bar, (right_bar - left_bar) * (0.5 * robot.axle_length_m)};
   }
   return {right_bar, left_bar};
@@ -45,7 +51,7 @@ inline std::array<double, 2> OutputStageAdjoint(ControllerOutput output,
 /// The stage's tangent: rows d(o0, o1)/dw (p entries each) become d(VR, VL)/dw in place.
 inline void OutputStageTangent(ControllerOutput output, const DiffDriveParams& robot,
                                const double* mask, int p, double* row0, double* row1) {
-  if (output == ControllerOutput::kTwist) {
+  if (IsTwistOutput(output)) {
     const double half_axle = 0.5 * robot.axle_length_m;
     for (int j = 0; j < p; ++j) {
       const double dv = row0[j];

@@ -37,4 +37,9 @@ class SampledTrajectory final : public Trajectory {
   std::vector<TimedPose> samples_;
 };
 
+/// The CSV text FromCsvFile reads back: a header "t,x,y,theta", then `path` sampled every
+/// step_s from t = 0 to duration_s (the last row at duration_s exactly), 17 significant digits.
+/// `path` must cover [0, duration_s]; step_s > 0.
+std::string SampleAsCsv(const Trajectory& path, double duration_s, double step_s);
+
 }  // namespace kinetune::models

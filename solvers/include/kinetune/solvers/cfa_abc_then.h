@@ -27,13 +27,16 @@ std::unique_ptr<Solver> MakeCfaAbcThen(const std::string& local_name, const char
   rest.erase("preset");
   const OptionMap first_map = registry_helpers::TakePrefixed(&rest, "cfa_abc");
   const OptionMap second_map = registry_helpers::TakePrefixed(&rest, local_name);
+  using registry_helpers::ConfigureStage;
   CfaAbcOptions first = preset == "kinetune" ? CfaAbcOptions::Kinetune() : CfaAbcOptions::Paper();
-  if (!Configure(&first, "CfaAbcOptions", first_map, error)) return nullptr;
+  if (!ConfigureStage(&first, "CfaAbcOptions", first_map, error)) return nullptr;
   LocalOptions second;
-  if (!Configure(&second, options_struct, second_map, error)) return nullptr;
+  if (!ConfigureStage(&second, options_struct, second_map, error)) return nullptr;
   PolishOptions composite;
   if (!Configure(&composite, "PolishOptions", rest, error)) return nullptr;
-  return std::make_unique<PolishSolver>(
+  // The stages as they will run, under their share of the composite's budget (a stage whose
+  // iteration cap a budget lifted is bounded by that share).
+  auto solver = std::make_unique<PolishSolver>(
       name, "cfa_abc",
       [first](const StageLimits& limits) {
         CfaAbcOptions o = first;
@@ -47,6 +50,18 @@ std::unique_ptr<Solver> MakeCfaAbcThen(const std::string& local_name, const char
         return std::make_unique<Local>(o);
       },
       composite);
+  std::string why;
+  if (!solver->IsValid(&why)) {
+    registry_helpers::Fail(error, why);
+    return nullptr;
+  }
+  return solver;
+}
+
+/// The iteration caps a budget lifts in the hybrid (BudgetBoundCaps, registry.h): ABC's, the
+/// last of the CFA-ABC stage, and the local solver's; CFA's stays the paper's hand-over point.
+inline std::vector<std::string> CfaAbcThenBudgetCaps(const std::string& local_name) {
+  return {"cfa_abc.abc.max_iterations", local_name + ".max_iterations"};
 }
 
 /// The hybrid's option docs. Safe before main(): CfaAbcOptions' table (which reads globals of

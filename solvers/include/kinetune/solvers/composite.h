@@ -44,6 +44,10 @@ struct MultiStartOptions : SolverOptions {
   /// whose linear solver keeps global state): runs in parallel only when both this and
   /// `parallel` are set.
   bool stage_thread_safe = true;
+  /// After the `starts` runs, spend what is left of the budget (max_evaluations, time_limit_s)
+  /// in restarts from new points of the box, one after the other, the best kept: a local
+  /// solver that converges early does not leave its budget unspent ("restarts": "fill_budget").
+  bool fill_budget = false;
 
   MultiStartOptions() { parallel = true; }
   bool IsValid(std::string* why) const;
@@ -63,6 +67,11 @@ struct MultiStartOptions : SolverOptions {
 /// When every start has run, the termination is kConverged if every run converged (counter
 /// "converged_runs"), kMaxIterations otherwise, and the message names the best run; if no run
 /// produced a finite point, the composite reports the first failure.
+/// With fill_budget, restart i = starts, starts + 1, ... follows while the budget lasts: its
+/// point is a uniform sample of the box drawn from the run's engine (shrunk by start_scale),
+/// evaluated by the framework, its seed MixSeed(seed + i), its budget all that is left; the
+/// run ends with the budget (kBudgetExhausted, kTimeLimit), a target or a stop (counter
+/// "restarts"). Restarts run serially, so the Summary still does not depend on the threads.
 void RunMultiStart(SolverContext& context, const MultiStartOptions& options,
                    const StageFactory& stage);
 

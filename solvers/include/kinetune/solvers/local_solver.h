@@ -48,6 +48,16 @@ enum class LocalOutcome {
   kInvalidOptions,  ///< the library rejected its options
 };
 
+/// What a local solver ("ceres", "ipopt") does with the budget its runs leave: kNone (its
+/// runs end when they converge: a reason the report states) or kFillBudget (restarts from new
+/// seeded points of the box until max_evaluations or time_limit_s is spent, the best kept:
+/// MultiStartOptions::fill_budget). Spelled "none" / "fill_budget" in configs.
+enum class LocalRestarts { kNone, kFillBudget };
+/// kFillBudget needs a budget to fill; false with "<struct_name>::restarts = fill_budget; ..."
+/// otherwise.
+bool CheckLocalRestarts(const char* struct_name, LocalRestarts restarts, const StopCriteria& stop,
+                        std::string* why);
+
 /// The termination reason of an outcome: a converged run ends with kConverged (kTargetReached
 /// is kept for target_f, so that a study counting targets reached is not misled); a stalled run
 /// that improved on its start ends with kMaxIterations, the local solver's natural end, and the

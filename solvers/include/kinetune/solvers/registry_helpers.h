@@ -55,6 +55,18 @@ bool Configure(O* options, const char* struct_name, OptionMap map, std::string* 
   return true;
 }
 
+/// Sets the map's fields (except "preset") and checks each field's rule, but not the options
+/// as a whole: for a stage whose budget its composite gives it (the composite's IsValid then
+/// checks the stage as it will run).
+template <class O>
+bool ConfigureStage(O* options, const char* struct_name, OptionMap map, std::string* error) {
+  map.erase("preset");
+  std::string why;
+  if (!SetOptionFields(options, O::Table(), struct_name, map, &why)) return Fail(error, why);
+  if (!CheckOptionFields(*options, O::Table(), struct_name, &why)) return Fail(error, why);
+  return true;
+}
+
 template <class O>
 std::vector<OptionDoc> Docs(const O& defaults, const std::string& prefix = "") {
   std::vector<OptionDoc> docs;

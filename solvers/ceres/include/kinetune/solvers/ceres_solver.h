@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "kinetune/solvers/local_solver.h"
 #include "kinetune/solvers/option_table.h"
 #include "kinetune/solvers/solver.h"
 
@@ -48,6 +49,9 @@ struct CeresOptions : SolverOptions {
   int max_consecutive_invalid_steps = 5;
   /// Local runs from the start and from points sampled in the box (multi-start, best kept).
   int starts = 1;
+  /// kFillBudget: after the starts, restart from new points until the budget is spent
+  /// (LocalRestarts, local_solver.h); needs max_evaluations or time_limit_s.
+  LocalRestarts restarts = LocalRestarts::kNone;
   /// Sampled starts (no Start given, or multi-start) are shrunk towards the box's centre by this
   /// factor in (0, 1] (ShrinkSampledPoints, local_solver.h). 0.1 by default: weights uniform in
   /// the MLP's whole [-1, 1] box make a chaotic loop (J ~ 100 on the paper's cases) from which

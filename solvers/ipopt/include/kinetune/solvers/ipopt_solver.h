@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "kinetune/solvers/local_solver.h"
 #include "kinetune/solvers/option_table.h"
 #include "kinetune/solvers/solver.h"
 
@@ -36,6 +37,9 @@ struct IpoptOptions : SolverOptions {
   /// Apply the problem's general constraints (false: optimise over the box only).
   bool use_constraints = true;
   int starts = 1;                          ///< local runs (multi-start), best kept
+  /// kFillBudget: after the starts, restart from new points until the budget is spent
+  /// (LocalRestarts, local_solver.h); needs max_evaluations or time_limit_s.
+  LocalRestarts restarts = LocalRestarts::kNone;
   double start_scale = 0.1;                ///< see CeresOptions::start_scale
 
   IpoptOptions() { stop.max_iterations = 1000; }

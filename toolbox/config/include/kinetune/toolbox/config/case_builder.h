@@ -44,7 +44,7 @@ std::shared_ptr<const models::ClosedLoop<T>> BuildClosedLoop(
   if (!reference) reference = SampleCaseReference(config);
   return std::make_shared<models::ClosedLoop<T>>(
       config.robot, MakeController<T>(config), models::MakeIntegrator<T>(config.integrator),
-      std::move(reference), config.initial_pose, config.timing);
+      std::move(reference), config.initial_pose, config.timing, config.actuators);
 }
 
 }  // namespace kinetune::toolbox

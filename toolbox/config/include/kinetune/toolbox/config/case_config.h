@@ -8,23 +8,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "kinetune/models/circle_trajectory.h"
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/models/diff_drive.h"
-#include "kinetune/models/lemniscate_trajectory.h"
 #include "kinetune/models/linear_controller.h"
 #include "kinetune/models/mlp_structure.h"
 #include "kinetune/models/reference_series.h"
+#include "kinetune/toolbox/config/trajectory_config.h"
 #include "kinetune/toolbox/io/config_error.h"
 
 namespace kinetune::toolbox {
-
-struct TrajectoryConfig {
-  std::string type = "circle";  ///< "circle", "lemniscate" or "csv"
-  models::CircleParams circle;
-  models::LemniscateParams lemniscate;
-  std::string csv_file;  ///< for "csv"; relative paths are relative to the config file
-};
 
 struct ControllerConfig {
   std::string type = "mlp";  ///< "mlp", "linear" or "kanayama"
@@ -33,15 +25,30 @@ struct ControllerConfig {
   double gain_bound = 10.0;  ///< Kanayama: gains searched in [0, gain_bound]
 };
 
+/// What the objective adds to J (eq. 38), each a mean over the horizon like J, so that a
+/// weight compares with J directly:
+///   objective = J + control_effort_weight * 1/(2N) sum_k (VR[k]^2 + VL[k]^2)
+///                 + wheel_rate_weight * 1/(2N) sum_k ((VR[k] - VR[k-1])^2 + (VL[k] - VL[k-1])^2)
+/// over the wheel speeds the robot applies (after its actuators), with (VR, VL)[-1] = 0: the
+/// robot starts at rest. Zero weights (the preset): the objective is J, bit for bit.
+struct ObjectiveTerms {
+  double control_effort_weight = 0.0;  ///< on the mean of the squared wheel speeds (m/s)^2
+  double wheel_rate_weight = 0.0;      ///< on the mean of the squared step changes (m/s)^2
+
+  bool Any() const { return control_effort_weight != 0.0 || wheel_rate_weight != 0.0; }
+};
+
 struct CaseConfig {
   std::string name = "paper-circle";
   models::DiffDriveParams robot;
+  models::ActuatorParams actuators;  ///< the robot's wheel-speed and acceleration limits, delay
   models::LoopTiming timing;
   std::string integrator = "euler";
   TrajectoryConfig trajectory;
   models::Pose<double> initial_pose{1.1, -0.5, 1.5707963267948966};
   ControllerConfig controller;
   models::HeadingMode heading = models::HeadingMode::kAnalytic;
+  ObjectiveTerms objective_terms;
 
   /// The config as JSON, in the form ParseCaseConfig reads (round trip exact).
   nlohmann::json ToJson() const;
@@ -60,5 +67,14 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
 
 /// A preset name or the path of a JSON case file. Throws ConfigError.
 CaseConfig LoadCaseConfig(const std::string& name_or_path);
+
+}  // namespace kinetune::toolbox
+
+namespace kinetune::toolbox {
+
+/// A case as a config field names it: a preset name, the path of a case file (relative to
+/// `base_dir`) or a case object. `field` is the field path for messages. Throws ConfigError.
+CaseConfig ResolveCaseValue(const nlohmann::json& value, const std::string& source,
+                            const std::string& field, const std::string& base_dir);
 
 }  // namespace kinetune::toolbox

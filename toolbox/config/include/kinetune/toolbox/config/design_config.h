@@ -15,7 +15,10 @@
 //   }
 //
 // Instead of "case", "cases": [{"case": ..., "weight": 1.0}, ...] designs one controller for
-// the weighted mean of several cases' J (TrackingProblem with several cases).
+// the weighted mean of several cases' J (TrackingProblem with several cases), and
+// "suite": {...} (suite_config.h) designs it for the equal-weight mean over a generated
+// training suite. "validation_suite": {...} names cases the design never optimises over,
+// evaluated and reported beside the training cases.
 
 #include <cstdint>
 #include <optional>
@@ -26,6 +29,7 @@
 
 #include "kinetune/solvers/option_table.h"
 #include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/io/config_error.h"
 
 namespace kinetune::toolbox {
@@ -38,6 +42,9 @@ struct WeightedCase {
 struct DesignConfig {
   std::string name = "design";
   std::vector<WeightedCase> cases;  ///< at least one; all with the same controller dimension
+  std::optional<SuiteConfig> suite;  ///< when set, `cases` are its generated cases
+  std::optional<SuiteConfig> validation_suite;
+  std::vector<CaseConfig> validation_cases;  ///< validation_suite's cases; never optimised
   std::string solver = "cfa_abc";   ///< a registry name (solvers::SolverNames())
   /// Passed to solvers::MakeSolver; never holds "seed" or "max_evaluations" (see below).
   solvers::OptionMap solver_options;
@@ -53,7 +60,8 @@ struct DesignConfig {
 };
 
 /// Built-in designs: "paper-circle-cfa-abc", "paper-lemniscate-cfa-abc" (the paper's CFA-ABC
-/// at Table 3 settings) and "...-cfa-abc-kinetune" (the enhanced preset, same budget).
+/// at Table 3 settings), "...-cfa-abc-kinetune" (the enhanced preset, same budget) and
+/// "general" (general_design.h: the recipe for a controller to put on a robot).
 std::vector<std::string> DesignPresetNames();
 /// A built-in design; ConfigError listing the valid names otherwise.
 DesignConfig PresetDesign(const std::string& name);

@@ -7,15 +7,25 @@
 //     "name": "paper-optimisers",
 //     "seed": 2016,
 //     "seeds": 15,                         // runs per (case, integrator, solver)
-//     "budget": 23000,                     // objective evaluations per run
+//     "budget": 23000,                     // objective evaluations per run (see below)
+//     "time_limit_s": 60,                  // optional: wall-clock seconds per run (equal time)
 //     "cases": ["paper-circle", "paper-lemniscate"],   // presets, paths or case objects
 //     "integrators": ["euler"],            // optional; default: each case's own
 //     "solvers": [
 //       {"label": "cfa_abc", "name": "cfa_abc", "options": {"preset": "paper"}},
-//       {"label": "abc-44k", "name": "abc", "budget": 44000}
+//       {"label": "abc-44k", "name": "abc", "budget": 44000},
+//       {"label": "ceres", "name": "ceres", "restarts": "fill_budget"}
 //     ],
 //     "targets": {"paper-circle": 0.0063}  // optional; success threshold per case
 //   }
+//
+// The budget binds (docs/studies.md): a run ends when its evaluations (or its time_limit_s)
+// are spent, unless it stops for a reason of its own that its record states (converged,
+// target reached, a stall or iteration rule the entry's options set). Default iteration caps
+// are lifted (solvers::LiftDefaultIterationCaps); "restarts": "fill_budget" makes a local
+// solver spend what its converged runs leave in restarts from new seeded points. At least one
+// of "budget" and "time_limit_s" is required; a time limit makes the runs depend on the
+// machine, whose description the results file records.
 
 #include <cstdint>
 #include <map>
@@ -32,8 +42,9 @@ namespace kinetune::toolbox {
 struct StudySolver {
   std::string label;  ///< unique within the study
   std::string name;   ///< registry name
-  solvers::OptionMap options;
-  std::int64_t budget = 0;  ///< evaluations per run
+  solvers::OptionMap options;  ///< "restarts" included when the entry sets it
+  std::int64_t budget = 0;     ///< evaluations per run; 0: none (a time limit then)
+  double time_limit_s = 0;     ///< wall-clock seconds per run; 0: none
 };
 
 struct StudyConfig {
@@ -62,7 +73,8 @@ struct StudyRun {
 };
 
 /// Reads a study strictly: unknown keys, wrong types, an unknown solver or option, a duplicated
-/// label, a budget or seed count below 1 give a ConfigError naming the field.
+/// label, a budget or seed count below 1, neither a budget nor a time limit, "restarts" for a
+/// solver without restarts give a ConfigError naming the field.
 StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& source,
                              const std::string& base_dir = ".");
 StudyConfig LoadStudyConfig(const std::string& path);

@@ -57,10 +57,18 @@ struct DesignResult {
   solvers::Summary summary;
   /// Every option of the solver that ran (Solver::GetOptions), seed and budget included.
   solvers::OptionMap solver_options;
-  /// The objective at summary.best_x, evaluated again after the run: equals summary.best_f
-  /// (a check that the solver reports the objective it was given).
+  /// The tracking error at summary.best_x: the weighted mean of the cases' J (eq. 38).
   double J = 0;
+  /// The objective at summary.best_x, evaluated again after the run: equals summary.best_f
+  /// (a check that the solver reports the objective it was given). J plus the cases' objective
+  /// terms (case_config.h ObjectiveTerms); J, bit for bit, when no case has any.
+  double objective = 0;
   std::vector<DesignCaseResult> cases;
+  /// The config's validation cases (never optimised over), at summary.best_x: name, config
+  /// and metrics only (no series, no bound).
+  std::vector<DesignCaseResult> validation;
+  /// The mean of the validation cases' J (0 when there are none).
+  double validation_J = 0;
   /// The weighted mean of the cases' open-loop bounds (a lower bound of J, which is their
   /// weighted mean of the cases' J), when every case has one.
   std::optional<double> open_loop_bound;

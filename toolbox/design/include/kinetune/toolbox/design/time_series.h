@@ -22,6 +22,9 @@ struct TimeSeriesRow {
   models::WheelSpeeds<double> wheel_rates_radps;
   models::Twist<double> twist;
   models::Twist<double> reference_twist;  ///< feedforward twist of the reference chased at k
+  /// what the controller commanded at k; `wheels` are what the robot's actuators applied
+  /// (the same unless the case sets the robot's limits or delay)
+  models::WheelSpeeds<double> commanded;
 };
 
 struct TimeSeries {

@@ -62,9 +62,10 @@ std::string InputVectorCode(const std::vector<models::ControllerSignal>& inputs,
                             const CodeDialect& dialect, ControlLawCode* law);
 
 /// From the raw outputs out0, out1 (kt_real) to `right`, `left`: the wheel speeds as they are,
-/// or a twist (V, Omega) turned into wheel speeds, then the optional saturation.
+/// or a twist (V, Omega) or a correction to the reference's twist, turned into wheel speeds,
+/// then the optional saturation. Marks the reference twist read in `law` when it is.
 std::string OutputStageCode(models::ControllerOutput output, const models::DiffDriveParams& robot,
-                            double limit_mps, const CodeDialect& dialect);
+                            double limit_mps, const CodeDialect& dialect, ControlLawCode* law);
 /// The description lines of the configurable laws' common settings.
 std::string InputsDescription(const std::vector<models::ControllerSignal>& inputs);
 std::string OutputDescription(models::ControllerOutput output, double limit_mps);

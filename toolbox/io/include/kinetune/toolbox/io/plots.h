@@ -41,4 +41,13 @@ std::string PlotScript(const PlotRequest& request, std::vector<std::string>* fil
 /// Never throws for a gnuplot problem: the result's warning says what went wrong.
 PlotResult WritePlots(const PlotRequest& request);
 
+/// Any figure script: writes `script` to folder/script_name, runs `gnuplot` on it in the
+/// folder and checks that each of `files` (with its caption in `titles`) was written. Never
+/// throws for a gnuplot problem: the result's warning says what went wrong. (WritePlots is
+/// this for the design figures; other reports draw their own figures through it.)
+PlotResult RunPlotScript(const std::string& folder, const std::string& script_name,
+                         const std::string& script, const std::vector<std::string>& files,
+                         const std::vector<std::string>& titles,
+                         const std::string& gnuplot = "gnuplot");
+
 }  // namespace kinetune::toolbox

@@ -3,14 +3,22 @@
 // to every controller parameter, through all N steps: the controller's output at step k moves
 // every later pose, so dJ/dw sums the effect of each weight over the whole horizon.
 //
-//   Reverse (adjoint) pass, for the gradient of J = 1/(2N) sum_k |e[k]|^2 (eq. 38):
+// The objective is J = 1/(2N) sum_k |e[k]|^2 (eq. 38) plus the case's optional terms
+// (ObjectiveTerms, case_config.h) on the applied wheel speeds u[k]:
+//   + w_e/(2N) sum_k |u[k]|^2 + w_r/(2N) sum_k |u[k] - u[k-1]|^2,   u[-1] = 0.
+// Between the controller's command c[k] and u[k] sit the robot's actuators
+// (models/actuator.h: limits and delay), which differentiate their own step.
+//
+//   Reverse (adjoint) pass, for the gradient of the objective:
 //     one forward sweep records a small tape per step, one backward sweep carries the adjoints
-//     of the loop state (q[k+1], em[k], (VR, VL)[k]) from k = N-1 down to 0. Costs about 2-3
-//     rollouts (bench/gradient_bench).
-//   Forward sensitivity pass, for the Jacobian of the residuals r = e / sqrt(2N) (3N of them,
-//     sum r^2 = J) and of the wheel speeds (2N): the sensitivities dS/dw of the loop state
-//     (pose, previous error, previous wheel speeds: 8 rows of P) are carried from k = 0 to N-1.
-//     The residual Jacobian rows are -dq[k]/dw: 3N x P numbers, written once.
+//     of the loop state (q[k+1], em[k], c[k], the actuators' state) from k = N-1 down to 0.
+//     Costs about 2-3 rollouts (bench/gradient_bench).
+//   Forward sensitivity pass, for the Jacobian of the residuals (3N tracking ones,
+//     r = e / sqrt(2N), then 2N per objective term: sqrt(w_e/(2N)) u[k] and
+//     sqrt(w_r/(2N)) (u[k] - u[k-1]); sum r^2 = the objective) and of the commanded wheel
+//     speeds (2N): the sensitivities dS/dw of the loop state (pose, previous error, previous
+//     command, actuator state) are carried from k = 0 to N-1. The tracking residual rows are
+//     -dq[k]/dw: 3N x P numbers, written once.
 //
 // Both passes compute the rollout's values with the same floating-point operations, in the
 // same order, as ClosedLoop<double>::Run (each model's Forward repeats its own), so J, the residuals
@@ -35,6 +43,7 @@
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/models/controller_derivatives.h"
 #include "kinetune/models/integrator_derivatives.h"
+#include "kinetune/toolbox/config/case_config.h"
 
 namespace kinetune::toolbox {
 
@@ -63,19 +72,27 @@ class RolloutDerivatives {
   /// Throws std::invalid_argument (with Unsupported()'s reason) for an unsupported loop, or when
   /// the controller does not compute what this class computes for it (checked on a probe input,
   /// e.g. a controller built with another robot than the loop's).
-  explicit RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop);
+  /// `terms`: what the objective adds to J (none: the objective is J). Throws
+  /// std::invalid_argument for a negative or non-finite weight.
+  explicit RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop,
+                              ObjectiveTerms terms = {});
 
   int NumParameters() const { return num_parameters_; }
   int Horizon() const { return horizon_; }
-  /// 3N: (ex, ey, eth)[k] / sqrt(2N) for k = 0..N-1, in that order.
-  int NumResiduals() const { return 3 * horizon_; }
-  /// 2N: (VR, VL)[k] for k = 0..N-1.
+  const ObjectiveTerms& terms() const { return terms_; }
+  /// 3N: (ex, ey, eth)[k] / sqrt(2N) for k = 0..N-1, in that order; then, when the term's
+  /// weight is > 0, 2N effort residuals sqrt(w_e/(2N)) (VR, VL)[k] and 2N rate residuals
+  /// sqrt(w_r/(2N)) ((VR, VL)[k] - (VR, VL)[k-1]), k = 0..N-1, applied wheel speeds.
+  int NumResiduals() const;
+  /// 2N: the commanded (VR, VL)[k] for k = 0..N-1 (the controller's outputs, before the
+  /// robot's actuators).
   int NumWheelSpeeds() const { return 2 * horizon_; }
   const models::ClosedLoop<double>& loop() const { return *loop_; }
 
-  /// J(params) (eq. 38), exactly as TrackingCost computes it, and gradient += scale * dJ/dparams
-  /// (the reverse pass). params and gradient have NumParameters() entries. Returns J as
-  /// computed: a non-finite J leaves the gradient's contents unspecified.
+  /// The objective at params (J, eq. 38, plus the terms), exactly as TrackingObjective
+  /// computes it, and gradient += scale * d(objective)/dparams (the reverse pass). params and
+  /// gradient have NumParameters() entries. Returns the objective as computed: a non-finite
+  /// value leaves the gradient's contents unspecified.
   double CostAndGradient(std::span<const double> params, double scale, std::span<double> gradient,
                          DerivativeWorkspace* workspace) const;
 
@@ -84,7 +101,7 @@ class RolloutDerivatives {
     double residual_scale = 1.0;          ///< residuals are residual_scale * e[k] / sqrt(2N)
     std::span<double> residuals;          ///< NumResiduals()
     std::span<double> residual_jacobian;  ///< NumResiduals() x NumParameters(), row-major
-    std::span<double> wheels;             ///< NumWheelSpeeds(): VR[0], VL[0], VR[1], ...
+    std::span<double> wheels;             ///< NumWheelSpeeds(): commanded VR[0], VL[0], VR[1], ...
     std::span<double> wheel_jacobian;     ///< NumWheelSpeeds() x NumParameters(), row-major
   };
   /// Runs the loop once, filling what `out` asks for (the forward sensitivity pass when a
@@ -95,8 +112,9 @@ class RolloutDerivatives {
  private:
   // Doubles of one step's tape: the loop's fields, then the controller's and the integrator's.
   int TapeBlock() const;
-  // One control step k: `state` holds q[k], em[k-1], (VR, VL)[k-1] and becomes q[k+1], em[k],
-  // (VR, VL)[k]; the step's values go to the tape `t` (the integrator's derivatives too when
+  // One control step k: `state` (kStateSize doubles) holds q[k], em[k-1], c[k-1] and the
+  // actuators' state (pending command, u[k-1]) and becomes q[k+1], em[k], c[k], (pending',
+  // u[k]); the step's values go to the tape `t` (the integrator's derivatives too when
   // `with_derivatives`).
   void Step(std::span<const double> params, int k, bool with_derivatives, double* state,
             double* t) const;
@@ -104,6 +122,8 @@ class RolloutDerivatives {
   models::StepPoint PointOf(const double* t, int k) const;
 
   std::shared_ptr<const models::ClosedLoop<double>> loop_;
+  ObjectiveTerms terms_;
+  models::ActuatorParams actuators_;
   const models::ControllerDerivatives* controller_ = nullptr;  // owned by the loop's controller
   const models::IntegratorDerivatives* integrator_ = nullptr;  // owned by the loop's integrator
   int controller_tape_ = 0;

@@ -1,12 +1,14 @@
 #pragma once
 // The objective of paper eq. 38 as paper-preset section 5 defines it,
 //   J = 1 / (2 N) * sum_{k=0}^{N-1} (ex[k]^2 + ey[k]^2 + eth[k]^2),
-// with the global errors e[k] = r[k + lead] - q[k] (heading wrapped), and the side metrics the
-// paper's figures report.
+// with the global errors e[k] = r[k + lead] - q[k] (heading wrapped), the case's objective
+// (J plus the optional terms of ObjectiveTerms, case_config.h) and the side metrics the paper's
+// figures report, with the practical ones (wheel accelerations, wheel-speed rate).
 
 #include <span>
 
 #include "kinetune/models/closed_loop.h"
+#include "kinetune/toolbox/config/case_config.h"
 
 namespace kinetune::toolbox {
 
@@ -21,6 +23,30 @@ T TrackingCost(const models::ClosedLoop<T>& loop, std::span<const T> params) {
   return sum_sq * (0.5 / loop.timing().horizon);
 }
 
+/// The objective of one rollout: J plus `terms` over the applied wheel speeds (u[-1] = 0),
+/// summed in the order RolloutDerivatives sums it, so both give the same bits. No terms: J,
+/// TrackingCost's value bit for bit.
+template <typename T>
+T TrackingObjective(const models::ClosedLoop<T>& loop, const ObjectiveTerms& terms,
+                    std::span<const T> params) {
+  if (!terms.Any()) return TrackingCost(loop, params);
+  T sum_sq = T(0.0);
+  T sum_u2 = T(0.0);   // sum_k VR^2 + VL^2
+  T sum_du2 = T(0.0);  // sum_k (VR[k] - VR[k-1])^2 + (VL[k] - VL[k-1])^2
+  models::WheelSpeeds<T> previous{T(0.0), T(0.0)};
+  loop.Run(params, [&](const models::StepRecord<T>& s) {
+    sum_sq += s.error.x * s.error.x + s.error.y * s.error.y + s.error.theta * s.error.theta;
+    sum_u2 += s.wheels.right * s.wheels.right + s.wheels.left * s.wheels.left;
+    const T d_right = s.wheels.right - previous.right;
+    const T d_left = s.wheels.left - previous.left;
+    sum_du2 += d_right * d_right + d_left * d_left;
+    previous = s.wheels;
+  });
+  const double mean = 0.5 / loop.timing().horizon;
+  return sum_sq * mean +
+         (terms.control_effort_weight * sum_u2 + terms.wheel_rate_weight * sum_du2) * mean;
+}
+
 struct TrackingMetrics {
   double J = 0;                      ///< eq. 38, preset reading
   double mse_ex = 0;                 ///< mean of ex^2 over the horizon
@@ -29,13 +55,22 @@ struct TrackingMetrics {
   double max_pos_err = 0;            ///< max over k of |(ex, ey)| (m)
   double final_err_pos = 0;          ///< |(ex, ey)| at k = N - 1, the last summed sample (m)
   double effort_mean_sq_wheel = 0;   ///< mean of VR^2 + VL^2 (m^2/s^2)
-  double max_wheel_speed = 0;        ///< max over k of max(|VR|, |VL|) (m/s)
+  double max_wheel_speed = 0;        ///< max over k of max(|VR|, |VL|) (m/s), as applied
   double mean_linear_speed = 0;      ///< mean of V (m/s)
+  /// max over k of max(|VR[k] - VR[k-1]|, |VL[k] - VL[k-1]|) / dt (m/s^2), VR[-1] = VL[-1] = 0
+  double max_wheel_acceleration = 0;
+  /// sqrt of the mean over k and both wheels of (V[k] - V[k-1])^2 (m/s), V[-1] = 0
+  double wheel_rate_rms = 0;
+  /// max over k of max(|VR|, |VL|) as the controller commanded them, before the robot's
+  /// actuators (m/s); max_wheel_speed unless the case limits or delays the wheels
+  double max_commanded_wheel_speed = 0;
+  /// J plus the case's objective terms (what a solver minimises); J when there are none
+  double objective = 0;
   models::Pose<double> q_final;      ///< q[N], the pose after the last control
 };
 
-/// All metrics of one rollout with parameters `params`.
+/// All metrics of one rollout with parameters `params`; `terms` enter `objective` only.
 TrackingMetrics ComputeMetrics(const models::ClosedLoop<double>& loop,
-                               std::span<const double> params);
+                               std::span<const double> params, const ObjectiveTerms& terms = {});
 
 }  // namespace kinetune::toolbox

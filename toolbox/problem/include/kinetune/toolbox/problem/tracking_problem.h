@@ -1,13 +1,17 @@
 #pragma once
 // A closed-loop rollout seen as a decision-vector problem: x is the controller's parameter
-// vector, Evaluate(x) the tracking objective J (eq. 38). With several cases (paths, initial
-// poses) sharing one controller, J is their weighted mean: designing over a set is how a
-// controller that generalises beyond the paper's single circle is obtained.
+// vector, Evaluate(x) the case's objective: the tracking error J (eq. 38) plus the case's
+// optional terms (ObjectiveTerms: control effort, wheel-speed rate; none in the paper). With
+// several cases (paths, initial poses) sharing one controller, it is their weighted mean:
+// designing over a set is how a controller that generalises beyond the paper's single circle
+// is obtained.
 //
-// Optional capabilities (solvers::Problem): the exact gradient of J (reverse pass), the
-// residuals r (3N per case, sum r^2 = J) with their Jacobian (forward sensitivities) and, on
-// request, the wheel-speed constraints -vmax <= VR[k], VL[k] <= vmax with their Jacobian; see
-// rollout_derivatives.h for the derivatives and their conventions at the kinks.
+// Optional capabilities (solvers::Problem): the exact gradient of the objective (reverse
+// pass), the residuals r (3N per case, plus 2N per objective term; sum r^2 = the objective)
+// with their Jacobian (forward sensitivities) and, on request, constraints on the commanded
+// wheel speeds c[k] (the controller's outputs, before the robot's actuators),
+// -vmax <= c[k] <= vmax and -amax <= (c[k] - c[k-1]) / dt <= amax (c[-1] = 0), with their
+// Jacobian; see rollout_derivatives.h for the derivatives and their conventions at the kinks.
 
 #include <memory>
 #include <string>
@@ -21,15 +25,30 @@
 namespace kinetune::toolbox {
 
 struct TrackingCase {
+  TrackingCase(std::string case_name, std::shared_ptr<const models::ClosedLoop<double>> case_loop,
+               double case_weight = 1.0, ObjectiveTerms case_terms = {})
+      : name(std::move(case_name)),
+        loop(std::move(case_loop)),
+        weight(case_weight),
+        terms(case_terms) {}
+
   std::string name;
   std::shared_ptr<const models::ClosedLoop<double>> loop;
   double weight = 1.0;
+  ObjectiveTerms terms;  ///< what this case's objective adds to its J
 };
 
+/// The case of `config` (its loop and objective terms) with weight `weight`.
+TrackingCase MakeTrackingCase(const CaseConfig& config, double weight = 1.0);
+
 struct TrackingProblemOptions {
-  /// > 0: the problem carries the constraints |VR[k]|, |VL[k]| <= this (m/s) for every sample of
-  /// every case (2N per case), for the solvers that enforce constraints (ipopt). 0: none.
+  /// > 0: the problem carries the constraints |VR[k]|, |VL[k]| <= this (m/s) on the commanded
+  /// wheel speeds of every sample of every case (2N per case), for the solvers that enforce
+  /// constraints (ipopt). 0: none.
   double wheel_speed_constraint_mps = 0.0;
+  /// > 0: the constraints |c[k] - c[k-1]| / dt <= this (m/s^2) on the commanded wheel speeds
+  /// (c[-1] = 0: the robot starts at rest), 2N per case after the speed ones. 0: none.
+  double wheel_acceleration_constraint_mps2 = 0.0;
 };
 
 class TrackingProblem final : public solvers::Problem {
@@ -44,7 +63,8 @@ class TrackingProblem final : public solvers::Problem {
   int Dimension() const override { return dimension_; }
   solvers::Bounds GetBounds() const override;
 
-  /// Weighted mean of the cases' J. Thread-safe, allocation-free. A non-finite x, or a
+  /// Weighted mean of the cases' objectives (each J, eq. 38, when the case has no objective
+  /// terms). Thread-safe, allocation-free. A non-finite x, or a
   /// rollout that overflows, gives +infinity, never NaN. Throws std::invalid_argument when
   /// x.size() != Dimension().
   double Evaluate(std::span<const double> x) const override;
@@ -54,7 +74,7 @@ class TrackingProblem final : public solvers::Problem {
   /// sample). GradientUnsupportedReason() says why not otherwise.
   bool HasGradient() const override { return derivatives_supported_; }
   const std::string& GradientUnsupportedReason() const { return unsupported_reason_; }
-  /// J, bit-identical to Evaluate(x), and its exact gradient (reverse pass, about 2-3
+  /// The objective, bit-identical to Evaluate(x), and its exact gradient (reverse pass, about 2-3
   /// rollouts per case; with cvode one sensitivity solve per sample, see bench/cvode_bench).
   /// Thread-safe; allocation-free once the calling thread's workspace (and, with cvode, the
   /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
@@ -64,7 +84,8 @@ class TrackingProblem final : public solvers::Problem {
                               std::span<double> gradient) const override;
 
   bool HasResiduals() const override { return derivatives_supported_; }
-  /// Sum over the cases of 3N: (ex, ey, eth)[k] * sqrt(w_i / sum w) / sqrt(2N), case by case.
+  /// Sum over the cases of 3N: (ex, ey, eth)[k] * sqrt(w_i / sum w) / sqrt(2N), then 2N per
+  /// objective term of the case (RolloutDerivatives::NumResiduals), case by case.
   int NumResiduals() const override { return num_residuals_; }
   /// Residuals (sum r^2 = Evaluate(x) up to rounding) and, when `jacobian` is non-empty, their
   /// Jacobian (NumResiduals() x Dimension(), row-major; forward sensitivities). Returns false,
@@ -72,10 +93,13 @@ class TrackingProblem final : public solvers::Problem {
   bool EvaluateResiduals(std::span<const double> x, std::span<double> residuals,
                          std::span<double> jacobian) const override;
 
-  /// 2N per case when options.wheel_speed_constraint_mps > 0 (VR[0], VL[0], VR[1], ...), else 0.
+  /// Per case: 2N when options.wheel_speed_constraint_mps > 0 (commanded VR[0], VL[0], VR[1],
+  /// ...), then 2N when options.wheel_acceleration_constraint_mps2 > 0 ((VR[k] - VR[k-1]) / dt,
+  /// (VL[k] - VL[k-1]) / dt, ...); 0 without options.
   int NumConstraints() const override { return num_constraints_; }
   solvers::ConstraintBounds GetConstraintBounds() const override;
-  /// The wheel speeds and (when `jacobian` is non-empty) their Jacobian. False where not finite.
+  /// The constrained values and (when `jacobian` is non-empty) their Jacobian. False where not
+  /// finite.
   bool EvaluateConstraints(std::span<const double> x, std::span<double> values,
                            std::span<double> jacobian) const override;
 

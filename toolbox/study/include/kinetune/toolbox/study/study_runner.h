@@ -31,6 +31,8 @@ struct StudyRunCount {
   int skipped = 0;  ///< already in the results file
   int done = 0;     ///< finished and recorded now
   bool interrupted = false;
+  /// Under MPI: the runs each rank ran now (index = rank); empty on the thread path.
+  std::vector<int> runs_by_rank;
 };
 
 /// A study's runs as a grid.
@@ -39,6 +41,11 @@ struct StudyGrid {
   /// problem k is the k-th (case, integrator) of the runs, named "case/integrator".
   Grid grid;
   std::vector<std::shared_ptr<const TrackingProblem>> tracking;  ///< grid.problems, typed
+  /// The open-loop bound of each problem (J minimised over the wheel speeds themselves, one
+  /// Ceres or Ipopt start from the feedforward speeds, as a design computes it): the lower
+  /// reference of the report's profiles. NaN where it cannot be computed (no gradient solver
+  /// built, an integrator without derivatives).
+  std::vector<double> open_loop_bounds;
   std::vector<GridRun> runs;  ///< runs[i] is the i-th study run given to MakeStudyGrid
 };
 
@@ -46,9 +53,10 @@ struct StudyGrid {
 StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& runs);
 
 /// The results-file record of a finished run: `record` is the grid record of `run`, `problem`
-/// its TrackingProblem (for J and the side metrics of the best controller).
+/// its TrackingProblem (for J and the side metrics of the best controller), `open_loop_bound`
+/// its problem's (recorded when finite).
 nlohmann::json StudyRecord(const StudyConfig& study, const StudyRun& run, const GridRecord& record,
-                           const TrackingProblem& problem);
+                           const TrackingProblem& problem, double open_loop_bound);
 
 /// Runs every run not yet in `results`. Throws ConfigError for a solver entry the registry
 /// refuses, before any run.

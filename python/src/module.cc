@@ -1,0 +1,53 @@
+// The `kinetune` Python module: the toolbox's cases, tracking problems, solvers, designs and
+// simulations, with NumPy arrays in and out. Bad input raises ValueError carrying the message
+// the CLI prints for it (toolbox::ConfigError).
+
+#include <pybind11/pybind11.h>
+
+#include "bindings.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/io/version.h"
+#ifdef KINETUNE_PYTHON_WITH_CERES
+#include "kinetune/solvers/ceres_solver.h"
+#endif
+#ifdef KINETUNE_PYTHON_WITH_IPOPT
+#include "kinetune/solvers/ipopt_solver.h"
+#endif
+#ifdef KINETUNE_PYTHON_WITH_PAGMO
+#include "kinetune/solvers/pagmo_solvers.h"
+#endif
+
+namespace py = pybind11;
+
+PYBIND11_MODULE(kinetune, m) {
+  m.doc() =
+      "kinetune: design kinematic controllers of differential-drive robots. Tracking problems "
+      "(J of a closed-loop rollout, its exact gradient and residuals), every kinetune solver "
+      "(also on your own Python objectives), designs and simulations, with NumPy arrays.";
+  m.attr("__version__") = kinetune::kVersion;
+
+  // The optional solvers join the registry as in the CLI (idempotent).
+#ifdef KINETUNE_PYTHON_WITH_CERES
+  kinetune::solvers::RegisterCeresSolvers();
+#endif
+#ifdef KINETUNE_PYTHON_WITH_IPOPT
+  kinetune::solvers::RegisterIpoptSolvers();
+#endif
+#ifdef KINETUNE_PYTHON_WITH_PAGMO
+  kinetune::solvers::RegisterPagmoSolvers();
+#endif
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const kinetune::toolbox::ConfigError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  kinetune::python::BindCases(m);
+  kinetune::python::BindProblems(m);
+  kinetune::python::BindSolvers(m);
+  kinetune::python::BindSimulate(m);
+  kinetune::python::BindDesigns(m);
+}

@@ -1,0 +1,231 @@
+// kinetune.TrackingProblem: J of a closed-loop rollout (eq. 38; the weighted mean over several
+// cases), its exact gradient, residuals and batches, on NumPy arrays. The GIL is released while
+// the C++ code runs, so Python threads evaluate in parallel (Evaluate is const and
+// thread-safe).
+
+#include <optional>
+#include <string>
+
+#include <pybind11/stl.h>
+
+#include "arrays.h"
+#include "bindings.h"
+#include "json_bridge.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/design/design_output.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "python_cases.h"
+#include "tracking_problem_handle.h"
+
+namespace py = pybind11;
+
+namespace kinetune::python {
+
+namespace {
+
+TrackingProblemHandle MakeHandle(py::handle case_or_cases, std::optional<std::string> integrator,
+                                 double wheel_speed_constraint_mps,
+                                 double wheel_acceleration_constraint_mps2) {
+  TrackingProblemHandle h;
+  h.cases = CasesFromPython(case_or_cases);
+  // As designs build it: one closed loop (and objective terms) per case, the objective their
+  // weighted mean.
+  std::vector<toolbox::TrackingCase> tracking;
+  for (toolbox::WeightedCase& c : h.cases) {
+    if (integrator) c.config.integrator = *integrator;
+    tracking.push_back(toolbox::MakeTrackingCase(c.config, c.weight));
+  }
+  toolbox::TrackingProblemOptions options;
+  options.wheel_speed_constraint_mps = wheel_speed_constraint_mps;
+  options.wheel_acceleration_constraint_mps2 = wheel_acceleration_constraint_mps2;
+  h.problem = std::make_shared<const toolbox::TrackingProblem>(std::move(tracking), options);
+  return h;
+}
+
+void RequireGradient(const toolbox::TrackingProblem& p) {
+  if (!p.HasGradient()) {
+    throw py::value_error("problem '" + p.Name() + "' has no exact derivatives: " +
+                          p.GradientUnsupportedReason());
+  }
+}
+
+}  // namespace
+
+void BindProblems(py::module_& m) {
+  using Handle = TrackingProblemHandle;
+  py::class_<Handle>(m, "TrackingProblem",
+                     "The objective of a closed-loop rollout (the tracking error J of paper eq. "
+                     "38, plus the case's optional objective terms) as a function of the "
+                     "controller's parameter vector x.")
+      .def(py::init(&MakeHandle), py::arg("case_or_cases"), py::kw_only(),
+           py::arg("integrator") = py::none(), py::arg("wheel_speed_constraint_mps") = 0.0,
+           py::arg("wheel_acceleration_constraint_mps2") = 0.0,
+           "case_or_cases: a case (kinetune.Case, preset name, case file or dict), or a list "
+           "of cases or (case, weight) pairs: the objective is then the weighted mean of "
+           "theirs. integrator overrides every case's; wheel_speed_constraint_mps > 0 adds the "
+           "constraints |VR[k]|, |VL[k]| <= it on the commanded wheel speeds, and "
+           "wheel_acceleration_constraint_mps2 > 0 bounds their rate of change (both enforced "
+           "by ipopt).")
+      .def_property_readonly("name", [](const Handle& h) { return h.problem->Name(); })
+      .def_property_readonly("dimension", [](const Handle& h) { return h.problem->Dimension(); })
+      .def_property_readonly(
+          "bounds",
+          [](const Handle& h) {
+            const solvers::Bounds b = h.problem->GetBounds();
+            return py::make_tuple(ToArray(b.lower), ToArray(b.upper));
+          },
+          "(lower, upper): the box the solvers search")
+      .def_property_readonly("cases",
+                             [](const Handle& h) {
+                               py::list cases;
+                               for (const auto& c : h.cases) cases.append(c.config);
+                               return cases;
+                             })
+      .def_property_readonly("weights",
+                             [](const Handle& h) {
+                               std::vector<double> w;
+                               for (const auto& c : h.cases) w.push_back(c.weight);
+                               return ToArray(w);
+                             })
+      .def_property_readonly("has_gradient",
+                             [](const Handle& h) { return h.problem->HasGradient(); })
+      .def_property_readonly("num_residuals",
+                             [](const Handle& h) { return h.problem->NumResiduals(); })
+      .def_property_readonly("num_constraints",
+                             [](const Handle& h) { return h.problem->NumConstraints(); })
+      .def(
+          "evaluate",
+          [](const Handle& h, py::handle x) {
+            const InputArray a = AsInputArray(x);
+            const std::span<const double> v = VectorView(a, h.problem->Dimension(), "x");
+            py::gil_scoped_release release;
+            return h.problem->Evaluate(v);
+          },
+          py::arg("x"),
+          "The objective at x: J (eq. 38) plus the case's objective terms, if it sets any "
+          "(none in the paper's cases); +inf where the rollout diverges or x is not finite. "
+          "What `kinetune evaluate` prints as \"objective\" (= \"J\" without terms), to the "
+          "last bit.")
+      .def(
+          "evaluate_with_gradient",
+          [](const Handle& h, py::handle x) {
+            RequireGradient(*h.problem);
+            const InputArray a = AsInputArray(x);
+            const std::span<const double> v = VectorView(a, h.problem->Dimension(), "x");
+            py::array_t<double> gradient(h.problem->Dimension());
+            const std::span<double> g = MutableView(gradient);
+            double J = 0;
+            {
+              py::gil_scoped_release release;
+              J = h.problem->EvaluateWithGradient(v, g);
+            }
+            return py::make_tuple(J, gradient);
+          },
+          py::arg("x"),
+          "(objective, its exact gradient): the same objective as evaluate(x), bit for bit")
+      .def(
+          "residuals",
+          [](const Handle& h, const InputArray& x, bool jacobian) -> py::object {
+            RequireGradient(*h.problem);
+            const std::span<const double> v = VectorView(x, h.problem->Dimension(), "x");
+            const py::ssize_t rows = h.problem->NumResiduals();
+            const py::ssize_t n = h.problem->Dimension();
+            py::array_t<double> r(rows);
+            py::array_t<double> jac =
+                jacobian ? py::array_t<double>({rows, n}) : py::array_t<double>();
+            const std::span<double> rv = MutableView(r);
+            const std::span<double> jv = jacobian ? MutableView(jac) : std::span<double>{};
+            {
+              py::gil_scoped_release release;
+              h.problem->EvaluateResiduals(v, rv, jv);
+            }
+            if (jacobian) return py::make_tuple(r, jac);
+            return r;
+          },
+          py::arg("x"), py::arg("jacobian") = false,
+          "Residuals r (3N per case, 2N more per objective term; sum r**2 = the objective "
+          "up to rounding), and with jacobian=True "
+          "(r, dr/dx) with dr/dx of shape (num_residuals, dimension). Entries are +inf (and "
+          "the Jacobian zero) where the rollout is not finite.")
+      .def(
+          "constraints",
+          [](const Handle& h, const InputArray& x, bool jacobian) -> py::object {
+            const std::span<const double> v = VectorView(x, h.problem->Dimension(), "x");
+            const py::ssize_t rows = h.problem->NumConstraints();
+            const py::ssize_t n = h.problem->Dimension();
+            if (rows == 0) {
+              throw py::value_error("problem '" + h.problem->Name() +
+                                    "' has no constraints; set wheel_speed_constraint_mps");
+            }
+            py::array_t<double> c(rows);
+            py::array_t<double> jac =
+                jacobian ? py::array_t<double>({rows, n}) : py::array_t<double>();
+            const std::span<double> cv = MutableView(c);
+            const std::span<double> jv = jacobian ? MutableView(jac) : std::span<double>{};
+            {
+              py::gil_scoped_release release;
+              h.problem->EvaluateConstraints(v, cv, jv);
+            }
+            if (jacobian) return py::make_tuple(c, jac);
+            return c;
+          },
+          py::arg("x"), py::arg("jacobian") = false,
+          "The constrained quantities of every case, in the toolbox's order (commanded wheel "
+          "speeds VR[0], VL[0], VR[1], ...; see TrackingProblemOptions), and their Jacobian")
+      .def(
+          "evaluate_batch",
+          [](const Handle& h, const InputArray& X) {
+            const py::ssize_t n = h.problem->Dimension();
+            if (X.ndim() != 2 || X.shape(1) != n) {
+              throw py::value_error("X: expected a 2-D array with " + std::to_string(n) +
+                                    " columns (one candidate per row); got shape " +
+                                    ShapeText(X));
+            }
+            const py::ssize_t rows = X.shape(0);
+            py::array_t<double> J(rows);
+            double* out = J.mutable_data();
+            const double* data = X.data();
+            {
+              // A loop over the rows for now: the same numbers as evaluate(X[i]) each, bit for
+              // bit, without the per-call overhead; a batched Problem evaluation can replace it.
+              py::gil_scoped_release release;
+              for (py::ssize_t i = 0; i < rows; ++i) {
+                out[i] = h.problem->Evaluate(
+                    std::span<const double>(data + i * n, static_cast<std::size_t>(n)));
+              }
+            }
+            return J;
+          },
+          py::arg("X"), "J of every row of X (shape (m, dimension)) as an array of m values")
+      .def(
+          "metrics",
+          [](const Handle& h, const InputArray& x) -> py::object {
+            const std::span<const double> v = VectorView(x, h.problem->Dimension(), "x");
+            const auto& cases = h.problem->cases();
+            auto one = [&](std::size_t i) {
+              toolbox::TrackingMetrics metrics;
+              {
+                py::gil_scoped_release release;
+                metrics = toolbox::ComputeMetrics(*cases[i].loop, v, cases[i].terms);
+              }
+              return ToPython(toolbox::MetricsJson(metrics));
+            };
+            if (cases.size() == 1) return one(0);
+            py::list list;
+            for (std::size_t i = 0; i < cases.size(); ++i) {
+              list.append(py::dict(py::arg("name") = cases[i].name,
+                                   py::arg("weight") = cases[i].weight,
+                                   py::arg("metrics") = one(i)));
+            }
+            return list;
+          },
+          py::arg("x"),
+          "J and the side metrics of the rollout (as `kinetune evaluate` reports them; "
+          "non-finite values as None); a list of {name, weight, metrics} for several cases")
+      .def("__repr__", [](const Handle& h) {
+        return "kinetune.TrackingProblem('" + h.problem->Name() + "', dimension=" +
+               std::to_string(h.problem->Dimension()) + ")";
+      });
+}
+
+}  // namespace kinetune::python

@@ -1,0 +1,300 @@
+// kinetune robustness: the perturbed loop, the sampler, the evaluation's reproducibility
+// (same seed, same bits, any thread count), its statistics and its option checks.
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/temp_path.h"
+
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+#include "kinetune/toolbox/robustness/robustness_evaluation.h"
+#include "kinetune/toolbox/robustness/robustness_statistics.h"
+
+namespace kinetune::toolbox {
+namespace {
+
+const std::vector<double> kGains = {1.0, 4.0, 2.0};  // Kanayama's law, untuned
+
+std::vector<CaseConfig> KanayamaCases() {
+  std::vector<CaseConfig> cases;
+  for (const char* name : {"paper-circle", "paper-lemniscate"}) {
+    CaseConfig c = PresetCase(name);
+    c.controller.type = "kanayama";
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+RobustnessOptions NoPerturbation() {
+  RobustnessOptions o;
+  o.position_offset_m = o.heading_offset_rad = o.axle_length_error = o.wheel_radius_error = 0;
+  o.pose_noise_position_m = o.pose_noise_heading_rad = o.wheel_speed_noise_mps = 0;
+  return o;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+double RunJ(const models::ClosedLoop<double>& loop, const models::LoopPerturbation& p) {
+  double sum_sq = 0;
+  loop.Run(std::span<const double>(kGains), p, [&](const models::StepRecord<double>& s) {
+    sum_sq += s.error.x * s.error.x + s.error.y * s.error.y + s.error.theta * s.error.theta;
+  });
+  return sum_sq * (0.5 / loop.timing().horizon);
+}
+
+TEST(PerturbedLoop, ZeroPerturbationIsTheNominalRolloutBitForBit) {
+  for (const CaseConfig& c : KanayamaCases()) {
+    const auto loop = BuildClosedLoop<double>(c);
+    const double nominal = TrackingCost<double>(*loop, kGains);
+    const int n = c.timing.horizon;
+    std::vector<double> pose(3 * n, 0.0), wheels(2 * n, 0.0);
+    models::LoopPerturbation zero;  // unit gains, explicit zero noise: the perturbed code path
+    zero.pose_noise = pose;
+    zero.wheel_speed_noise = wheels;
+    EXPECT_TRUE(SameBits(RunJ(*loop, zero), nominal)) << c.name;
+    EXPECT_TRUE(SameBits(RunJ(*loop, models::LoopPerturbation{}), nominal)) << c.name;
+  }
+}
+
+TEST(PerturbedLoop, EachPerturbationChangesTheRolloutAndBadSizesThrow) {
+  const CaseConfig c = KanayamaCases().front();
+  const auto loop = BuildClosedLoop<double>(c);
+  const double nominal = TrackingCost<double>(*loop, kGains);
+  const int n = c.timing.horizon;
+  models::LoopPerturbation gain;
+  gain.wheel_speed_gain = {1.05, 0.95};
+  EXPECT_NE(RunJ(*loop, gain), nominal);
+  std::vector<double> pose(3 * n, 0.0);
+  pose[2] = 0.1;  // the controller sees a heading 0.1 rad off at k = 0
+  models::LoopPerturbation measured;
+  measured.pose_noise = pose;
+  EXPECT_NE(RunJ(*loop, measured), nominal);
+  // The recorded pose is the true one: its first sample is the case's initial pose.
+  loop->Run(std::span<const double>(kGains), measured, [&](const models::StepRecord<double>& s) {
+    if (s.k == 0) {
+      EXPECT_EQ(s.pose.theta, c.initial_pose.theta);
+    }
+  });
+  std::vector<double> short_noise(2 * n - 1, 0.0);
+  models::LoopPerturbation bad;
+  bad.wheel_speed_noise = short_noise;
+  EXPECT_THROW(RunJ(*loop, bad), std::invalid_argument);
+}
+
+TEST(PerturbationSampler, DrawsAreInRangeAndSampleIsTheSameRobotOnEveryPath) {
+  RobustnessOptions o;
+  models::DiffDriveParams robot;
+  const models::Pose<double> start{1.0, -2.0, 0.5};
+  for (int i = 0; i < 200; ++i) {
+    const std::uint64_t seed = SampleSeed(7, i);
+    const RealRobotSample s = DrawRealRobot(o, seed, robot, start);
+    EXPECT_LE(std::abs(s.robot.axle_length_m / robot.axle_length_m - 1), o.axle_length_error);
+    for (double g : s.wheel_speed_gain) EXPECT_LE(std::abs(g - 1), o.wheel_radius_error);
+    EXPECT_LE(std::abs(s.initial_pose.x - start.x), o.position_offset_m);
+    EXPECT_LE(std::abs(s.initial_pose.y - start.y), o.position_offset_m);
+    EXPECT_LE(std::abs(s.initial_pose.theta - start.theta), o.heading_offset_rad);
+    const RealRobotSample again = DrawRealRobot(o, seed, robot, start);
+    EXPECT_EQ(again.robot.axle_length_m, s.robot.axle_length_m);
+    EXPECT_EQ(again.wheel_speed_gain, s.wheel_speed_gain);
+  }
+  EXPECT_NE(SampleSeed(7, 0), SampleSeed(7, 1));
+  EXPECT_NE(SampleSeed(7, 0), SampleSeed(8, 0));
+}
+
+TEST(PerturbationSampler, BoxMullerDeviatesAreStandardNormal) {
+  solvers::Rng rng(123);
+  std::vector<double> z(20001);
+  FillNormal(rng, 2.0, z);
+  double mean = 0, sq = 0;
+  for (double v : z) mean += v;
+  mean /= z.size();
+  for (double v : z) sq += (v - mean) * (v - mean);
+  const double sd = std::sqrt(sq / (z.size() - 1));
+  // Standard errors: 2 / sqrt(n) = 0.014 for the mean, about 0.01 for the deviation.
+  EXPECT_NEAR(mean, 0.0, 0.06);
+  EXPECT_NEAR(sd, 2.0, 0.05);
+}
+
+TEST(Robustness, SameSeedSameBitsWhateverTheThreadCount) {
+  RobustnessOptions o;
+  o.samples = 12;
+  o.jobs = 1;
+  const RobustnessResult one = EvaluateRobustness(KanayamaCases(), kGains, o);
+  o.jobs = 3;
+  const RobustnessResult three = EvaluateRobustness(KanayamaCases(), kGains, o);
+  ASSERT_EQ(one.paths.size(), 2u);
+  bool any_differs_from_nominal = false;
+  for (std::size_t p = 0; p < one.paths.size(); ++p) {
+    for (int i = 0; i < o.samples; ++i) {
+      EXPECT_TRUE(SameBits(one.paths[p].runs[i].J, three.paths[p].runs[i].J)) << p << " " << i;
+      any_differs_from_nominal |= one.paths[p].runs[i].J != one.paths[p].nominal_J;
+    }
+  }
+  EXPECT_TRUE(any_differs_from_nominal);
+  EXPECT_TRUE(SameBits(one.overall.p95_J, three.overall.p95_J));
+  o.seed = 2;
+  const RobustnessResult other = EvaluateRobustness(KanayamaCases(), kGains, o);
+  EXPECT_NE(other.paths[0].runs[0].J, one.paths[0].runs[0].J);
+}
+
+TEST(Robustness, ZeroPerturbationGivesTheNominalJBitForBit) {
+  RobustnessOptions o = NoPerturbation();
+  o.samples = 3;
+  const RobustnessResult r = EvaluateRobustness(KanayamaCases(), kGains, o);
+  for (const PathRobustness& p : r.paths) {
+    const double nominal = TrackingCost<double>(*BuildClosedLoop<double>(p.config), kGains);
+    EXPECT_TRUE(SameBits(p.nominal_J, nominal)) << p.config.name;
+    for (const RunOutcome& run : p.runs) {
+      EXPECT_TRUE(SameBits(run.J, nominal)) << p.config.name;
+      EXPECT_FALSE(run.diverged);
+    }
+    EXPECT_EQ(p.stats.median_J, nominal);
+    EXPECT_EQ(p.stats.worst_J, nominal);
+  }
+}
+
+TEST(Robustness, StatisticsOfAHandComputedSet) {
+  // J = 1 .. 20 and one diverged run: n = 21, median x_(11) = 11, the 95th percentile at
+  // h = 0.95 (n - 1) = 19 is x_(20) = 20 exactly, the worst is the diverged run (+infinity).
+  std::vector<RunOutcome> runs;
+  for (int j = 1; j <= 20; ++j) runs.push_back({double(j), 0.1, false, j == 3 || j == 7});
+  const double inf = std::numeric_limits<double>::infinity();
+  runs.push_back({inf, inf, true, true});
+  const RunStatistics s = Summarise(runs);
+  EXPECT_EQ(s.runs, 21);
+  EXPECT_EQ(s.median_J, 11.0);
+  EXPECT_EQ(s.p95_J, 20.0);
+  EXPECT_EQ(s.worst_J, inf);
+  EXPECT_DOUBLE_EQ(s.diverged_fraction, 1.0 / 21);
+  EXPECT_DOUBLE_EQ(s.left_tube_fraction, 3.0 / 21);
+  EXPECT_TRUE(ToJson(s)["worst_J"].is_null());
+  EXPECT_THROW(Summarise(std::vector<RunOutcome>{}), std::invalid_argument);
+}
+
+TEST(Robustness, LeavingTheTubeIsCounted) {
+  // Feedforward only (zero gains) on wheels up to 30 % off: nothing brings the robot back.
+  const std::vector<double> open_loop = {0.0, 0.0, 0.0};
+  RobustnessOptions o = NoPerturbation();
+  o.samples = 8;
+  o.wheel_radius_error = 0.3;
+  const RobustnessResult drifting = EvaluateRobustness(KanayamaCases(), open_loop, o);
+  EXPECT_GT(drifting.overall.left_tube_fraction, 0.0);
+  for (const PathRobustness& p : drifting.paths) {
+    for (const RunOutcome& r : p.runs) {
+      // Leaving the tube needs a position error beyond the tube radius.
+      if (r.left_tube) {
+        EXPECT_GT(r.max_position_error, o.tube_radius_m);
+      }
+    }
+  }
+  o.tube_radius_m = 100;
+  const RobustnessResult wide = EvaluateRobustness(KanayamaCases(), open_loop, o);
+  EXPECT_EQ(wide.overall.left_tube_fraction, 0.0);
+  EXPECT_EQ(wide.overall.diverged_fraction, 0.0);
+}
+
+TEST(Robustness, BadOptionsNameTheOption) {
+  const auto message = [](RobustnessOptions o) {
+    try {
+      EvaluateRobustness(KanayamaCases(), kGains, o);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::vector<std::pair<std::string, void (*)(RobustnessOptions&)>> bad = {
+      {"--samples = 0", [](RobustnessOptions& o) { o.samples = 0; }},
+      {"--jobs = -1", [](RobustnessOptions& o) { o.jobs = -1; }},
+      {"--position-offset = -1", [](RobustnessOptions& o) { o.position_offset_m = -1; }},
+      {"--heading-offset = 4", [](RobustnessOptions& o) { o.heading_offset_rad = 4; }},
+      {"--axle-error = 1", [](RobustnessOptions& o) { o.axle_length_error = 1; }},
+      {"--wheel-radius-error = -0.1", [](RobustnessOptions& o) { o.wheel_radius_error = -0.1; }},
+      {"--pose-noise-position = nan",
+       [](RobustnessOptions& o) { o.pose_noise_position_m = std::nan(""); }},
+      {"--pose-noise-heading = -1", [](RobustnessOptions& o) { o.pose_noise_heading_rad = -1; }},
+      {"--wheel-noise = -1", [](RobustnessOptions& o) { o.wheel_speed_noise_mps = -1; }},
+      {"--tube = 0", [](RobustnessOptions& o) { o.tube_radius_m = 0; }},
+  };
+  for (const auto& [expected, spoil] : bad) {
+    RobustnessOptions o;
+    spoil(o);
+    EXPECT_EQ(message(o).rfind(expected, 0), 0u) << message(o);
+  }
+  EXPECT_THROW(EvaluateRobustness(KanayamaCases(), {1.0, 2.0}, RobustnessOptions{}),
+               ConfigError);  // weights that do not fit the controller
+}
+
+// ---- the command ------------------------------------------------------------------------
+
+struct CliResult {
+  int status;
+  std::string out;  // stdout and stderr together
+};
+
+CliResult Kinetune(const std::string& args) {
+  const std::string command = std::string(KINETUNE_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string ReadText(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(RobustnessCommand, WritesTheFolderReproduciblyAndRejectsBadInput) {
+  const std::filesystem::path dir = test_support::TestTempPath("kinetune-robustness");
+  std::filesystem::create_directories(dir);
+  const std::string controller = (dir / "controller.json").string();
+  {
+    std::ofstream out(controller);
+    out << nlohmann::json{{"case", KanayamaCases().front().ToJson()}, {"weights", kGains}}.dump();
+  }
+  const std::string common = "robustness " + controller + " --samples 6 --no-figures -q -o ";
+  const CliResult one = Kinetune(common + (dir / "one").string() + " --jobs 1");
+  ASSERT_EQ(one.status, 0) << one.out;
+  const CliResult two = Kinetune(common + (dir / "two").string() + " --jobs 2");
+  ASSERT_EQ(two.status, 0) << two.out;
+  EXPECT_EQ(ReadText(dir / "one" / "runs.csv"), ReadText(dir / "two" / "runs.csv"));
+  const auto json = nlohmann::json::parse(ReadText(dir / "one" / "robustness.json"));
+  EXPECT_EQ(json["samples"], 6);
+  EXPECT_EQ(json["seed"], 1);
+  EXPECT_EQ(json["paths"][0]["name"], "paper-circle");
+  EXPECT_EQ(json["overall"]["runs"], 6);
+  EXPECT_TRUE(std::filesystem::exists(dir / "one" / "robustness.md"));
+
+  // An existing folder is kept without --force; bad options exit 2 naming the option.
+  const CliResult again = Kinetune(common + (dir / "one").string() + " --seed 5");
+  EXPECT_EQ(again.status, 2) << again.out;
+  EXPECT_EQ(nlohmann::json::parse(ReadText(dir / "one" / "robustness.json"))["seed"], 1);
+  const CliResult bad = Kinetune(common + (dir / "bad").string() + " --tube -1");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--tube = -1; must be"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace kinetune::toolbox

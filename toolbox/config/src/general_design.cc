@@ -1,0 +1,60 @@
+#include "kinetune/toolbox/config/general_design.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+// As a user would write it (`kinetune show-design general` prints it back): the recipe is a
+// config, not code, so that a user can copy it and change one thing.
+constexpr const char* kGeneral = R"({
+  "name": "general",
+  "suite": {
+    "name": "train",
+    "seed": 1,
+    "counts": {"circle": 8, "figure_eight": 4, "weave": 4, "lane_change": 4, "curve": 10,
+               "straight": 2},
+    "speed_mps": [0.025, 0.22],
+    "max_turn_rate_radps": 1.05,
+    "max_curvature_1pm": 15.0,
+    "horizon_s": [60, 90],
+    "offset": {"position_m": 0.75, "heading_rad": 1.2},
+    "case": {
+      "extends": "paper-circle",
+      "name": "general",
+      "robot": {"max_wheel_speed_mps": 0.5},
+      "controller": {"type": "mlp",
+                     "inputs": ["ex", "ey", "eth", "ex_prev", "ey_prev", "eth_prev",
+                                "v_ref", "w_ref"],
+                     "hidden_size": 10,
+                     "output": "feedforward_twist",
+                     "wheel_speed_limit_mps": 0.5,
+                     "weight_bound": 3},
+      "objective": {"wheel_rate_weight": 5.0}
+    }
+  },
+  "validation_suite": {
+    "name": "validation",
+    "seed": 2,
+    "counts": {"circle": 4, "figure_eight": 3, "weave": 3, "lane_change": 3, "curve": 6,
+               "straight": 1},
+    "speed_mps": [0.025, 0.22],
+    "max_turn_rate_radps": 1.05,
+    "max_curvature_1pm": 15.0,
+    "horizon_s": [60, 90],
+    "offset": {"position_m": 0.75, "heading_rad": 1.2}
+  },
+  "solver": {"name": "cfa_abc_then_ceres", "options": {"preset": "kinetune", "parallel": true}},
+  "seed": 1,
+  "budget": 20000
+})";
+
+}  // namespace
+
+DesignConfig GeneralDesign() {
+  nlohmann::json j = nlohmann::json::parse(kGeneral);
+  // The validation paths are tracked with the same structure, limits and objective.
+  j["validation_suite"]["case"] = j["suite"]["case"];
+  return ParseDesignConfig(j, "built-in design 'general'");
+}
+
+}  // namespace kinetune::toolbox

@@ -1,0 +1,104 @@
+#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace kinetune::toolbox {
+
+namespace {
+
+// Stream tags, mixed into a sample's seed: one engine per kind of perturbation.
+constexpr std::uint64_t kRobotStream = 1;
+constexpr std::uint64_t kPoseNoiseStream = 2;
+constexpr std::uint64_t kWheelNoiseStream = 3;
+
+solvers::Rng StreamOf(std::uint64_t sample_seed, std::uint64_t stream) {
+  return solvers::Rng(solvers::MixSeed(sample_seed ^ solvers::MixSeed(stream)));
+}
+
+double Symmetric(solvers::Rng& rng, double half_width) {
+  return solvers::Uniform(rng, -half_width, half_width);
+}
+
+}  // namespace
+
+void StandardNormalPair(solvers::Rng& rng, double* z0, double* z1) {
+  const double u1 = 1.0 - solvers::Uniform01(rng);  // (0, 1]: log(u1) is finite
+  const double u2 = solvers::Uniform01(rng);
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  const double angle = 2.0 * std::numbers::pi * u2;
+  *z0 = r * std::cos(angle);
+  *z1 = r * std::sin(angle);
+}
+
+void FillNormal(solvers::Rng& rng, double sigma, std::span<double> out) {
+  std::size_t i = 0;
+  for (; i + 1 < out.size(); i += 2) {
+    StandardNormalPair(rng, &out[i], &out[i + 1]);
+    out[i] *= sigma;
+    out[i + 1] *= sigma;
+  }
+  if (i < out.size()) {
+    double spare = 0;
+    StandardNormalPair(rng, &out[i], &spare);
+    out[i] *= sigma;
+  }
+}
+
+std::uint64_t SampleSeed(std::uint64_t seed, int index) {
+  return solvers::MixSeed(solvers::MixSeed(seed) + static_cast<std::uint64_t>(index));
+}
+
+RealRobotSample DrawRealRobot(const RobustnessOptions& options, std::uint64_t sample_seed,
+                              const models::DiffDriveParams& robot,
+                              const models::Pose<double>& start) {
+  solvers::Rng rng = StreamOf(sample_seed, kRobotStream);
+  // Always the same six draws in the same order, so a zero size leaves the others' values.
+  const double axle = Symmetric(rng, options.axle_length_error);
+  const double right = Symmetric(rng, options.wheel_radius_error);
+  const double left = Symmetric(rng, options.wheel_radius_error);
+  const double dx = Symmetric(rng, options.position_offset_m);
+  const double dy = Symmetric(rng, options.position_offset_m);
+  const double dtheta = Symmetric(rng, options.heading_offset_rad);
+  RealRobotSample real;
+  real.robot = robot;
+  real.robot.axle_length_m = robot.axle_length_m * (1.0 + axle);
+  // The wheel radius enters only through the gain: the controller converts its commands to
+  // wheel turn rates with the nominal radius, and the real wheel turns them at its own.
+  real.wheel_speed_gain = {1.0 + right, 1.0 + left};
+  real.initial_pose = {start.x + dx, start.y + dy, start.theta + dtheta};
+  return real;
+}
+
+models::LoopPerturbation DrawNoise(const RobustnessOptions& options, std::uint64_t sample_seed,
+                                   int horizon, const RealRobotSample& real,
+                                   std::span<double> pose_noise,
+                                   std::span<double> wheel_noise) {
+  const std::size_t steps = static_cast<std::size_t>(horizon);
+  if (pose_noise.size() < 3 * steps || wheel_noise.size() < 2 * steps) {
+    throw std::invalid_argument("DrawNoise: noise buffers too small for the horizon");
+  }
+  models::LoopPerturbation p;
+  p.wheel_speed_gain = real.wheel_speed_gain;
+  if (options.pose_noise_position_m > 0 || options.pose_noise_heading_rad > 0) {
+    solvers::Rng rng = StreamOf(sample_seed, kPoseNoiseStream);
+    const std::span<double> used = pose_noise.first(3 * steps);
+    FillNormal(rng, 1.0, used);
+    for (std::size_t k = 0; k < steps; ++k) {
+      used[3 * k] *= options.pose_noise_position_m;
+      used[3 * k + 1] *= options.pose_noise_position_m;
+      used[3 * k + 2] *= options.pose_noise_heading_rad;
+    }
+    p.pose_noise = used;
+  }
+  if (options.wheel_speed_noise_mps > 0) {
+    solvers::Rng rng = StreamOf(sample_seed, kWheelNoiseStream);
+    const std::span<double> used = wheel_noise.first(2 * steps);
+    FillNormal(rng, options.wheel_speed_noise_mps, used);
+    p.wheel_speed_noise = used;
+  }
+  return p;
+}
+
+}  // namespace kinetune::toolbox

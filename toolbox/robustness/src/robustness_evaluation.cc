@@ -1,0 +1,177 @@
+#include "kinetune/toolbox/robustness/robustness_evaluation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "kinetune/models/closed_loop.h"
+#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/problem/tracking_metrics.h"
+#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+
+namespace kinetune::toolbox {
+
+namespace {
+
+// The shared, immutable parts of one path: the nominal controller, integrator and reference.
+struct PathModel {
+  const CaseConfig* config;
+  std::shared_ptr<const models::Controller<double>> controller;
+  std::shared_ptr<const models::Integrator<double>> integrator;
+  std::shared_ptr<const std::vector<models::ReferenceSample>> reference;
+};
+
+// One run: J summed in TrackingCost's order, so an unperturbed run gives its bits.
+RunOutcome RunOnce(const PathModel& path, std::span<const double> weights,
+                   const RobustnessOptions& options, int sample, std::span<double> pose_noise,
+                   std::span<double> wheel_noise) {
+  const CaseConfig& config = *path.config;
+  const std::uint64_t seed = SampleSeed(options.seed, sample);
+  const RealRobotSample real = DrawRealRobot(options, seed, config.robot, config.initial_pose);
+  const models::LoopPerturbation perturbation =
+      DrawNoise(options, seed, config.timing.horizon, real, pose_noise, wheel_noise);
+  const models::ClosedLoop<double> loop(real.robot, path.controller, path.integrator,
+                                        path.reference, real.initial_pose, config.timing,
+                                        config.actuators);
+  double sum_sq = 0.0;
+  double max_sq = 0.0;
+  bool finite = true;
+  // A start outside the tube (and the swing out of a start heading away) is the case's, not a
+  // failure: a run leaves the tube when, once inside it, it gets out again, or never gets in.
+  const double tube_sq = options.tube_radius_m * options.tube_radius_m;
+  bool entered = false;
+  bool left = false;
+  loop.Run(weights, perturbation, [&](const models::StepRecord<double>& s) {
+    sum_sq += s.error.x * s.error.x + s.error.y * s.error.y + s.error.theta * s.error.theta;
+    const double position_sq = s.error.x * s.error.x + s.error.y * s.error.y;
+    if (!std::isfinite(position_sq) || !std::isfinite(s.error.theta)) finite = false;
+    max_sq = std::max(max_sq, position_sq);
+    if (position_sq <= tube_sq) {
+      entered = true;
+    } else if (entered) {
+      left = true;
+    }
+  });
+  RunOutcome out;
+  out.J = sum_sq * (0.5 / config.timing.horizon);
+  if (!finite || !std::isfinite(out.J)) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    out.J = kInf;
+    out.max_position_error = kInf;
+    out.diverged = true;
+    out.left_tube = true;
+    return out;
+  }
+  out.max_position_error = std::sqrt(max_sq);
+  out.left_tube = left || !entered;
+  return out;
+}
+
+}  // namespace
+
+RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
+                                    const std::vector<double>& weights,
+                                    const RobustnessOptions& options, std::ostream* progress) {
+  options.Validate();
+  if (cases.empty()) throw ConfigError("robustness: no cases to evaluate");
+  const auto start = std::chrono::steady_clock::now();
+  RobustnessResult result;
+  result.options = options;
+  std::vector<PathModel> models;
+  int max_horizon = 0;
+  for (const CaseConfig& c : cases) {
+    const auto nominal = BuildClosedLoop<double>(c);
+    if (static_cast<int>(weights.size()) != nominal->NumParameters()) {
+      throw ConfigError("robustness: the weights hold " + std::to_string(weights.size()) +
+                        " numbers; the " + std::string(nominal->controller().Name()) +
+                        " controller of case '" + c.name + "' needs " +
+                        std::to_string(nominal->NumParameters()));
+    }
+    PathRobustness path;
+    path.config = c;
+    path.nominal_J = TrackingCost<double>(*nominal, weights);
+    path.runs.resize(static_cast<std::size_t>(options.samples));
+    result.paths.push_back(std::move(path));
+    // The controller is built from the case's own (nominal) robot, as the design built it.
+    models.push_back({nullptr, MakeController<double>(c), models::MakeIntegrator<double>(c.integrator),
+                      SampleCaseReference(c)});
+    max_horizon = std::max(max_horizon, c.timing.horizon);
+  }
+  RobustnessOptions unperturbed = options;
+  unperturbed.position_offset_m = unperturbed.heading_offset_rad = 0;
+  unperturbed.axle_length_error = unperturbed.wheel_radius_error = 0;
+  unperturbed.pose_noise_position_m = unperturbed.pose_noise_heading_rad = 0;
+  unperturbed.wheel_speed_noise_mps = 0;
+  {
+    std::vector<double> pose_noise(3 * static_cast<std::size_t>(max_horizon));
+    std::vector<double> wheel_noise(2 * static_cast<std::size_t>(max_horizon));
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      models[i].config = &result.paths[i].config;
+      result.paths[i].nominal = RunOnce(models[i], weights, unperturbed, 0, pose_noise, wheel_noise);
+    }
+  }
+
+  const int samples = options.samples;
+  const int total = static_cast<int>(cases.size()) * samples;
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = std::min(total, options.jobs > 0 ? options.jobs : static_cast<int>(hardware));
+  std::atomic<int> next{0};
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  std::exception_ptr failure;
+  const int report_every = std::max(1, total / 100);
+  auto last_report = start;
+  const auto worker = [&] {
+    try {
+      // Per-thread noise buffers, sized once for the longest path: the runs allocate nothing.
+      std::vector<double> pose_noise(3 * static_cast<std::size_t>(max_horizon));
+      std::vector<double> wheel_noise(2 * static_cast<std::size_t>(max_horizon));
+      for (int i = next++; i < total; i = next++) {
+        const int path = i / samples;
+        const int sample = i % samples;
+        result.paths[path].runs[sample] =
+            RunOnce(models[path], weights, options, sample, pose_noise, wheel_noise);
+        const int finished = ++done;
+        if (progress != nullptr && finished % report_every == 0) {
+          // A line a second at most: short evaluations stay quiet.
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          const auto now = std::chrono::steady_clock::now();
+          if (now - last_report >= std::chrono::seconds(1)) {
+            last_report = now;
+            *progress << "kinetune robustness: " << finished << "/" << total << " runs\n";
+          }
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+      next = total;  // the others stop at their next run
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+
+  std::vector<RunOutcome> all;
+  all.reserve(static_cast<std::size_t>(total));
+  for (PathRobustness& p : result.paths) {
+    p.stats = Summarise(p.runs);
+    all.insert(all.end(), p.runs.begin(), p.runs.end());
+  }
+  result.overall = Summarise(all);
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace kinetune::toolbox
