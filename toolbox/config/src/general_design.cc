@@ -36,12 +36,7 @@ constexpr const char* kGeneral = R"({
     "name": "validation",
     "seed": 2,
     "counts": {"circle": 4, "figure_eight": 3, "weave": 3, "lane_change": 3, "curve": 6,
-               "straight": 1},
-    "speed_mps": [0.025, 0.22],
-    "max_turn_rate_radps": 1.05,
-    "max_curvature_1pm": 15.0,
-    "horizon_s": [60, 90],
-    "offset": {"position_m": 0.75, "heading_rad": 1.2}
+               "straight": 1}
   },
   "solver": {"name": "cfa_abc_then_ceres", "options": {"preset": "kinetune", "parallel": true}},
   "seed": 1,
@@ -52,8 +47,12 @@ constexpr const char* kGeneral = R"({
 
 DesignConfig GeneralDesign() {
   nlohmann::json j = nlohmann::json::parse(kGeneral);
-  // The validation paths are tracked with the same structure, limits and objective.
-  j["validation_suite"]["case"] = j["suite"]["case"];
+  // The validation paths come from the same ranges and are tracked with the same structure,
+  // limits and objective; only their seed and counts differ.
+  for (const char* key : {"speed_mps", "max_turn_rate_radps", "max_curvature_1pm", "horizon_s",
+                          "offset", "case"}) {
+    j["validation_suite"][key] = j["suite"][key];
+  }
   return ParseDesignConfig(j, "built-in design 'general'");
 }
 
