@@ -268,7 +268,13 @@ std::vector<CaseConfig> GenerateSuite(const SuiteConfig& s) {
       CaseConfig c = s.base;
       c.name = s.name + "-" + family + "-" + std::to_string(i);
       const double horizon_s = Uniform(rng, s.horizon_s.lo, s.horizon_s.hi);
-      c.timing.horizon = std::max(1, static_cast<int>(std::lround(horizon_s / c.timing.dt_s)));
+      const double steps = std::round(horizon_s / c.timing.dt_s);
+      if (!(steps <= 1e7)) {  // the case config's own bound on a horizon
+        throw ConfigError(s.name + ": horizon_s up to " + std::to_string(s.horizon_s.hi) +
+                          " s at dt_s = " + std::to_string(c.timing.dt_s) +
+                          " s is more than 10^7 steps; must be at most 10^7 steps");
+      }
+      c.timing.horizon = std::max(1, static_cast<int>(steps));
       // The path covers every sample the loop reads, and a margin for finite-difference
       // headings.
       const double duration_s = (c.timing.horizon + c.timing.reference_lead + 2) * c.timing.dt_s;
