@@ -94,8 +94,10 @@ TEST_F(StudyBudget, AWallTimeBudgetAloneEndsTheRunsAndRecordsTheMachine) {
   EXPECT_EQ(parsed.solvers[0].time_limit_s, 0.3);
   const std::vector<json> records = Run(study);
   ASSERT_EQ(records.size(), 1u);
+  // The time limit ended it, not ABC's default cap of 100 iterations. (How many iterations fit
+  // in 0.3 s depends on the machine: 62 under ThreadSanitizer; the evaluation-budget tests
+  // above show the cap lifted by count.)
   EXPECT_EQ(records[0]["termination"], "time_limit") << records[0]["message"];
-  EXPECT_GT(records[0]["iterations"].get<int>(), 100);  // the paper's cap lifted
   EXPECT_FALSE(records[0]["machine"].get<std::string>().empty());
   json header;
   StudyResultsFile::ReadRecords((dir_ / "r.jsonl").string(), &header);
