@@ -100,7 +100,8 @@ class ClosedLoop {
 
   /// Run on a real robot that differs from the model as `perturbation` says (perturbation.h);
   /// the StepRecords hold the true pose and its error, the error the controller saw (of the
-  /// measured pose) as error_robot, and the wheel speeds the real wheels made. Throws std::invalid_argument when the perturbation does not fit the horizon.
+  /// measured pose) as error_robot, and the wheel speeds the real wheels made. Throws
+  /// std::invalid_argument when the perturbation does not fit the horizon.
   template <typename OnStep>
   Pose<T> Run(std::span<const T> params, const LoopPerturbation& perturbation,
               OnStep&& on_step) const {
