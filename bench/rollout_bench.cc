@@ -1,5 +1,6 @@
 // One objective evaluation (one closed-loop rollout and its J) per benchmark iteration, for
-// both paper cases and both integrators. Reports ns per evaluation and ns per control step.
+// both paper cases and both integrators, and batches of candidates evaluated together
+// (EvaluateBatch, SIMD lanes). Reports ns per control step (per candidate for the batches).
 //   build/bench/rollout_bench [--benchmark_filter=...]
 
 #include <algorithm>
@@ -40,6 +41,30 @@ void BM_Evaluate(benchmark::State& state, const std::string& case_name,
   const std::vector<double> w = TestVector(problem.Dimension());
   for (auto _ : state) benchmark::DoNotOptimize(problem.Evaluate(w));
   SetPerStepCounter(state, config.timing.horizon);
+}
+
+// EvaluateBatch over `size` distinct candidates (the test vector, each entry scaled by
+// 1 - 0.01 c for candidate c), the candidates in SIMD lanes (models/batch_rollout.h); ns per
+// step per candidate, to compare with BM_Evaluate's ns_per_step.
+void BM_EvaluateBatch(benchmark::State& state, const std::string& case_name,
+                      const std::string& integrator) {
+  auto config = PresetCase(case_name);
+  config.integrator = integrator;
+  const TrackingProblem problem(config);
+  const int size = static_cast<int>(state.range(0));
+  std::vector<std::vector<double>> candidates;
+  std::vector<const double*> points;
+  for (int c = 0; c < size; ++c) {
+    candidates.push_back(TestVector(problem.Dimension()));
+    for (double& v : candidates.back()) v *= 1.0 - 0.01 * c;
+  }
+  for (const auto& x : candidates) points.push_back(x.data());
+  std::vector<double> values(size);
+  for (auto _ : state) {
+    problem.EvaluateBatch(points, values);
+    benchmark::DoNotOptimize(values.data());
+  }
+  SetPerStepCounter(state, config.timing.horizon * size);
 }
 
 // The same objective as a plain scalar loop (std::exp per node, no prepared layout): the
@@ -96,6 +121,9 @@ BENCHMARK_CAPTURE(BM_Evaluate, circle_euler, "paper-circle", "euler");
 BENCHMARK_CAPTURE(BM_Evaluate, lemniscate_euler, "paper-lemniscate", "euler");
 BENCHMARK_CAPTURE(BM_Evaluate, circle_exact_zoh, "paper-circle", "exact_zoh");
 BENCHMARK_CAPTURE(BM_Evaluate, lemniscate_exact_zoh, "paper-lemniscate", "exact_zoh");
+BENCHMARK_CAPTURE(BM_EvaluateBatch, circle_euler, "paper-circle", "euler")->Arg(4)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK_CAPTURE(BM_EvaluateBatch, lemniscate_euler, "paper-lemniscate", "euler")->Arg(8)->Arg(32);
+BENCHMARK_CAPTURE(BM_EvaluateBatch, circle_exact_zoh, "paper-circle", "exact_zoh")->Arg(8)->Arg(32);
 BENCHMARK_CAPTURE(BM_PlainScalarLoop, circle, "paper-circle");
 BENCHMARK_CAPTURE(BM_PlainScalarLoop, lemniscate, "paper-lemniscate");
 

@@ -1,6 +1,7 @@
 # kinetune::models: robot kinematics, integrators, reference paths, controllers and the
 # closed-loop rollout. Knows nothing of optimisation.
 add_library(kinetune_models
+  src/batch_rollout.cc
   src/circle_trajectory.cc
   src/diff_drive.cc
   src/lemniscate_trajectory.cc
@@ -18,6 +19,11 @@ target_include_directories(kinetune_models PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(kinetune_models PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
+# The batched rollout: Google Highway's vectors and run-time dispatch. foreach_target.h
+# re-includes batch_rollout.cc by name, so src/ is on the include path.
+find_package(hwy REQUIRED)
+target_link_libraries(kinetune_models PRIVATE hwy::hwy)
+target_include_directories(kinetune_models PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Lets GCC turn the clamps of the exp kernel into vector selects; IEEE results are unchanged
 # (no trap is ever enabled), only the assumption that comparisons may trap is dropped.
 set_source_files_properties(src/vector_sigmoid.cc src/mlp_forward.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

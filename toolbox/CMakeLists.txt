@@ -40,7 +40,8 @@ kinetune_toolbox_room(config
   DEPENDS kinetune::toolbox_io kinetune::models kinetune::solvers)
 
 kinetune_toolbox_room(problem
-  SOURCES open_loop_bound.cc rollout_derivatives.cc tracking_metrics.cc tracking_problem.cc
+  SOURCES open_loop_bound.cc rollout_derivatives.cc rollout_speed.cc tracking_metrics.cc
+    tracking_problem.cc
   DEPENDS kinetune::toolbox_config)
 
 kinetune_toolbox_room(design
@@ -79,7 +80,7 @@ target_link_libraries(kinetune_toolbox INTERFACE kinetune::toolbox_study kinetun
 set_property(GLOBAL APPEND PROPERTY KINETUNE_TOOLBOX_ROOMS kinetune_toolbox)
 
 add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc
-  cli/suite_command.cc cli/robustness_command.cc)
+  cli/suite_command.cc cli/robustness_command.cc cli/bench_command.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -2,8 +2,9 @@
 """What calling kinetune from Python costs on top of the rollout itself.
 
 TrackingProblem.evaluate(x) from Python (argument checks, the GIL released and taken back, the
-float returned) against the same rollouts run back to back in C++: evaluate_batch over rows
-that are all x runs the C++ Evaluate in a loop, with one Python call for the whole batch. Both
+float returned) against the same rollouts run back to back in C++: evaluate_batch(X,
+simd=False) over rows that are all x runs the C++ Evaluate in a loop, with one Python call for
+the whole batch (simd=True would put the rows in SIMD lanes: a faster rollout, not the same one). Both
 are timed in interleaved blocks by this thread's CPU clock (time.thread_time: the time other
 jobs on a shared machine take the core away is not counted), and the best block of each kind
 is kept.
@@ -35,7 +36,7 @@ def main():
     x = rng.uniform(-0.1, 0.1, problem.dimension)  # a rollout that stays finite
     X = np.tile(x, (args.calls, 1))
     J = problem.evaluate(x)
-    assert np.all(problem.evaluate_batch(X) == J)
+    assert np.all(problem.evaluate_batch(X, simd=False) == J)
 
     evaluate = problem.evaluate
     clock = time.thread_time
@@ -46,14 +47,14 @@ def main():
             evaluate(x)
         per_call_python.append((clock() - start) / args.calls)
         start = clock()
-        problem.evaluate_batch(X)
+        problem.evaluate_batch(X, simd=False)
         per_call_cpp.append((clock() - start) / args.calls)
 
     python_s, cpp_s = min(per_call_python), min(per_call_cpp)
     overhead_s = python_s - cpp_s
     print(f"case {args.case}: {args.blocks} blocks of {args.calls} evaluations each way, "
           f"best block, thread CPU time")
-    print(f"  rollout in C++ (evaluate_batch)   {cpp_s * 1e6:9.3f} us per evaluation")
+    print(f"  rollout in C++ (one by one)      {cpp_s * 1e6:9.3f} us per evaluation")
     print(f"  evaluate(x) from Python           {python_s * 1e6:9.3f} us per call")
     print(f"  overhead of the Python call       {overhead_s * 1e9:9.0f} ns = "
           f"{100.0 * overhead_s / cpp_s:.2f}% of a rollout")

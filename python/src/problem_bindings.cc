@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <pybind11/stl.h>
 
@@ -13,6 +14,7 @@
 #include "json_bridge.h"
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/toolbox/design/design_output.h"
+#include "kinetune/toolbox/problem/rollout_speed.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "python_cases.h"
 #include "tracking_problem_handle.h"
@@ -174,7 +176,7 @@ void BindProblems(py::module_& m) {
           "speeds VR[0], VL[0], VR[1], ...; see TrackingProblemOptions), and their Jacobian")
       .def(
           "evaluate_batch",
-          [](const Handle& h, const InputArray& X) {
+          [](const Handle& h, const InputArray& X, bool simd) {
             const py::ssize_t n = h.problem->Dimension();
             if (X.ndim() != 2 || X.shape(1) != n) {
               throw py::value_error("X: expected a 2-D array with " + std::to_string(n) +
@@ -186,17 +188,26 @@ void BindProblems(py::module_& m) {
             double* out = J.mutable_data();
             const double* data = X.data();
             {
-              // A loop over the rows for now: the same numbers as evaluate(X[i]) each, bit for
-              // bit, without the per-call overhead; a batched Problem evaluation can replace it.
+              // The rows in SIMD lanes (TrackingProblem::EvaluateBatch), or one by one: the
+              // same numbers as evaluate(X[i]) each, bit for bit, either way.
               py::gil_scoped_release release;
-              for (py::ssize_t i = 0; i < rows; ++i) {
-                out[i] = h.problem->Evaluate(
-                    std::span<const double>(data + i * n, static_cast<std::size_t>(n)));
+              if (simd) {
+                std::vector<const double*> rows_of_x(static_cast<std::size_t>(rows));
+                for (py::ssize_t i = 0; i < rows; ++i) rows_of_x[i] = data + i * n;
+                h.problem->EvaluateBatch(rows_of_x,
+                                         std::span<double>(out, static_cast<std::size_t>(rows)));
+              } else {
+                for (py::ssize_t i = 0; i < rows; ++i) {
+                  out[i] = h.problem->Evaluate(
+                      std::span<const double>(data + i * n, static_cast<std::size_t>(n)));
+                }
               }
             }
             return J;
           },
-          py::arg("X"), "J of every row of X (shape (m, dimension)) as an array of m values")
+          py::arg("X"), py::arg("simd") = true,
+          "J of every row of X (shape (m, dimension)) as an array of m values; simd=False "
+          "evaluates the rows one by one (the same numbers, more slowly)")
       .def(
           "metrics",
           [](const Handle& h, const InputArray& x) -> py::object {
@@ -226,6 +237,26 @@ void BindProblems(py::module_& m) {
         return "kinetune.TrackingProblem('" + h.problem->Name() + "', dimension=" +
                std::to_string(h.problem->Dimension()) + ")";
       });
+
+  m.def(
+      "bench",
+      [](py::handle case_value, std::vector<int> batch, int repetitions) {
+        toolbox::RolloutSpeedOptions options;
+        options.batch_sizes = std::move(batch);
+        options.repetitions = repetitions;
+        const toolbox::CaseConfig config = CaseFromPython(case_value);
+        nlohmann::json out;
+        {
+          py::gil_scoped_release release;
+          out = toolbox::MeasureRolloutSpeed(config, options);
+        }
+        return ToPython(out);
+      },
+      py::arg("case") = "paper-circle", py::arg("batch") = std::vector<int>{8, 16, 32},
+      py::arg("repetitions") = 7,
+      "How fast this machine rolls out the case, single and batched (as `kinetune bench` "
+      "prints it): {'single': {'ns_per_step'}, 'batch': [{'size', "
+      "'ns_per_step_per_candidate', 'speedup'}, ...], 'isa', 'lanes', ...}");
 }
 
 }  // namespace kinetune::python

@@ -29,6 +29,14 @@ bool Bounds::IsValid(std::string* error) const {
   return true;
 }
 
+void Problem::EvaluateBatch(std::span<const double* const> candidates,
+                            std::span<double> values) const {
+  const std::size_t n = static_cast<std::size_t>(Dimension());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    values[i] = Evaluate(std::span<const double>(candidates[i], n));
+  }
+}
+
 double Problem::EvaluateWithGradient(std::span<const double>, std::span<double>) const {
   throw std::logic_error("Problem '" + Name() + "' provides no gradient");
 }

@@ -95,12 +95,27 @@ int SolverContext::EvaluateBatch(std::span<const std::vector<double>> xs, std::s
   const int k = static_cast<int>(
       std::min<std::int64_t>(static_cast<std::int64_t>(xs.size()), RemainingEvaluations()));
   if (k <= 0) return 0;
-  if (num_threads_ > 1 && k > 1) {
+  // Blocks of at most the problem's preferred batch size (its SIMD width), and small enough
+  // that every thread gets one; a batch's values do not depend on how it is split, so neither
+  // do the results.
+  batch_points_.resize(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) batch_points_[i] = xs[i].data();
+  const int block = std::max(1, std::min(problem_.PreferredBatchSize(),
+                                         (k + num_threads_ - 1) / num_threads_));
+  const int blocks = (k + block - 1) / block;
+  const auto run_block = [&](int b) {
+    const int begin = b * block;
+    const int count = std::min(block, k - begin);
+    problem_.EvaluateBatch(
+        std::span<const double* const>(batch_points_.data() + begin, static_cast<std::size_t>(count)),
+        fs.subspan(static_cast<std::size_t>(begin), static_cast<std::size_t>(count)));
+  };
+  if (num_threads_ > 1 && blocks > 1) {
     if (!pool_) pool_ = std::make_unique<ThreadPool>(num_threads_);
-    // Each task reads its own point and writes its own slot: no shared state, no RNG.
-    pool_->ParallelFor(k, [&](int i) { fs[i] = problem_.Evaluate(xs[i]); });
+    // Each task reads its own points and writes its own slots: no shared state, no RNG.
+    pool_->ParallelFor(blocks, run_block);
   } else {
-    for (int i = 0; i < k; ++i) fs[i] = problem_.Evaluate(xs[i]);
+    for (int b = 0; b < blocks; ++b) run_block(b);
   }
   // Counting and the best-so-far update happen in index order, as in a serial loop.
   for (int i = 0; i < k; ++i) {

@@ -130,6 +130,19 @@ def test_batch_rows_equal_single_evaluations_bit_for_bit():
     assert [v.hex() for v in J] == [problem.evaluate(row).hex() for row in X]
     assert J[4] == np.inf
     assert problem.evaluate_batch(np.empty((0, problem.dimension))).shape == (0,)
+    # One by one (simd=False): the same bits.
+    assert [v.hex() for v in problem.evaluate_batch(X, simd=False)] == [v.hex() for v in J]
+
+
+def test_bench_reports_single_and_batched_speeds():
+    report = kinetune.bench("paper-circle", batch=[4, 8], repetitions=1)
+    assert report["case"] == "paper-circle"
+    assert report["single"]["ns_per_step"] > 0
+    assert [b["size"] for b in report["batch"]] == [4, 8]
+    assert all(b["ns_per_step_per_candidate"] > 0 for b in report["batch"])
+    assert report["lanes"] >= 1 and report["isa"]
+    with pytest.raises(ValueError, match="batch size 0"):
+        kinetune.bench("paper-circle", batch=[0], repetitions=1)
 
 
 def test_python_threads_evaluate_while_cpp_runs():

@@ -59,6 +59,26 @@ TEST_F(Cli, EvaluatePrintsJAsJson) {
   EXPECT_NEAR(nlohmann::json::parse(arc.out)["J"].get<double>(), 12.711802057303769, 1e-10);
 }
 
+TEST_F(Cli, BenchPrintsSingleAndBatchedSpeedsAsJson) {
+  const Result r = Kinetune("bench --case paper-lemniscate --batch 4 --batch 16 --repetitions 1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["case"], "paper-lemniscate");
+  EXPECT_GT(j["single"]["ns_per_step"].get<double>(), 0);
+  ASSERT_EQ(j["batch"].size(), 2u);
+  EXPECT_EQ(j["batch"][0]["size"], 4);
+  EXPECT_EQ(j["batch"][1]["size"], 16);
+  EXPECT_GT(j["batch"][1]["ns_per_step_per_candidate"].get<double>(), 0);
+  EXPECT_FALSE(j["isa"].get<std::string>().empty());
+  EXPECT_TRUE(j["values_finite"].get<bool>());
+  EXPECT_TRUE(j.contains("version"));
+  // Bad input: one line and exit 2.
+  for (const char* args : {"bench --batch 0", "bench --case no-such-case", "bench --repetitions 0"}) {
+    const Result bad = Kinetune(args);
+    EXPECT_EQ(bad.status, 2) << args << ": " << bad.out;
+  }
+}
+
 TEST_F(Cli, SimulateWritesTheTimeSeries) {
   const Result r = Kinetune("simulate --case paper-lemniscate --weights " + Path("test.txt") +
                          " --output " + Path("series.csv"));

@@ -43,6 +43,7 @@
 #include "kinetune/solvers/pagmo_solvers.h"
 #endif
 #include "study_commands.h"
+#include "bench_command.h"
 #include "suite_command.h"
 #include "robustness_command.h"
 #include "kinetune/toolbox/io/atomic_file.h"
@@ -384,6 +385,8 @@ int main(int argc, char** argv) {
   auto* report = kinetune::cli::AddReportCommand(app, report_args);
   kinetune::cli::RobustnessArgs robustness_args;
   auto* robustness = kinetune::cli::AddRobustnessCommand(app, robustness_args);
+  kinetune::cli::BenchArgs bench_args;
+  auto* bench = kinetune::cli::AddBenchCommand(app, bench_args);
 
   try {
     app.parse(argc, argv);
@@ -418,6 +421,7 @@ int main(int argc, char** argv) {
     if (*study) return kinetune::cli::RunStudyCommand(study_args, &argc, &argv);
     if (*report) return kinetune::cli::RunReportCommand(report_args);
     if (*robustness) return kinetune::cli::RunRobustnessCommand(robustness_args);
+    if (*bench) return kinetune::cli::RunBenchCommand(bench_args);
   } catch (const ConfigError& e) {
     std::cerr << "kinetune: error: " << e.what() << "\n";
     return 2;

@@ -87,6 +87,15 @@ TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProble
     num_residuals_ = 0;
     num_constraints_ = 0;
   }
+  // Cases in SIMD lanes: a population's candidates side by side in EvaluateBatch, and, when
+  // two or more cases share a structure, the cases of one Evaluate.
+  for (const auto& c : cases_) {
+    if (models::BatchRolloutSupports(*c.loop)) batch_width_ = models::BatchRolloutLanes();
+  }
+  for (std::size_t i = 1; i < cases_.size(); ++i) {
+    cases_in_lanes_ = cases_in_lanes_ ||
+                      models::BatchRolloutCompatible(*cases_[i - 1].loop, *cases_[i].loop);
+  }
   if (!derivatives_supported_ && constrained) {
     throw std::invalid_argument("TrackingProblem: wheel-speed constraints need derivatives; " +
                                 unsupported_reason_);
@@ -128,11 +137,63 @@ double TrackingProblem::Evaluate(std::span<const double> x) const {
     if (!std::isfinite(v)) return std::numeric_limits<double>::infinity();
   }
   double j = 0;
-  for (const auto& c : cases_) j += c.weight * TrackingObjective(*c.loop, c.terms, x);
-  j /= total_weight_;
+  if (cases_in_lanes_) {
+    thread_local std::vector<models::BatchLane> lanes;
+    thread_local std::vector<models::RolloutSums> sums;
+    lanes.clear();
+    for (const auto& c : cases_) lanes.push_back({c.loop.get(), x.data()});
+    sums.resize(lanes.size());
+    models::RunRolloutBatch(lanes, sums);
+    j = CombineCases(sums.data(), 1);
+  } else {
+    for (const auto& c : cases_) j += c.weight * TrackingObjective(*c.loop, c.terms, x);
+    j /= total_weight_;
+  }
   // NaN weights and overflowing rollouts both end here: +inf keeps every solver's ordering
   // well defined.
   return std::isfinite(j) ? j : std::numeric_limits<double>::infinity();
+}
+
+double TrackingProblem::CombineCases(const models::RolloutSums* sums, std::size_t stride) const {
+  double j = 0;
+  for (std::size_t i = 0; i < cases_.size(); ++i) {
+    const TrackingCase& c = cases_[i];
+    j += c.weight * ObjectiveOfSums(c.terms, c.loop->timing().horizon, sums[i * stride]);
+  }
+  return j / total_weight_;
+}
+
+void TrackingProblem::EvaluateBatch(std::span<const double* const> candidates,
+                                    std::span<double> values) const {
+  if (values.size() != candidates.size()) {
+    throw std::invalid_argument("TrackingProblem::EvaluateBatch: " +
+                                std::to_string(candidates.size()) + " candidates but " +
+                                std::to_string(values.size()) + " values");
+  }
+  const std::size_t n = static_cast<std::size_t>(dimension_);
+  // The candidates Evaluate would roll out (every weight finite); the others score +inf.
+  thread_local std::vector<std::size_t> finite;
+  thread_local std::vector<models::BatchLane> lanes;
+  thread_local std::vector<models::RolloutSums> sums;
+  finite.clear();
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    if (AllFinite(std::span<const double>(candidates[c], n))) {
+      finite.push_back(c);
+    } else {
+      values[c] = kInf;
+    }
+  }
+  // Case-major, so that the candidates of one case fill a chunk and share its reference.
+  lanes.clear();
+  for (const auto& c : cases_) {
+    for (std::size_t f : finite) lanes.push_back({c.loop.get(), candidates[f]});
+  }
+  sums.resize(lanes.size());
+  models::RunRolloutBatch(lanes, sums);
+  for (std::size_t p = 0; p < finite.size(); ++p) {
+    const double j = CombineCases(sums.data() + p, finite.size());
+    values[finite[p]] = std::isfinite(j) ? j : kInf;
+  }
 }
 
 double TrackingProblem::EvaluateWithGradient(std::span<const double> x,

@@ -61,6 +61,8 @@ class MlpController final : public Controller<T> {
             std::vector<double>(n, structure_.weight_bound)};
   }
   const MlpStructure& structure() const { return structure_; }
+  /// The robot the output stage turns a twist into wheel speeds for.
+  const DiffDriveParams& robot() const { return robot_; }
 
   const ControllerDerivatives* Derivatives() const override {
     if constexpr (std::is_same_v<T, double>) return &derivatives_;

@@ -32,7 +32,7 @@ struct ConstraintBounds {
 /// populations in parallel). A point at which the objective is undefined (NaN weights, a
 /// diverging simulation) evaluates to +infinity, never NaN.
 ///
-/// Gradient, residuals, constraints and batch evaluation are optional capabilities: a solver asks
+/// Batch evaluation, gradient, residuals and constraints are optional capabilities: a solver asks
 /// HasGradient() / HasResiduals() / HasConstraints() before it relies on them.
 class Problem {
  public:
@@ -44,6 +44,17 @@ class Problem {
 
   /// Objective at x; x.size() == Dimension() is the caller's contract.
   virtual double Evaluate(std::span<const double> x) const = 0;
+
+  /// values[i] = Evaluate(candidates[i]) for every candidate (each Dimension() entries;
+  /// values.size() == candidates.size() is the caller's contract), bit for bit whatever the
+  /// batch's size or order. The default loops over Evaluate; a problem that can evaluate
+  /// several points at once faster (SIMD lanes across candidates) overrides it. Thread-safe.
+  virtual void EvaluateBatch(std::span<const double* const> candidates,
+                             std::span<double> values) const;
+  /// How many candidates one EvaluateBatch call should get to run at full speed (a multiple
+  /// of the SIMD width); 1 when batching brings nothing. Callers that split a population
+  /// between threads hand each thread blocks of this size.
+  virtual int PreferredBatchSize() const { return 1; }
 
   virtual bool HasGradient() const { return false; }
   /// Objective at x and its gradient in `gradient` (size Dimension()).

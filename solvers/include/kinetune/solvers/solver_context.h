@@ -114,6 +114,7 @@ class SolverContext {
   Rng rng_;
   std::unique_ptr<ThreadPool> pool_;
   int num_threads_ = 1;
+  std::vector<const double*> batch_points_;  // EvaluateBatch's points, grown once
   std::chrono::steady_clock::time_point start_time_;
 
   std::int64_t evaluations_ = 0;

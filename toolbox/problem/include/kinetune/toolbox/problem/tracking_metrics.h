@@ -7,6 +7,7 @@
 
 #include <span>
 
+#include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/toolbox/config/case_config.h"
 
@@ -45,6 +46,18 @@ T TrackingObjective(const models::ClosedLoop<T>& loop, const ObjectiveTerms& ter
   const double mean = 0.5 / loop.timing().horizon;
   return sum_sq * mean +
          (terms.control_effort_weight * sum_u2 + terms.wheel_rate_weight * sum_du2) * mean;
+}
+
+/// TrackingObjective from a rollout's sums (models/batch_rollout.h), with the same operations
+/// in the same order: the same bits.
+inline double ObjectiveOfSums(const ObjectiveTerms& terms, int horizon,
+                              const models::RolloutSums& sums) {
+  if (!terms.Any()) return sums.error_sq * (0.5 / horizon);
+  const double mean = 0.5 / horizon;
+  return sums.error_sq * mean +
+         (terms.control_effort_weight * sums.wheel_sq +
+          terms.wheel_rate_weight * sums.wheel_step_sq) *
+             mean;
 }
 
 struct TrackingMetrics {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/solvers/problem.h"
 #include "kinetune/toolbox/config/case_config.h"
@@ -72,6 +73,14 @@ class TrackingProblem final : public solvers::Problem {
   /// True when every case's controller and integrator have exact derivatives (the MLP and
   /// Kanayama; euler, exact_zoh and, built with SUNDIALS, cvode: CVODES sensitivities per
   /// sample). GradientUnsupportedReason() says why not otherwise.
+  /// Evaluate(x) for every candidate, bit for bit, with the rollouts of all candidates and
+  /// cases in SIMD lanes (models/batch_rollout.h; loops it does not cover run one by one).
+  /// Thread-safe; allocation-free once the calling thread's scratch has grown.
+  void EvaluateBatch(std::span<const double* const> candidates,
+                     std::span<double> values) const override;
+  /// The SIMD width in doubles when some case runs in lanes, else 1.
+  int PreferredBatchSize() const override { return batch_width_; }
+
   bool HasGradient() const override { return derivatives_supported_; }
   const std::string& GradientUnsupportedReason() const { return unsupported_reason_; }
   /// The objective, bit-identical to Evaluate(x), and its exact gradient (reverse pass, about 2-3
@@ -108,6 +117,9 @@ class TrackingProblem final : public solvers::Problem {
 
  private:
   void CheckSize(std::span<const double> x, const char* method) const;
+  // The weighted mean of the cases' objectives from their rollouts' sums (case-major:
+  // sums[i * stride + c] is case i of candidate c), in Evaluate's order.
+  double CombineCases(const models::RolloutSums* sums, std::size_t stride) const;
 
   std::vector<TrackingCase> cases_;
   TrackingProblemOptions options_;
@@ -119,6 +131,8 @@ class TrackingProblem final : public solvers::Problem {
   std::string unsupported_reason_;
   int num_residuals_ = 0;
   int num_constraints_ = 0;
+  int batch_width_ = 1;
+  bool cases_in_lanes_ = false;  // Evaluate runs the cases side by side
 };
 
 }  // namespace kinetune::toolbox

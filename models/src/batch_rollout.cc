@@ -1,0 +1,631 @@
+// The batched rollout (batch_rollout.h). Google Highway compiles the kernel below once per
+// instruction set (foreach_target.h re-includes this file) and picks one at run time. The
+// build has no FMA contraction and no -ffast-math, so every target computes the same bits as
+// the scalar loop: each vector operation below is the scalar operation of ClosedLoop::Run (or
+// of MlpForward, exp_kernel.h) at the same place, applied lane by lane.
+
+#ifndef KINETUNE_MODELS_BATCH_ROLLOUT_SHARED_
+#define KINETUNE_MODELS_BATCH_ROLLOUT_SHARED_
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "kinetune/models/batch_rollout.h"
+#include "kinetune/models/euler_integrator.h"
+#include "kinetune/models/exact_zoh_integrator.h"
+#include "kinetune/models/mlp_controller.h"
+#include "kinetune/models/mlp_forward.h"
+
+#include "exp_kernel.h"
+
+namespace kinetune::models::batch_internal {
+
+// A chunk has at most this many lanes (x86's widest vectors hold 8 doubles).
+constexpr int kMaxLanes = 16;
+
+enum class Stepper { kEuler, kExactZoh };
+
+const MlpController<double>* MlpOf(const ClosedLoop<double>& loop) {
+  return dynamic_cast<const MlpController<double>*>(&loop.controller());
+}
+
+bool StepperOf(const ClosedLoop<double>& loop, Stepper* stepper) {
+  const std::string_view name = loop.integrator().Name();
+  if (name == EulerIntegrator<double>::kName) {
+    *stepper = Stepper::kEuler;
+    return true;
+  }
+  if (name == ExactZohIntegrator<double>::kName) {
+    *stepper = Stepper::kExactZoh;
+    return true;
+  }
+  return false;
+}
+
+// The forward pass's padding (mlp_forward.cc): hidden nodes in groups of 4.
+constexpr int kNodeGroup = 4;
+int PaddedHidden(int hidden) { return (hidden + kNodeGroup - 1) / kNodeGroup * kNodeGroup; }
+
+// The calling thread's interleaved weights: entry (index * lanes + lane) is entry `index` of
+// lane's prepared workspace (PrepareMlpWorkspace). Grown once.
+double* ThreadWeights(std::size_t size) {
+  thread_local std::vector<double> buffer;
+  if (buffer.size() < size) buffer.resize(size);
+  return buffer.data();
+}
+
+}  // namespace kinetune::models::batch_internal
+
+#endif  // KINETUNE_MODELS_BATCH_ROLLOUT_SHARED_
+
+// The chunk keeps vectors in arrays, which the sizeless vectors of SVE and RVV cannot be.
+#ifndef HWY_DISABLED_TARGETS
+#define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
+#endif
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "batch_rollout.cc"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace kinetune::models::HWY_NAMESPACE {
+namespace {
+
+namespace hn = hwy::HWY_NAMESPACE;
+using batch_internal::kMaxLanes;
+using batch_internal::Stepper;
+// The widest vectors, and 4 lanes for chunks of 3 or 4 (at AVX2 width on an AVX-512 machine:
+// half the work of a full vector for the same lanes).
+using DWide = hn::CappedTag<double, kMaxLanes>;
+using DQuad = hn::CappedTag<double, 4>;
+
+// internal::ClampedExp, lane by lane.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Exp(D d, V x) {
+  using namespace internal;  // the kernel's constants
+  const hn::RebindToUnsigned<D> du;
+#if HWY_ARCH_X86 && HWY_TARGET != HWY_EMU128 && HWY_TARGET != HWY_SCALAR
+  // maxpd(a, x) is (a > x ? a : x), NaN x included: the clamps below, in one instruction each.
+  x = hn::Max(hn::Set(d, -kMaxArgument), x);
+  x = hn::Min(hn::Set(d, kMaxArgument), x);
+#else
+  x = hn::IfThenElse(hn::Lt(x, hn::Set(d, -kMaxArgument)), hn::Set(d, -kMaxArgument), x);
+  x = hn::IfThenElse(hn::Gt(x, hn::Set(d, kMaxArgument)), hn::Set(d, kMaxArgument), x);
+#endif
+  const V round = hn::Set(d, kRoundToInteger);
+  const V shifted = hn::Add(hn::Mul(x, hn::Set(d, kLog2e)), round);
+  const V k = hn::Sub(shifted, round);
+  const V r = hn::Sub(hn::Sub(x, hn::Mul(k, hn::Set(d, kLn2Hi))), hn::Mul(k, hn::Set(d, kLn2Lo)));
+  const V r2 = hn::Mul(r, r);
+  const V r4 = hn::Mul(r2, r2);
+  const V r8 = hn::Mul(r4, r4);
+  const auto term = [&](double a, double b) { return hn::Add(hn::Set(d, a), hn::Mul(r, hn::Set(d, b))); };
+  const V q0 = hn::Add(hn::Set(d, 1.0), r);
+  const V q1 = term(1.0 / 2, 1.0 / 6);
+  const V q2 = term(1.0 / 24, 1.0 / 120);
+  const V q3 = term(1.0 / 720, 1.0 / 5040);
+  const V q4 = term(1.0 / 40320, 1.0 / 362880);
+  const V q5 = term(1.0 / 3628800, 1.0 / 39916800);
+  const V q6 = term(1.0 / 479001600, 1.0 / 6227020800);
+  const V s0 = hn::Add(q0, hn::Mul(r2, q1));
+  const V s1 = hn::Add(q2, hn::Mul(r2, q3));
+  const V s2 = hn::Add(q4, hn::Mul(r2, q5));
+  const V p = hn::Add(hn::Add(s0, hn::Mul(r4, s1)), hn::Mul(r8, hn::Add(s2, hn::Mul(r4, q6))));
+  const auto k_bits = hn::Sub(hn::BitCast(du, shifted), hn::BitCast(du, round));
+  const V two_to_k = hn::BitCast(d, hn::ShiftLeft<52>(hn::Add(k_bits, hn::Set(du, 1023))));
+  return hn::Mul(p, two_to_k);
+}
+
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Activate(D d, Activation activation, V z /* d - b1 */) {
+  const V one = hn::Set(d, 1.0);
+  switch (activation) {
+    case Activation::kBipolarSigmoid:
+      return hn::Sub(hn::Div(hn::Set(d, 2.0), hn::Add(one, Exp(d, hn::Neg(z)))), one);
+    case Activation::kLogistic:
+      // mlp_forward.cc computes exp(b1 - d); b1 - d == -(d - b1) exactly in IEEE arithmetic.
+      return hn::Div(one, hn::Add(one, Exp(d, hn::Neg(z))));
+    case Activation::kTanh: {
+      alignas(64) double lanes[kMaxLanes];
+      hn::Store(z, d, lanes);
+      for (size_t l = 0; l < hn::Lanes(d); ++l) lanes[l] = std::tanh(lanes[l]);
+      return hn::Load(d, lanes);
+    }
+  }
+  return z;
+}
+
+// MlpForward (mlp_forward.cc) lane by lane, for kV vectors of lanes at once (more independent
+// chains in flight): every node sums its products in input order; each output sums four
+// interleaved partial sums, node j into sum j % 4, padded nodes included. w[v] is vector v's
+// interleaved workspace, x[v * kMaxInputs + i] its input i; kInputs, kHidden > 0 fix the sizes
+// at compile time.
+template <int kInputs, int kHidden, int kV, class D, class V = hn::Vec<D>>
+HWY_INLINE void Forward(D d, const double* const* w, const V* x, int run_inputs, int run_hidden,
+                        Activation activation, V* out0, V* out1) {
+  constexpr int kStride = MlpStructure::kMaxInputs;
+  const int m = kInputs > 0 ? kInputs : run_inputs;
+  const int h = kHidden > 0 ? kHidden : run_hidden;
+  const int hp = batch_internal::PaddedHidden(h);
+  const size_t n = hn::Lanes(d);
+  // Offsets into a workspace: V^T (i * hp + j) * n, then B1, W row 0, W row 1, B2 (j * n).
+  const size_t b1 = static_cast<size_t>(m) * hp * n;
+  const size_t w0 = b1 + static_cast<size_t>(hp) * n;
+  const size_t w1 = w0 + static_cast<size_t>(hp) * n;
+  const size_t b2 = w1 + static_cast<size_t>(hp) * n;
+  V acc0[kV][4], acc1[kV][4];
+  HWY_UNROLL(8)
+  for (int v = 0; v < kV; ++v) {
+    HWY_UNROLL(8)
+    for (int l = 0; l < 4; ++l) acc0[v][l] = acc1[v][l] = hn::Zero(d);
+  }
+  const auto weight = [&](int v, int i, int j) HWY_ATTR {
+    return hn::LoadU(d, w[v] + (static_cast<size_t>(i) * hp + j) * n);
+  };
+  const auto add_node = [&](int v, int j, V z, int sum) HWY_ATTR __attribute__((always_inline)) {
+    const V hj = Activate(d, activation, hn::Sub(z, hn::LoadU(d, w[v] + b1 + j * n)));
+    acc0[v][sum] = hn::Add(acc0[v][sum], hn::Mul(hn::LoadU(d, w[v] + w0 + j * n), hj));
+    acc1[v][sum] = hn::Add(acc1[v][sum], hn::Mul(hn::LoadU(d, w[v] + w1 + j * n), hj));
+  };
+  // Nodes j .. j + 3 of every vector at once: 4 kV independent chains, in registers.
+  int j = 0;
+  for (; j + 4 <= h; j += 4) {
+    V z[kV][4];
+    HWY_UNROLL(8)
+    for (int v = 0; v < kV; ++v) {
+      HWY_UNROLL(8)
+      for (int l = 0; l < 4; ++l) z[v][l] = hn::Mul(weight(v, 0, j + l), x[v * kStride]);
+    }
+    HWY_UNROLL(16)
+    for (int i = 1; i < m; ++i) {
+      HWY_UNROLL(8)
+      for (int v = 0; v < kV; ++v) {
+        HWY_UNROLL(8)
+        for (int l = 0; l < 4; ++l) {
+          z[v][l] = hn::Add(z[v][l], hn::Mul(weight(v, i, j + l), x[v * kStride + i]));
+        }
+      }
+    }
+    HWY_UNROLL(8)
+    for (int l = 0; l < 4; ++l) {
+      HWY_UNROLL(8)
+      for (int v = 0; v < kV; ++v) add_node(v, j + l, z[v][l], l);
+    }
+  }
+  for (; j < h; ++j) {
+    HWY_UNROLL(8)
+    for (int v = 0; v < kV; ++v) {
+      V z = hn::Mul(weight(v, 0, j), x[v * kStride]);
+      for (int i = 1; i < m; ++i) z = hn::Add(z, hn::Mul(weight(v, i, j), x[v * kStride + i]));
+      add_node(v, j, z, j % 4);
+    }
+  }
+  HWY_UNROLL(8)
+  for (int v = 0; v < kV; ++v) {
+    int jp = j;
+    if (h < hp) {
+      // The padding nodes' weights are all +0 (PrepareMlpWorkspace), so each computes the same
+      // +0 * x sums and the same product: computed once, added where each would add it.
+      V z = hn::Mul(hn::Zero(d), x[v * kStride]);
+      for (int i = 1; i < m; ++i) z = hn::Add(z, hn::Mul(hn::Zero(d), x[v * kStride + i]));
+      const V c = hn::Mul(hn::Zero(d), Activate(d, activation, hn::Sub(z, hn::Zero(d))));
+      for (; jp < hp; ++jp) {
+        acc0[v][jp % 4] = hn::Add(acc0[v][jp % 4], c);
+        acc1[v][jp % 4] = hn::Add(acc1[v][jp % 4], c);
+      }
+    }
+    out0[v] = hn::Sub(hn::Add(hn::Add(acc0[v][0], acc0[v][1]), hn::Add(acc0[v][2], acc0[v][3])),
+                      hn::LoadU(d, w[v] + b2));
+    out1[v] = hn::Sub(hn::Add(hn::Add(acc1[v][0], acc1[v][1]), hn::Add(acc1[v][2], acc1[v][3])),
+                      hn::LoadU(d, w[v] + b2 + n));
+  }
+}
+
+// `clamped ? (v > limit ? limit : -limit) : v`, the saturations of output_stage.h and
+// actuator.h; a lane whose limit is 0 (none) is never clamped.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Saturate(D d, V v, V limit) {
+  const auto clamped = hn::And(hn::Gt(limit, hn::Zero(d)),
+                            hn::Or(hn::Gt(v, limit), hn::Lt(v, hn::Neg(limit))));
+  return hn::IfThenElse(clamped, hn::IfThenElse(hn::Gt(v, limit), limit, hn::Neg(limit)), v);
+}
+
+// WrapAngle (tracking_error.h), lane by lane: angles inside (-pi, pi] and non-finite ones
+// pass unchanged; the others are shifted by whole turns, then by one more where rounding left
+// them a hair outside.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Wrap(D d, V a) {
+  const V pi = hn::Set(d, std::numbers::pi);
+  const V two_pi = hn::Set(d, 2 * std::numbers::pi);
+  const auto keep = hn::Or(hn::And(hn::Gt(a, hn::Neg(pi)), hn::Le(a, pi)), hn::Not(hn::IsFinite(a)));
+  if (hn::AllTrue(d, keep)) return a;
+  const V turns = hn::Ceil(hn::Div(hn::Sub(a, pi), two_pi));
+  V wrapped = hn::Sub(a, hn::Mul(two_pi, turns));
+  wrapped = hn::IfThenElse(hn::Gt(wrapped, pi), hn::Sub(wrapped, two_pi), wrapped);
+  wrapped = hn::IfThenElse(hn::Le(wrapped, hn::Neg(pi)), hn::Add(wrapped, two_pi), wrapped);
+  return hn::IfThenElse(keep, a, wrapped);
+}
+
+// A chunk holds up to kV vectors of lanes; kVectorsMax bounds kV.
+constexpr int kVectorsMax = 2;
+constexpr int kChunkLanes = kVectorsMax * kMaxLanes;
+
+// Per-lane values of a chunk, as arrays the kernel loads into vectors.
+struct LaneValues {
+  alignas(64) double dt[kChunkLanes];
+  alignas(64) double axle[kChunkLanes];             // the loop's robot (ToTwist)
+  alignas(64) double controller_axle[kChunkLanes];  // the controller's robot (output stage)
+  alignas(64) double max_speed[kChunkLanes];        // actuators; 0: none
+  alignas(64) double max_step[kChunkLanes];         // actuators' amax * dt; 0: none
+  alignas(64) double delay[kChunkLanes];            // 1: one-step delay
+  alignas(64) double horizon[kChunkLanes];          // 0 for padding lanes: never active
+  alignas(64) double x0[kChunkLanes], y0[kChunkLanes], th0[kChunkLanes];
+  const ReferenceSample* reference[kChunkLanes];
+  int lead[kChunkLanes];
+  int last_step[kChunkLanes];  // the last k a lane reads the reference at
+};
+
+// The rollouts of `count` <= kV * Lanes(d) lanes, lane l in vector l / Lanes(d). Each phase of a
+// step runs for every vector before the next phase, so that the vectors' independent work
+// interleaves.
+template <int kInputs, int kHidden, int kV, class D>
+void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
+  using V = hn::Vec<D>;
+  using M = hn::Mask<D>;
+  const size_t n = hn::Lanes(d);
+  const size_t total = kV * n;
+  const ClosedLoop<double>& first = *lanes[0].loop;
+  const MlpStructure& structure = batch_internal::MlpOf(first)->structure();
+  const int m = structure.NumInputs();
+  const int h = structure.hidden_size;
+  Stepper stepper = Stepper::kEuler;
+  batch_internal::StepperOf(first, &stepper);
+
+  // Per-lane values; padding lanes copy lane 0 and stay inactive.
+  LaneValues p;
+  bool transparent = true;
+  bool one_reference = true;
+  int steps = 0;
+  for (size_t l = 0; l < total; ++l) {
+    const ClosedLoop<double>& loop = *lanes[l < count ? l : 0].loop;
+    const LoopTiming& timing = loop.timing();
+    const ActuatorParams& actuators = loop.actuators();
+    p.dt[l] = timing.dt_s;
+    p.axle[l] = loop.robot().axle_length_m;
+    p.controller_axle[l] = batch_internal::MlpOf(loop)->robot().axle_length_m;
+    p.max_speed[l] = actuators.max_wheel_speed_mps;
+    p.max_step[l] = actuators.max_wheel_acceleration_mps2 * timing.dt_s;
+    p.delay[l] = actuators.delay_steps == 1 ? 1.0 : 0.0;
+    p.horizon[l] = l < count ? timing.horizon : 0;
+    p.x0[l] = loop.initial_pose().x;
+    p.y0[l] = loop.initial_pose().y;
+    p.th0[l] = loop.initial_pose().theta;
+    p.reference[l] = loop.reference().data();
+    p.lead[l] = timing.reference_lead;
+    p.last_step[l] = timing.horizon - 1;
+    transparent = transparent && actuators.IsTransparent();
+    one_reference = one_reference && p.reference[l] == p.reference[0] && p.lead[l] == p.lead[0];
+    steps = std::max(steps, timing.horizon);
+  }
+
+  // The interleaved weights, a workspace per vector.
+  const int workspace_size = MlpWorkspaceSize(m, h);
+  double* weights = batch_internal::ThreadWeights(static_cast<size_t>(workspace_size) * total);
+  const double* workspace[kV];
+  {
+    alignas(64) std::array<double, Controller<double>::kMaxWorkspace> own;
+    for (size_t l = 0; l < total; ++l) {
+      PrepareMlpWorkspace(lanes[l < count ? l : 0].params, m, h, own.data());
+      double* target = weights + (l / n) * static_cast<size_t>(workspace_size) * n + l % n;
+      for (int i = 0; i < workspace_size; ++i) target[static_cast<size_t>(i) * n] = own[i];
+    }
+    for (int v = 0; v < kV; ++v) workspace[v] = weights + v * static_cast<size_t>(workspace_size) * n;
+  }
+  int pick[MlpStructure::kMaxInputs];
+  for (int i = 0; i < m; ++i) pick[i] = static_cast<int>(structure.inputs[i]);
+  const ControllerOutput output = structure.output;
+  const V limit = hn::Set(d, structure.wheel_speed_limit_mps);
+  const V half = hn::Set(d, 0.5);
+
+  V dt[kV], axle[kV], half_axle[kV], max_speed[kV], max_step[kV], horizon[kV];
+  M delayed[kV];
+  V qx[kV], qy[kV], qth[kV];
+  V em_x[kV], em_y[kV], em_th[kV];                                    // em[k-1]
+  V prev_cr[kV], prev_cl[kV];                                          // c[k-1]
+  V pending_r[kV], pending_l[kV], applied_r[kV], applied_l[kV];        // actuators' state
+  V prev_ur[kV], prev_ul[kV];                                          // u[k-1], for the sums
+  V error_sq[kV], wheel_sq[kV], wheel_step_sq[kV];
+  for (int v = 0; v < kV; ++v) {
+    const size_t o = v * n;
+    dt[v] = hn::Load(d, p.dt + o);
+    axle[v] = hn::Load(d, p.axle + o);
+    half_axle[v] = hn::Mul(hn::Load(d, p.controller_axle + o), half);
+    max_speed[v] = hn::Load(d, p.max_speed + o);
+    max_step[v] = hn::Load(d, p.max_step + o);
+    delayed[v] = hn::Gt(hn::Load(d, p.delay + o), hn::Zero(d));
+    horizon[v] = hn::Load(d, p.horizon + o);
+    qx[v] = hn::Load(d, p.x0 + o);
+    qy[v] = hn::Load(d, p.y0 + o);
+    qth[v] = hn::Load(d, p.th0 + o);
+    em_x[v] = em_y[v] = em_th[v] = prev_cr[v] = prev_cl[v] = hn::Zero(d);
+    pending_r[v] = pending_l[v] = applied_r[v] = applied_l[v] = hn::Zero(d);
+    prev_ur[v] = prev_ul[v] = error_sq[v] = wheel_sq[v] = wheel_step_sq[v] = hn::Zero(d);
+  }
+
+  alignas(64) double a[5][kChunkLanes];
+  alignas(64) double cos_lanes[kChunkLanes], sin_lanes[kChunkLanes];
+  V rx[kV], ry[kV], rth[kV], rv[kV], rw[kV], ex[kV], ey[kV], eth[kV], c[kV], s[kV];
+  V x[kV * MlpStructure::kMaxInputs], o0[kV], o1[kV];
+  for (int k = 0; k < steps; ++k) {
+    if (one_reference) {
+      const ReferenceSample& r = p.reference[0][k + p.lead[0]];
+      for (int v = 0; v < kV; ++v) {
+        rx[v] = hn::Set(d, r.pose.x);
+        ry[v] = hn::Set(d, r.pose.y);
+        rth[v] = hn::Set(d, r.pose.theta);
+        rv[v] = hn::Set(d, r.twist.v);
+        rw[v] = hn::Set(d, r.twist.omega);
+      }
+    } else {
+      for (size_t l = 0; l < total; ++l) {
+        const ReferenceSample& r = p.reference[l][std::min(k, p.last_step[l]) + p.lead[l]];
+        a[0][l] = r.pose.x;
+        a[1][l] = r.pose.y;
+        a[2][l] = r.pose.theta;
+        a[3][l] = r.twist.v;
+        a[4][l] = r.twist.omega;
+      }
+      for (int v = 0; v < kV; ++v) {
+        rx[v] = hn::Load(d, a[0] + v * n);
+        ry[v] = hn::Load(d, a[1] + v * n);
+        rth[v] = hn::Load(d, a[2] + v * n);
+        rv[v] = hn::Load(d, a[3] + v * n);
+        rw[v] = hn::Load(d, a[4] + v * n);
+      }
+    }
+    // e[k] (GlobalError, WrapAngle).
+    for (int v = 0; v < kV; ++v) {
+      ex[v] = hn::Sub(rx[v], qx[v]);
+      ey[v] = hn::Sub(ry[v], qy[v]);
+      eth[v] = Wrap(d, hn::Sub(rth[v], qth[v]));
+      hn::Store(qth[v], d, a[1] + v * n);
+    }
+    // libm's cos and sin of the heading, lane by lane (TrigOf): no vector routine gives
+    // libm's bits.
+    for (size_t l = 0; l < count; ++l) {
+      cos_lanes[l] = std::cos(a[1][l]);
+      sin_lanes[l] = std::sin(a[1][l]);
+    }
+    for (size_t l = count; l < total; ++l) cos_lanes[l] = sin_lanes[l] = 0.0;
+    for (int v = 0; v < kV; ++v) {
+      c[v] = hn::Load(d, cos_lanes + v * n);
+      s[v] = hn::Load(d, sin_lanes + v * n);
+      // em[k] (ToRobotFrame).
+      const V mx = hn::Add(hn::Mul(c[v], ex[v]), hn::Mul(s[v], ey[v]));
+      const V my = hn::Sub(hn::Mul(c[v], ey[v]), hn::Mul(s[v], ex[v]));
+      if (k == 0) {
+        em_x[v] = mx;
+        em_y[v] = my;
+        em_th[v] = eth[v];
+      }
+      // The controller's signals in ControllerSignal's order, the configured ones picked.
+      const V signals[kNumControllerSignals] = {mx,       my,          eth[v],      em_x[v], em_y[v],
+                                                em_th[v], prev_cr[v], prev_cl[v], rv[v],   rw[v]};
+      for (int i = 0; i < m; ++i) x[v * MlpStructure::kMaxInputs + i] = signals[pick[i]];
+      em_x[v] = mx;
+      em_y[v] = my;
+      em_th[v] = eth[v];
+    }
+    Forward<kInputs, kHidden, kV>(d, workspace, x, m, h, structure.activation, o0, o1);
+    for (int v = 0; v < kV; ++v) {
+      const auto active = hn::Lt(hn::Set(d, static_cast<double>(k)), horizon[v]);
+      // The output stage (ApplyOutputStage).
+      V cr = o0[v], cl = o1[v];
+      if (output != ControllerOutput::kWheelSpeeds) {
+        const V tv = output == ControllerOutput::kTwist ? o0[v] : hn::Add(rv[v], o0[v]);
+        const V tw = output == ControllerOutput::kTwist ? o1[v] : hn::Add(rw[v], o1[v]);
+        const V half_turn = hn::Mul(tw, half_axle[v]);
+        cr = hn::Add(tv, half_turn);
+        cl = hn::Sub(tv, half_turn);
+      }
+      cr = Saturate(d, cr, limit);
+      cl = Saturate(d, cl, limit);
+      // The actuators (ApplyActuators); transparent lanes pass c[k] through unchanged.
+      V ur = cr, ul = cl;
+      if (!transparent) {
+        ur = Saturate(d, hn::IfThenElse(delayed[v], pending_r[v], cr), max_speed[v]);
+        ul = Saturate(d, hn::IfThenElse(delayed[v], pending_l[v], cl), max_speed[v]);
+        const auto stepped = hn::Gt(max_step[v], hn::Zero(d));
+        const auto rate_limit = [&](V u, V previous) HWY_ATTR {
+          const V high = hn::Add(previous, max_step[v]);
+          const V low = hn::Sub(previous, max_step[v]);
+          const auto out = hn::And(stepped, hn::Or(hn::Gt(u, high), hn::Lt(u, low)));
+          return hn::IfThenElse(out, hn::IfThenElse(hn::Gt(u, high), high, low), u);
+        };
+        ur = rate_limit(ur, applied_r[v]);
+        ul = rate_limit(ul, applied_l[v]);
+        pending_r[v] = cr;
+        pending_l[v] = cl;
+        applied_r[v] = ur;
+        applied_l[v] = ul;
+      }
+      // The sums (TrackingObjective), in active lanes only.
+      const V e2 = hn::Add(hn::Add(hn::Mul(ex[v], ex[v]), hn::Mul(ey[v], ey[v])),
+                           hn::Mul(eth[v], eth[v]));
+      error_sq[v] = hn::IfThenElse(active, hn::Add(error_sq[v], e2), error_sq[v]);
+      const V u2 = hn::Add(hn::Mul(ur, ur), hn::Mul(ul, ul));
+      wheel_sq[v] = hn::IfThenElse(active, hn::Add(wheel_sq[v], u2), wheel_sq[v]);
+      const V dr = hn::Sub(ur, prev_ur[v]);
+      const V dl = hn::Sub(ul, prev_ul[v]);
+      const V du2 = hn::Add(hn::Mul(dr, dr), hn::Mul(dl, dl));
+      wheel_step_sq[v] = hn::IfThenElse(active, hn::Add(wheel_step_sq[v], du2), wheel_step_sq[v]);
+      prev_ur[v] = ur;
+      prev_ul[v] = ul;
+      prev_cr[v] = cr;
+      prev_cl[v] = cl;
+      // The twist (ToTwist) and the integrator's step.
+      const V tv = hn::Mul(hn::Add(ur, ul), half);
+      const V tw = hn::Div(hn::Sub(ur, ul), axle[v]);
+      if (stepper == Stepper::kEuler) {
+        const V step = hn::Mul(tv, dt[v]);
+        qx[v] = hn::Add(qx[v], hn::Mul(step, c[v]));
+        qy[v] = hn::Add(qy[v], hn::Mul(step, s[v]));
+      } else {
+        const V half_turn = hn::Mul(tw, hn::Mul(dt[v], half));
+        double* turn = a[2] + v * n;
+        double* half_cos = a[3] + v * n;
+        double* half_sin = a[4] + v * n;
+        hn::Store(half_turn, d, turn);
+        const size_t live = count > v * n ? std::min(n, count - v * n) : 0;
+        for (size_t l = 0; l < live; ++l) {
+          half_cos[l] = std::cos(turn[l]);
+          half_sin[l] = std::sin(turn[l]);
+          turn[l] = Sinc(turn[l], half_sin[l]);
+        }
+        for (size_t l = live; l < n; ++l) turn[l] = half_cos[l] = half_sin[l] = 0.0;
+        const V sinc = hn::Load(d, turn);
+        const V hc = hn::Load(d, half_cos);
+        const V hs = hn::Load(d, half_sin);
+        const V chord = hn::Mul(hn::Mul(tv, dt[v]), sinc);
+        const V mid_cos = hn::Sub(hn::Mul(c[v], hc), hn::Mul(s[v], hs));
+        const V mid_sin = hn::Add(hn::Mul(s[v], hc), hn::Mul(c[v], hs));
+        qx[v] = hn::Add(qx[v], hn::Mul(chord, mid_cos));
+        qy[v] = hn::Add(qy[v], hn::Mul(chord, mid_sin));
+      }
+      qth[v] = hn::Add(qth[v], hn::Mul(tw, dt[v]));
+    }
+  }
+  alignas(64) double out[3][kChunkLanes];
+  for (int v = 0; v < kV; ++v) {
+    hn::Store(error_sq[v], d, out[0] + v * n);
+    hn::Store(wheel_sq[v], d, out[1] + v * n);
+    hn::Store(wheel_step_sq[v], d, out[2] + v * n);
+  }
+  for (size_t l = 0; l < count; ++l) sums[l] = {out[0][l], out[1][l], out[2][l]};
+}
+
+}  // namespace
+
+template <int kV, class D>
+void RunChunkOf(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
+  const MlpStructure& structure = batch_internal::MlpOf(*lanes[0].loop)->structure();
+  if (structure.NumInputs() == 8 && structure.hidden_size == 17) {  // the paper's network
+    RunChunk<8, 17, kV>(d, lanes, count, sums);
+  } else {
+    RunChunk<0, 0, kV>(d, lanes, count, sums);
+  }
+}
+
+// Splits `lanes` into chunks of consecutive compatible loops, up to two vectors each, and
+// runs each chunk at the narrowest width that holds it.
+void RunBatchImpl(const BatchLane* lanes, size_t count, RolloutSums* sums) {
+  const size_t width = hn::Lanes(DWide());
+  size_t begin = 0;
+  while (begin < count) {
+    const ClosedLoop<double>& first = *lanes[begin].loop;
+    if (!BatchRolloutSupports(first)) {
+      sums[begin] = RunRolloutSums(first, lanes[begin].params);
+      ++begin;
+      continue;
+    }
+    size_t end = begin + 1;
+    while (end < count && end - begin < kVectorsMax * width &&
+           BatchRolloutCompatible(first, *lanes[end].loop)) {
+      ++end;
+    }
+    const size_t chunk = end - begin;
+    if (chunk <= 2) {
+      // One or two lanes in a vector are no faster than single rollouts (measured with
+      // bench/rollout_bench): libm's sin and cos per lane cost the same either way.
+      for (size_t l = begin; l < end; ++l) sums[l] = RunRolloutSums(*lanes[l].loop, lanes[l].params);
+    } else if (chunk <= hn::Lanes(DQuad())) {
+      RunChunkOf<1>(DQuad(), lanes + begin, chunk, sums + begin);
+    } else if (chunk <= width) {
+      RunChunkOf<1>(DWide(), lanes + begin, chunk, sums + begin);
+    } else {
+      RunChunkOf<2>(DWide(), lanes + begin, chunk, sums + begin);
+    }
+    begin = end;
+  }
+}
+
+int LanesImpl() { return static_cast<int>(hn::Lanes(DWide())); }
+const char* IsaImpl() { return hwy::TargetName(HWY_TARGET); }
+
+}  // namespace kinetune::models::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace kinetune::models {
+
+HWY_EXPORT(RunBatchImpl);
+HWY_EXPORT(LanesImpl);
+HWY_EXPORT(IsaImpl);
+
+bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
+  batch_internal::Stepper stepper;
+  if (batch_internal::MlpOf(loop) == nullptr) {
+    if (why != nullptr) *why = "the controller '" + std::string(loop.controller().Name()) +
+                               "' is not an MLP";
+    return false;
+  }
+  if (!batch_internal::StepperOf(loop, &stepper)) {
+    if (why != nullptr) *why = "the integrator '" + std::string(loop.integrator().Name()) +
+                               "' is neither euler nor exact_zoh";
+    return false;
+  }
+  return true;
+}
+
+bool BatchRolloutCompatible(const ClosedLoop<double>& a, const ClosedLoop<double>& b) {
+  if (!BatchRolloutSupports(a) || !BatchRolloutSupports(b)) return false;
+  if (a.integrator().Name() != b.integrator().Name()) return false;
+  const MlpStructure& sa = batch_internal::MlpOf(a)->structure();
+  const MlpStructure& sb = batch_internal::MlpOf(b)->structure();
+  return sa.inputs == sb.inputs && sa.hidden_size == sb.hidden_size &&
+         sa.activation == sb.activation && sa.output == sb.output &&
+         sa.wheel_speed_limit_mps == sb.wheel_speed_limit_mps;
+}
+
+RolloutSums RunRolloutSums(const ClosedLoop<double>& loop, const double* params) {
+  RolloutSums sums;
+  WheelSpeeds<double> previous{0.0, 0.0};
+  loop.Run(std::span<const double>(params, static_cast<std::size_t>(loop.NumParameters())),
+           [&](const StepRecord<double>& s) {
+             sums.error_sq += s.error.x * s.error.x + s.error.y * s.error.y +
+                              s.error.theta * s.error.theta;
+             sums.wheel_sq += s.wheels.right * s.wheels.right + s.wheels.left * s.wheels.left;
+             const double d_right = s.wheels.right - previous.right;
+             const double d_left = s.wheels.left - previous.left;
+             sums.wheel_step_sq += d_right * d_right + d_left * d_left;
+             previous = s.wheels;
+           });
+  return sums;
+}
+
+void RunRolloutBatch(std::span<const BatchLane> lanes, std::span<RolloutSums> sums) {
+  if (sums.size() != lanes.size()) {
+    throw std::invalid_argument("RunRolloutBatch: " + std::to_string(lanes.size()) +
+                                " lanes but " + std::to_string(sums.size()) + " sums");
+  }
+  HWY_DYNAMIC_DISPATCH(RunBatchImpl)(lanes.data(), lanes.size(), sums.data());
+}
+
+int BatchRolloutLanes() { return HWY_DYNAMIC_DISPATCH(LanesImpl)(); }
+
+std::string BatchRolloutIsa() {
+  std::string name = HWY_DYNAMIC_DISPATCH(IsaImpl)();
+  for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  // Highway calls AVX-512 "AVX3" (and AVX3_DL with the Ice Lake extensions).
+  if (name.rfind("avx3", 0) == 0) return "avx512";
+  return name;
+}
+
+}  // namespace kinetune::models
+#endif  // HWY_ONCE
