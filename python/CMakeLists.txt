@@ -59,9 +59,7 @@ set_target_properties(kinetune_python PROPERTIES
 # The optional solvers join the module's registry when they were built, as in the CLI.
 foreach(adapter ceres ipopt pagmo)
   if(TARGET kinetune::solvers_${adapter})
-    string(TOUPPER ${adapter} adapter_upper)
     target_link_libraries(kinetune_python PRIVATE kinetune::solvers_${adapter})
-    target_compile_definitions(kinetune_python PRIVATE KINETUNE_PYTHON_WITH_${adapter_upper})
   endif()
 endforeach()
 

@@ -87,9 +87,7 @@ set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 # The gradient-based solvers join the CLI's registry when they were built.
 foreach(adapter ceres ipopt pagmo)
   if(TARGET kinetune::solvers_${adapter})
-    string(TOUPPER ${adapter} adapter_upper)
     target_link_libraries(kinetune PRIVATE kinetune::solvers_${adapter})
-    target_compile_definitions(kinetune PRIVATE KINETUNE_CLI_WITH_${adapter_upper})
   endif()
 endforeach()
 install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

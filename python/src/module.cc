@@ -7,15 +7,6 @@
 #include "bindings.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/io/version.h"
-#ifdef KINETUNE_PYTHON_WITH_CERES
-#include "kinetune/solvers/ceres_solver.h"
-#endif
-#ifdef KINETUNE_PYTHON_WITH_IPOPT
-#include "kinetune/solvers/ipopt_solver.h"
-#endif
-#ifdef KINETUNE_PYTHON_WITH_PAGMO
-#include "kinetune/solvers/pagmo_solvers.h"
-#endif
 
 namespace py = pybind11;
 
@@ -26,16 +17,8 @@ PYBIND11_MODULE(kinetune, m) {
       "(also on your own Python objectives), designs and simulations, with NumPy arrays.";
   m.attr("__version__") = kinetune::kVersion;
 
-  // The optional solvers join the registry as in the CLI (idempotent).
-#ifdef KINETUNE_PYTHON_WITH_CERES
-  kinetune::solvers::RegisterCeresSolvers();
-#endif
-#ifdef KINETUNE_PYTHON_WITH_IPOPT
-  kinetune::solvers::RegisterIpoptSolvers();
-#endif
-#ifdef KINETUNE_PYTHON_WITH_PAGMO
-  kinetune::solvers::RegisterPagmoSolvers();
-#endif
+  // The optional solvers (ceres, ipopt, pagmo) registered themselves when the module was
+  // loaded: linking their libraries is enough (solvers/*/CMakeLists.txt), as in the CLI.
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {

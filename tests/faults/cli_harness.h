@@ -23,24 +23,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "common/cli_runner.h"
+
 namespace kinetune::faults {
 
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int status;       // exit status; -1 if killed by a signal
-  std::string out;  // stdout and stderr together
-};
-
-inline CliResult Kinetune(const std::string& args) {
-  const std::string command = std::string(KINETUNE_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using test_support::CliResult;
+inline CliResult Kinetune(const std::string& args) { return test_support::RunKinetune(args); }
 
 /// Starts kinetune with `args`, stdout and stderr to `log`; `file_size_limit` > 0 caps every
 /// file it writes (writes beyond fail with EFBIG, SIGXFSZ ignored). Returns the pid.

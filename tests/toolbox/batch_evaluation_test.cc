@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -274,6 +275,28 @@ TEST(TrackingProblemBatch, UnsupportedLoopsFallBackToSingleRollouts) {
   ExpectEvaluateBatchMatches(problem, "kanayama");
 }
 
+TEST(TrackingProblemBatch, ConcurrentBatchesGiveTheSerialValues) {
+  // Every thread has its own scratch: batches evaluated at once on four threads give the
+  // values of one thread.
+  const TrackingProblem problem(PresetCase("paper-lemniscate"));
+  const auto candidates = Candidates(problem.Dimension(), 20, 41);
+  std::vector<const double*> points;
+  for (const auto& w : candidates) points.push_back(w.data());
+  std::vector<double> expected(points.size());
+  problem.EvaluateBatch(points, expected);
+  std::vector<std::vector<double>> got(4, std::vector<double>(points.size()));
+  std::vector<std::thread> threads;
+  for (auto& values : got) {
+    threads.emplace_back([&problem, &points, &values] {
+      for (int r = 0; r < 3; ++r) problem.EvaluateBatch(points, values);
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (const auto& values : got) {
+    for (std::size_t i = 0; i < values.size(); ++i) EXPECT_TRUE(SameBits(values[i], expected[i]));
+  }
+}
+
 // The same problem without its batch capability: the population is evaluated one by one.
 class OneByOne final : public solvers::Problem {
  public:
@@ -287,7 +310,7 @@ class OneByOne final : public solvers::Problem {
   const TrackingProblem& inner_;
 };
 
-TEST(TrackingProblemBatch, SolversMakeTheSameDecisionsWithBatches) {
+TEST(TrackingProblemBatch, SolversMakeTheSameDecisionsWithBatchesOnThreads) {
   // CFA-ABC at both presets (the paper's evaluates every firefly move at once; the
   // enhanced one evaluates generations and bee phases as batches), serial and on two
   // threads: the batched problem gives every run's best point and value to the bit.

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/cli_runner.h"
+
 #include "common/temp_path.h"
 #include <nlohmann/json.hpp>
 
@@ -16,20 +18,8 @@
 
 namespace {
 
-struct Result {
-  int status;
-  std::string out;  // stdout and stderr together
-};
-
-Result Kinetune(const std::string& args) {
-  const std::string command = std::string(KINETUNE_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using Result = kinetune::test_support::CliResult;
+Result Kinetune(const std::string& args) { return kinetune::test_support::RunKinetune(args); }
 
 class Cli : public ::testing::Test {
  protected:

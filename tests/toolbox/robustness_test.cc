@@ -15,6 +15,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "common/cli_runner.h"
 #include <nlohmann/json.hpp>
 
 #include "common/temp_path.h"
@@ -242,20 +244,8 @@ TEST(Robustness, BadOptionsNameTheOption) {
 
 // ---- the command ------------------------------------------------------------------------
 
-struct CliResult {
-  int status;
-  std::string out;  // stdout and stderr together
-};
-
-CliResult Kinetune(const std::string& args) {
-  const std::string command = std::string(KINETUNE_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using test_support::CliResult;
+CliResult Kinetune(const std::string& args) { return test_support::RunKinetune(args); }
 
 std::string ReadText(const std::filesystem::path& file) {
   std::ifstream in(file);

@@ -33,15 +33,6 @@
 #include <nlohmann/json.hpp>
 
 #include "stop_signal.h"
-#ifdef KINETUNE_CLI_WITH_CERES
-#include "kinetune/solvers/ceres_solver.h"
-#endif
-#ifdef KINETUNE_CLI_WITH_IPOPT
-#include "kinetune/solvers/ipopt_solver.h"
-#endif
-#ifdef KINETUNE_CLI_WITH_PAGMO
-#include "kinetune/solvers/pagmo_solvers.h"
-#endif
 #include "study_commands.h"
 #include "bench_command.h"
 #include "suite_command.h"
@@ -293,15 +284,8 @@ int Export(const ExportArgs& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-#ifdef KINETUNE_CLI_WITH_CERES
-  kinetune::solvers::RegisterCeresSolvers();
-#endif
-#ifdef KINETUNE_CLI_WITH_IPOPT
-  kinetune::solvers::RegisterIpoptSolvers();
-#endif
-#ifdef KINETUNE_CLI_WITH_PAGMO
-  kinetune::solvers::RegisterPagmoSolvers();
-#endif
+  // The optional solvers (ceres, ipopt, pagmo) registered themselves before main(): linking
+  // their libraries is enough (each target's -u link option, solvers/*/CMakeLists.txt).
   CLI::App app{"kinetune: design and evaluate kinematic controllers for differential-drive "
                "robots (version " + std::string(kinetune::kVersion) + ")"};
   app.set_version_flag("--version", std::string(kinetune::kVersion));

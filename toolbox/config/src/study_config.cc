@@ -45,20 +45,6 @@ solvers::OptionMap ReadOptions(const nlohmann::json& object, const std::string& 
   return options;
 }
 
-CaseConfig ReadCase(const nlohmann::json& entry, const std::string& field,
-                    const std::string& source, const std::string& base_dir) {
-  if (entry.is_string()) {
-    const std::string name = entry.get<std::string>();
-    const auto presets = PresetCaseNames();
-    if (std::find(presets.begin(), presets.end(), name) != presets.end()) return PresetCase(name);
-    const std::filesystem::path path = std::filesystem::path(base_dir) / name;
-    return LoadCaseConfig(std::filesystem::path(name).is_absolute() ? name : path.string());
-  }
-  if (entry.is_object()) return ParseCaseConfig(entry, source + " " + field, base_dir);
-  throw ConfigError(source + ": " + field + " = " + entry.dump() +
-                    "; must be a preset name, a case file path or a case object");
-}
-
 }  // namespace
 
 double PaperTarget(const std::string& case_name) {
@@ -104,7 +90,8 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
   if (!cases.is_array() || cases.empty()) in.Fail("cases", "a non-empty list of cases");
   std::set<std::string> case_names;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    s.cases.push_back(ReadCase(cases[i], "cases[" + std::to_string(i) + "]", source, base_dir));
+    s.cases.push_back(
+        ResolveCaseValue(cases[i], source, "cases[" + std::to_string(i) + "]", base_dir));
     if (!case_names.insert(s.cases.back().name).second) {
       throw ConfigError(source + ": cases[" + std::to_string(i) + "] repeats the case name '" +
                         s.cases.back().name + "'; each case must have its own name");

@@ -52,8 +52,13 @@ class SolverContext {
   /// Evaluates x (size must be dimension(); a mismatch is a solver bug and throws). Returns
   /// false, without evaluating, when the budget forbids another evaluation.
   bool Evaluate(std::span<const double> x, double* f);
-  /// Evaluates the first k points, k = min(xs.size(), evaluations the budget allows), in
-  /// parallel when enabled; fs[i] is written for i < k only. Returns k.
+  /// Evaluates the first k points, k = min(xs.size(), evaluations the budget allows), through
+  /// Problem::EvaluateBatch in blocks of at most PreferredBatchSize() (the problem's SIMD
+  /// width), the blocks spread over the threads when enabled; fs[i] is written for i < k only.
+  /// Returns k. The values do not depend on the blocks or the threads, so neither does a run:
+  /// the phases that evaluate a whole population at once (initial populations, CFA's
+  /// per-generation moves, ABC's synchronous bee phases, pagmo's batch evaluator) batch;
+  /// the paper preset's sequential moves and the scouts evaluate one point at a time.
   int EvaluateBatch(std::span<const std::vector<double>> xs, std::span<double> fs);
   std::int64_t evaluations() const { return evaluations_; }
   /// Evaluations still allowed inside the current iteration (a large number if unlimited).
