@@ -69,14 +69,17 @@ std::vector<std::vector<double>> Candidates(int dimension, int random_count, uns
   return out;
 }
 
-// Runs every candidate on every loop in one batch, case-major, and compares each lane with
-// the loop run alone.
-void ExpectBatchMatchesSingle(const std::vector<std::shared_ptr<const models::ClosedLoop<double>>>& loops,
-                              const std::vector<std::vector<double>>& candidates,
-                              const std::string& what) {
+using Loops = std::vector<std::shared_ptr<const models::ClosedLoop<double>>>;
+
+// Runs every candidate on every loop in one batch, case-major (candidate-major when
+// `interleaved`), and compares each lane with the loop run alone.
+void ExpectBatchMatchesSingle(const Loops& loops, const std::vector<std::vector<double>>& candidates,
+                              const std::string& what, bool interleaved = false) {
   std::vector<BatchLane> lanes;
-  for (const auto& loop : loops) {
-    for (const auto& w : candidates) lanes.push_back({loop.get(), w.data()});
+  for (std::size_t a = 0; a < (interleaved ? candidates.size() : loops.size()); ++a) {
+    for (std::size_t b = 0; b < (interleaved ? loops.size() : candidates.size()); ++b) {
+      lanes.push_back({loops[interleaved ? b : a].get(), candidates[interleaved ? a : b].data()});
+    }
   }
   std::vector<RolloutSums> sums(lanes.size());
   models::RunRolloutBatch(lanes, sums);
@@ -168,24 +171,14 @@ TEST(BatchRollout, CasesOfDifferentPathsAndHorizonsShareChunks) {
   suite.counts = {{"circle", 3}, {"figure_eight", 2}, {"weave", 2}, {"lane_change", 1},
                   {"curve", 3}, {"straight", 1}};
   suite.horizon_s = {20.0, 45.0};
-  std::vector<std::shared_ptr<const models::ClosedLoop<double>>> loops;
+  Loops loops;
   for (const CaseConfig& c : GenerateSuite(suite)) loops.push_back(BuildClosedLoop<double>(c));
   const int n = loops.front()->NumParameters();
   // One candidate over all cases (lanes = cases), then several candidates.
   ExpectBatchMatchesSingle(loops, Candidates(n, 0, 3), "one candidate per case");
   ExpectBatchMatchesSingle(loops, Candidates(n, 5, 5), "candidates x cases");
   // Interleaved (candidate-major): every chunk holds different cases.
-  std::vector<std::vector<double>> candidates = Candidates(n, 3, 9);
-  std::vector<BatchLane> lanes;
-  for (const auto& w : candidates) {
-    for (const auto& loop : loops) lanes.push_back({loop.get(), w.data()});
-  }
-  std::vector<RolloutSums> sums(lanes.size());
-  models::RunRolloutBatch(lanes, sums);
-  for (std::size_t i = 0; i < lanes.size(); ++i) {
-    ExpectSameSums(sums[i], models::RunRolloutSums(*lanes[i].loop, lanes[i].params),
-                   "interleaved lane " + std::to_string(i));
-  }
+  ExpectBatchMatchesSingle(loops, Candidates(n, 3, 9), "interleaved", true);
 }
 
 TEST(BatchRollout, SumsAreTheObjectivesSums) {
