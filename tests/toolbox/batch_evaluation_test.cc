@@ -4,6 +4,7 @@
 // chunk, and every batch size around the SIMD width.
 
 #include <bit>
+#include <iostream>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
 #include "kinetune/models/batch_rollout.h"
 #include "kinetune/solvers/registry.h"
@@ -112,6 +114,26 @@ TEST(BatchRollout, PaperCasesBitIdenticalOnBothIntegrators) {
       ExpectBatchMatchesSingle({loop}, Candidates(189, 21, 7), std::string(name) + "/" + integrator);
     }
   }
+}
+
+TEST(BatchRollout, EveryInstructionSetGivesTheSameBits) {
+  // The kernel is compiled for every instruction set Highway targets; each one this machine
+  // runs (AVX-512, AVX2, SSE4, ... forced in turn) gives the single rollout's bits.
+  const auto circle = BuildClosedLoop<double>(WithStructure(PresetCase("paper-circle"), "exact_zoh"));
+  const auto lemniscate = BuildClosedLoop<double>(PresetCase("paper-lemniscate"));
+  const auto candidates = Candidates(189, 19, 13);
+  std::vector<std::string> isas;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    isas.push_back(models::BatchRolloutIsa());
+    ExpectBatchMatchesSingle({circle, lemniscate}, candidates, "isa " + isas.back());
+  }
+  hwy::SetSupportedTargetsForTest(0);  // the machine's own again
+  EXPECT_FALSE(isas.empty());
+  std::string list;
+  for (const auto& isa : isas) list += " " + isa;
+  RecordProperty("instruction_sets", list);
+  std::cout << "instruction sets checked:" << list << "\n";
 }
 
 TEST(BatchRollout, EveryControllerOptionBitIdentical) {
