@@ -24,6 +24,14 @@ target_link_libraries(kinetune_models PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTER
 find_package(hwy REQUIRED)
 target_link_libraries(kinetune_models PRIVATE hwy::hwy)
 target_include_directories(kinetune_models PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The fuzzing build (scripts/fuzz: clang with ASan, UBSan and coverage) parses configs and never
+# runs the kernel; instrumented for every instruction set, clang took over 6 CPU-minutes on it
+# (one instruction set: still over 2). There it is built plain, for one instruction set; the
+# ASan and TSan builds (scripts/sanitize) instrument it whole and run its tests.
+if(KINETUNE_FUZZ)
+  set_source_files_properties(src/batch_rollout.cc PROPERTIES
+    COMPILE_DEFINITIONS HWY_COMPILE_ONLY_STATIC=1 COMPILE_OPTIONS -fno-sanitize=all)
+endif()
 # Lets GCC turn the clamps of the exp kernel into vector selects; IEEE results are unchanged
 # (no trap is ever enabled), only the assumption that comparisons may trap is dropped.
 set_source_files_properties(src/vector_sigmoid.cc src/mlp_forward.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
