@@ -48,10 +48,6 @@ bool StepperOf(const ClosedLoop<double>& loop, Stepper* stepper) {
   return false;
 }
 
-// The forward pass's padding (mlp_forward.cc): hidden nodes in groups of 4.
-constexpr int kNodeGroup = 4;
-int PaddedHidden(int hidden) { return (hidden + kNodeGroup - 1) / kNodeGroup * kNodeGroup; }
-
 // The calling thread's interleaved weights: entry (index * lanes + lane) is entry `index` of
 // lane's prepared workspace (PrepareMlpWorkspace). Grown once.
 double* ThreadWeights(std::size_t size) {
@@ -152,7 +148,7 @@ HWY_INLINE void Forward(D d, const double* const* w, const V* x, int run_inputs,
   constexpr int kStride = MlpStructure::kMaxInputs;
   const int m = kInputs > 0 ? kInputs : run_inputs;
   const int h = kHidden > 0 ? kHidden : run_hidden;
-  const int hp = batch_internal::PaddedHidden(h);
+  const int hp = MlpPaddedHidden(h);
   const size_t n = hn::Lanes(d);
   // Offsets into a workspace: V^T (i * hp + j) * n, then B1, W row 0, W row 1, B2 (j * n).
   const size_t b1 = static_cast<size_t>(m) * hp * n;

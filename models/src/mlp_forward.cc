@@ -11,7 +11,8 @@ namespace {
 
 constexpr int kLanes = 4;
 
-int Padded(int hidden) { return (hidden + kLanes - 1) / kLanes * kLanes; }
+int Padded(int hidden) { return MlpPaddedHidden(hidden); }
+static_assert(MlpPaddedHidden(17) == 20 && MlpPaddedHidden(20) % kLanes == 0);
 
 // Workspace: Vt (inputs x padded, row i = the weights of input i), B1, W row 0, W row 1 (each
 // padded), B2 (2).

@@ -191,16 +191,13 @@ void BindProblems(py::module_& m) {
               // The rows in SIMD lanes (TrackingProblem::EvaluateBatch), or one by one: the
               // same numbers as evaluate(X[i]) each, bit for bit, either way.
               py::gil_scoped_release release;
+              std::vector<const double*> rows_of_x(static_cast<std::size_t>(rows));
+              for (py::ssize_t i = 0; i < rows; ++i) rows_of_x[i] = data + i * n;
+              const std::span<double> values(out, static_cast<std::size_t>(rows));
               if (simd) {
-                std::vector<const double*> rows_of_x(static_cast<std::size_t>(rows));
-                for (py::ssize_t i = 0; i < rows; ++i) rows_of_x[i] = data + i * n;
-                h.problem->EvaluateBatch(rows_of_x,
-                                         std::span<double>(out, static_cast<std::size_t>(rows)));
+                h.problem->EvaluateBatch(rows_of_x, values);
               } else {
-                for (py::ssize_t i = 0; i < rows; ++i) {
-                  out[i] = h.problem->Evaluate(
-                      std::span<const double>(data + i * n, static_cast<std::size_t>(n)));
-                }
+                h.problem->solvers::Problem::EvaluateBatch(rows_of_x, values);  // the plain loop
               }
             }
             return J;

@@ -9,6 +9,10 @@
 
 namespace kinetune::models {
 
+/// Hidden nodes in the prepared layout: `hidden` padded with zero-weight nodes to a multiple
+/// of 4 (the batched rollout reads the same layout, batch_rollout.cc).
+inline constexpr int MlpPaddedHidden(int hidden) { return (hidden + 3) / 4 * 4; }
+
 /// Doubles PrepareMlpWorkspace writes for `inputs` inputs and `hidden` nodes.
 int MlpWorkspaceSize(int inputs, int hidden);
 
