@@ -49,7 +49,7 @@ TEST(DesignConfig, TheGeneralDesignTrainsOnASuiteAndValidatesOnAnother) {
   ASSERT_TRUE(d.suite.has_value());
   ASSERT_TRUE(d.validation_suite.has_value());
   EXPECT_NE(d.suite->seed, d.validation_suite->seed);
-  EXPECT_EQ(d.cases.size(), 32u);
+  EXPECT_EQ(d.cases.size(), 48u);
   EXPECT_EQ(d.validation_cases.size(), 20u);
   // One structure, limits and objective for every training and validation case.
   const CaseConfig& first = d.cases.front().config;

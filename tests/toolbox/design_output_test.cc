@@ -143,6 +143,82 @@ TEST(Design, ReportsEachCasesOpenLoopBound) {
   EXPECT_FALSE(n.cases[0].open_loop_bound.has_value());
 }
 
+TEST(Design, BoundsComputedSideBySideAreTheOnesComputedOneByOne) {
+  if (!HasGradientSolver()) GTEST_SKIP() << "built without Ceres and Ipopt";
+  DesignConfig d = Tiny("paper-circle-cfa-abc", 200);
+  d.cases.push_back({PresetCase("paper-lemniscate"), 1.0});
+  d.cases.push_back({PresetCase("paper-circle"), 2.0});
+  DesignRunOptions serial;
+  serial.bound_threads = 1;
+  DesignRunOptions parallel;
+  parallel.bound_threads = 3;
+  const DesignResult a = RunDesign(d, serial);
+  const DesignResult b = RunDesign(d, parallel);
+  ASSERT_EQ(a.cases.size(), 3u);
+  ASSERT_EQ(b.cases.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(a.cases[i].open_loop_bound.has_value()) << a.cases[i].bound_note;
+    EXPECT_EQ(a.cases[i].open_loop_bound, b.cases[i].open_loop_bound) << i;
+    EXPECT_EQ(a.cases[i].bound_note, b.cases[i].bound_note) << i;
+  }
+  EXPECT_EQ(a.open_loop_bound, b.open_loop_bound);
+}
+
+TEST(Design, KanayamaCaseWeightsAreTheInverseOfTheTunedLawsJ) {
+  const std::vector<std::string> names = solvers::SolverNames();
+  if (std::find(names.begin(), names.end(), "cfa_abc_then_ceres") == names.end()) {
+    GTEST_SKIP() << "built without Ceres";
+  }
+  const nlohmann::json suite = {{"seed", 5},
+                                {"counts", {{"circle", 1}, {"weave", 1}, {"straight", 1}}},
+                                {"horizon_s", {20, 30}},
+                                {"case_weights", "kanayama"}};
+  DesignConfig d = ParseDesignConfig(
+      {{"name", "weighted"}, {"suite", suite}, {"solver", {{"name", "cfa_abc"}}},
+       {"seed", 1}, {"budget", 200}},
+      "weighted.json");
+  ASSERT_EQ(d.cases.size(), 3u);
+  for (const WeightedCase& c : d.cases) EXPECT_EQ(c.weight, 1.0);  // set by the pipeline
+  DesignConfig weighted = d;
+  ApplySuiteCaseWeights(&weighted);
+  // Each weight is 1 / J of Kanayama's law tuned on that case alone (3000 evaluations of
+  // CFA-ABC then Ceres, seed 1), normalised to a mean of 1.
+  std::vector<double> inverse;
+  double total = 0;
+  for (const WeightedCase& c : d.cases) {
+    DesignConfig k;
+    k.name = "k";
+    CaseConfig kc = c.config;
+    kc.controller = ControllerConfig{};
+    kc.controller.type = "kanayama";
+    kc.controller.gain_bound = 20.0;
+    k.cases.push_back({kc, 1.0});
+    k.solver = "cfa_abc_then_ceres";
+    k.solver_options = {{"preset", std::string("kinetune")}};
+    k.seed = 1;
+    k.max_evaluations = 3000;
+    DesignRunOptions no_bound;
+    no_bound.open_loop_bound = false;
+    inverse.push_back(1.0 / RunDesign(k, no_bound).J);
+    total += inverse.back();
+  }
+  double mean = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(weighted.cases[i].weight, 3.0 * inverse[i] / total, 1e-12) << i;
+    mean += weighted.cases[i].weight / 3.0;
+  }
+  EXPECT_NEAR(mean, 1.0, 1e-12);
+  EXPECT_NE(weighted.cases[0].weight, weighted.cases[1].weight);
+  // The design uses (and records) these weights; the config's JSON keeps the option.
+  const DesignResult r = RunDesign(d);
+  ASSERT_TRUE(r.Ok());
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.cases[i].weight, weighted.cases[i].weight) << i;
+    EXPECT_EQ(r.config.cases[i].weight, weighted.cases[i].weight) << i;
+  }
+  EXPECT_EQ(d.ToJson()["suite"]["case_weights"], "kanayama");
+}
+
 TEST(Design, PaperJOnlyForThePapersCases) {
   EXPECT_EQ(PaperJ(PresetCase("paper-circle")), 0.0063);
   EXPECT_EQ(PaperJ(PresetCase("paper-lemniscate")), 0.0066);

@@ -113,7 +113,25 @@ TEST(Suite, InvalidFieldsNameTheFieldAndTheRule) {
             std::string::npos);
   EXPECT_NE(ErrorOf({{"seed", 1.5}}).find("suite.seed"), std::string::npos);
   EXPECT_NE(ErrorOf({{"colour", "red"}}).find("colour"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"case_weights", "inverse"}}).find("suite.case_weights"),
+            std::string::npos);
   EXPECT_NE(ErrorOf({{"case", "no-such-case.json"}}).find("suite.case"), std::string::npos);
+}
+
+TEST(Suite, CaseWeightsAreUniformByDefaultAndRoundTrip) {
+  const SuiteConfig plain = ParseSuiteConfig(AllFamilies(1), "s", "suite", ".");
+  EXPECT_EQ(plain.case_weights, "uniform");
+  EXPECT_FALSE(plain.ToJson().contains("case_weights"));  // the default is not written
+  json j = AllFamilies(1);
+  j["case_weights"] = "kanayama";
+  const SuiteConfig weighted = ParseSuiteConfig(j, "s", "suite", ".");
+  EXPECT_EQ(weighted.case_weights, "kanayama");
+  EXPECT_EQ(ParseSuiteConfig(weighted.ToJson(), "s", "suite", ".").case_weights, "kanayama");
+  // The option weights the cases; it does not change them.
+  const auto a = GenerateSuite(plain);
+  const auto b = GenerateSuite(weighted);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].ToJson(), b[i].ToJson()) << i;
 }
 
 TEST(Suite, ADesignOverASuiteHasItsCasesAndValidationCases) {

@@ -19,6 +19,12 @@
 //
 //   build/validation/bound/generalisation [--seeds 3] [--paths 24] [--path-seed 20261216]
 //       [--budget N] [--kanayama-budget 3000] [--out-dir validation/results]
+//       [--design general|FILE] [--no-bound]
+//
+// --design runs another design config (a file with a "suite") in place of the built-in
+// recipe, and --path-seed draws other paths: with both, a candidate recipe can be judged on
+// paths of a seed of one's own without touching the held-out ones. --no-bound skips the
+// paths' open-loop bounds (the table then shows "-").
 //
 // Writes generalisation.md and generalisation.csv (every controller on every path).
 
@@ -124,6 +130,8 @@ int main(int argc, char** argv) {
   std::int64_t budget = 0;
   std::int64_t kanayama_budget = 3000;
   std::string out_dir = kv::DefaultResultsDir();
+  std::string design_name = "general";
+  bool no_bound = false;
   app.add_option("--seeds", num_seeds, "design general with seeds 1..N")->capture_default_str();
   app.add_option("--paths", num_paths, "held-out paths (>= 6: every family)")
       ->capture_default_str();
@@ -134,6 +142,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out-dir", out_dir, "where generalisation.md and .csv are written")
       ->capture_default_str();
+  app.add_option("--design", design_name, "the design: a preset name or a design file with a suite")
+      ->capture_default_str();
+  app.add_flag("--no-bound", no_bound, "skip the held-out paths' open-loop bounds");
   CLI11_PARSE(app, argc, argv);
   if (num_seeds < 1 || num_paths < 1 || budget < 0 || kanayama_budget < 1) {
     std::cerr << "generalisation: --seeds, --paths and --kanayama-budget must be >= 1, --budget "
@@ -144,8 +155,11 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     const kt::ResultsFolder out(out_dir, &std::cerr);
-    const kt::DesignConfig general = kt::PresetDesign("general");
-    const kt::CaseConfig& base = general.suite->base;
+    const kt::DesignConfig general = kt::LoadDesignConfig(design_name);
+    // The structure, limits and objective of the held-out cases: the suite's base case, or
+    // (a design of listed cases) its first case's.
+    const kt::CaseConfig base =
+        general.suite ? general.suite->base : general.cases.front().config;
     const std::string paths_dir =
         (std::filesystem::temp_directory_path() /
          ("kinetune-held-out-" + std::to_string(path_seed))).string();
@@ -205,6 +219,7 @@ int main(int argc, char** argv) {
       }
       kt::DesignConfig tuned = KanayamaDesign({path}, kanayama_budget);
       kt::DesignRunOptions with_bound;
+      with_bound.open_loop_bound = !no_bound;
       const kt::DesignResult k = [&] {
         tuned.seed = 1;
         return kt::RunDesign(tuned, with_bound);

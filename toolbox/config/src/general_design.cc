@@ -11,8 +11,8 @@ constexpr const char* kGeneral = R"({
   "suite": {
     "name": "train",
     "seed": 1,
-    "counts": {"circle": 8, "figure_eight": 4, "weave": 4, "lane_change": 4, "curve": 10,
-               "straight": 2},
+    "counts": {"circle": 8, "figure_eight": 6, "weave": 8, "lane_change": 8, "curve": 12,
+               "straight": 6},
     "speed_mps": [0.025, 0.22],
     "max_turn_rate_radps": 1.05,
     "max_curvature_1pm": 15.0,

@@ -224,6 +224,10 @@ SuiteConfig ParseSuiteConfig(const nlohmann::json& json, const std::string& sour
     s.base = ResolveCaseValue(in.Raw("case", ""), source, (path.empty() ? "" : path + ".") + "case",
                               base_dir);
   }
+  s.case_weights = in.String("case_weights", s.case_weights);
+  if (s.case_weights != "uniform" && s.case_weights != "kanayama") {
+    in.Fail("case_weights", "\"uniform\" or \"kanayama\"");
+  }
   in.RejectUnknownKeys();
   return s;
 }
@@ -242,7 +246,7 @@ SuiteConfig LoadSuiteConfig(const std::string& path) {
 nlohmann::json SuiteConfig::ToJson() const {
   nlohmann::json counts_json = nlohmann::json::object();
   for (const auto& [family, n] : counts) counts_json[family] = n;
-  return {{"name", name},
+  nlohmann::json j = {{"name", name},
           {"seed", seed},
           {"counts", counts_json},
           {"speed_mps", {speed_mps.lo, speed_mps.hi}},
@@ -251,6 +255,8 @@ nlohmann::json SuiteConfig::ToJson() const {
           {"horizon_s", {horizon_s.lo, horizon_s.hi}},
           {"offset", {{"position_m", position_offset_m}, {"heading_rad", heading_offset_rad}}},
           {"case", base.ToJson()}};
+  if (case_weights != "uniform") j["case_weights"] = case_weights;
+  return j;
 }
 
 std::vector<CaseConfig> GenerateSuite(const SuiteConfig& s) {

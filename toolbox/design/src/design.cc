@@ -5,9 +5,12 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <string>
+#include <thread>
 
 #include "kinetune/solvers/observers.h"
 #include "kinetune/solvers/registry.h"
+#include "kinetune/solvers/thread_pool.h"
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 
@@ -64,7 +67,85 @@ void AddOpenLoopBound(DesignCaseResult* r) {
   }
 }
 
+// fn(i) for every case i on `threads` threads (0: one per core). Each call is a deterministic
+// single-threaded run writing its own slot: the results do not depend on the thread count.
+template <typename Fn>
+void ParallelOverCases(std::size_t n, int threads, const Fn& fn) {
+  const int wanted = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int used = std::max(1, std::min(wanted, static_cast<int>(n)));
+  if (used == 1) {
+    for (std::size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  solvers::ThreadPool pool(used);
+  pool.ParallelFor(static_cast<int>(n), [&fn](int i) { fn(static_cast<std::size_t>(i)); });
+}
+
+// Kanayama's law tuned on one case alone, as validation/bound/generalisation tunes it on each
+// held-out path: CFA-ABC (kinetune preset) then Ceres, 3000 evaluations, seed 1, gains in
+// [0, 20], the case's robot, limits and objective. Its J (eq. 38).
+double TunedKanayamaJ(const CaseConfig& c) {
+  DesignConfig d;
+  d.name = "kanayama-weight";
+  CaseConfig k = c;
+  k.controller = ControllerConfig{};
+  k.controller.type = "kanayama";
+  k.controller.gain_bound = 20.0;
+  d.cases.push_back({std::move(k), 1.0});
+  d.solver = "cfa_abc_then_ceres";
+  d.solver_options = {{"preset", std::string("kinetune")}, {"parallel", false}};
+  d.seed = 1;
+  d.max_evaluations = 3000;
+  DesignRunOptions quiet;
+  quiet.open_loop_bound = false;
+  const DesignResult r = RunDesign(d, quiet);
+  if (!r.Ok()) {
+    throw ConfigError("design '" + c.name + "': case_weights \"kanayama\": tuning Kanayama's law "
+                      "failed: " + r.summary.message);
+  }
+  return r.J;
+}
+
+// SuiteConfig::case_weights == "kanayama": each case weighted by 1 / (its tuned Kanayama J),
+// normalised to a mean of 1. The cases are tuned side by side, each single-threaded: the same
+// weights whatever the thread count.
+void ApplyKanayamaWeights(DesignConfig* config) {
+  const std::vector<std::string> names = solvers::SolverNames();
+  if (std::find(names.begin(), names.end(), "cfa_abc_then_ceres") == names.end()) {
+    throw ConfigError("design '" + config->name + "': case_weights \"kanayama\" needs the Ceres "
+                      "adapter (cfa_abc_then_ceres), which this build lacks");
+  }
+  const std::size_t n = config->cases.size();
+  std::vector<double> j(n, 0.0);
+  std::vector<std::exception_ptr> errors(n);
+  ParallelOverCases(n, 0, [&](std::size_t i) {
+    try {
+      j[i] = TunedKanayamaJ(config->cases[i].config);
+    } catch (...) {
+      errors[i] = std::current_exception();  // the first case's error, whatever the schedule
+    }
+  });
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(j[i] > 0) || !std::isfinite(j[i])) {
+      throw ConfigError("design '" + config->name + "': case_weights \"kanayama\": case '" +
+                        config->cases[i].config.name + "' has no finite positive Kanayama J");
+    }
+    total += 1.0 / j[i];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    config->cases[i].weight = static_cast<double>(n) / (j[i] * total);
+  }
+}
+
 }  // namespace
+
+void ApplySuiteCaseWeights(DesignConfig* config) {
+  if (config->suite && config->suite->case_weights == "kanayama") ApplyKanayamaWeights(config);
+}
 
 TrackingProblem MakeDesignProblem(const DesignConfig& config) {
   std::vector<TrackingCase> cases;
@@ -78,7 +159,10 @@ TrackingProblem MakeDesignProblem(const DesignConfig& config) {
   }
 }
 
-DesignResult RunDesign(const DesignConfig& config, const DesignRunOptions& options) {
+DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& options) {
+  DesignConfig weighted_config = design;
+  ApplySuiteCaseWeights(&weighted_config);
+  const DesignConfig& config = weighted_config;
   std::string error;
   std::unique_ptr<solvers::Solver> solver =
       solvers::MakeSolver(config.solver, config.SolverOptionMap(), &error);
@@ -120,8 +204,11 @@ DesignResult RunDesign(const DesignConfig& config, const DesignRunOptions& optio
     total_weight += c.weight;
     r.series = Simulate(*c.loop, x);
     r.config = config.cases[result.cases.size()].config;
-    if (options.open_loop_bound) AddOpenLoopBound(&r);
     result.cases.push_back(std::move(r));
+  }
+  if (options.open_loop_bound) {
+    ParallelOverCases(result.cases.size(), options.bound_threads,
+                      [&result](std::size_t i) { AddOpenLoopBound(&result.cases[i]); });
   }
   result.J = weighted_j / total_weight;
   if (!std::isfinite(result.J)) result.J = std::numeric_limits<double>::infinity();

@@ -11,8 +11,10 @@
 //     "max_curvature_1pm": 15.0,       // |w_ref| / v_ref bound (the paper's figure-eight: 14.1)
 //     "horizon_s": [60, 90],
 //     "offset": {"position_m": 0.5, "heading_rad": 1.0},  // initial pose off the path
-//     "case": "paper-circle"           // what every case is otherwise: robot, dt, integrator,
-//   }                                  // controller, objective (preset, file or object)
+//     "case": "paper-circle",          // what every case is otherwise: robot, dt, integrator,
+//                                      // controller, objective (preset, file or object)
+//     "case_weights": "uniform"        // or "kanayama": see SuiteConfig::case_weights
+//   }
 //
 // The same config and seed give the same cases, bit for bit, on every machine (the draws use
 // solvers/random.h's portable mappings). Each generated case is a plain CaseConfig:
@@ -48,6 +50,12 @@ struct SuiteConfig {
   double position_offset_m = 0.5;
   double heading_offset_rad = 1.0;
   CaseConfig base;  ///< robot, timing dt, integrator, controller and objective of every case
+  /// How a design weights the suite's cases in its objective: "uniform" (every case 1), or
+  /// "kanayama": each case by 1 / J of Kanayama's law tuned on that case alone (normalised to
+  /// a mean weight of 1; computed by the design pipeline, design.h), so that the design
+  /// minimises its J relative to a per-path-tuned law's rather than being led by the cases
+  /// with the largest J.
+  std::string case_weights = "uniform";
 
   /// The config as JSON, in the form ParseSuiteConfig reads (base written inline).
   nlohmann::json ToJson() const;

@@ -36,6 +36,9 @@ struct DesignRunOptions {
   /// About 0.1-0.3 s per paper case with Ceres; needs the ceres or ipopt adapter linked and an
   /// euler or exact_zoh case (otherwise DesignCaseResult::bound_note says why there is none).
   bool open_loop_bound = true;
+  /// Threads for the cases' bounds (each case's bound is one single-threaded run, so the
+  /// values do not depend on this); 0 = the machine's hardware threads.
+  int bound_threads = 0;
 };
 
 /// The best controller on one case of the design.
@@ -83,6 +86,11 @@ struct DesignResult {
     return summary.termination == solvers::TerminationReason::kUserStop;
   }
 };
+
+/// Sets the weights of a suite design's cases when its suite asks for it
+/// (SuiteConfig::case_weights "kanayama": tunes Kanayama's law on each case, about 0.1 s a
+/// case); otherwise leaves them. RunDesign calls it; DesignResult::config holds the weights.
+void ApplySuiteCaseWeights(DesignConfig* config);
 
 /// The TrackingProblem of the config's cases. Throws ConfigError (e.g. unreadable path file).
 TrackingProblem MakeDesignProblem(const DesignConfig& config);
