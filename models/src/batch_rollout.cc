@@ -265,6 +265,8 @@ struct LaneValues {
   const ReferenceSample* reference[kChunkLanes];
   int lead[kChunkLanes];
   int last_step[kChunkLanes];  // the last k a lane reads the reference at
+  int preview[kChunkLanes];    // the controller's PreviewSteps()
+  int samples[kChunkLanes];    // the reference's length
 };
 
 // The rollouts of `count` <= kV * Lanes(d) lanes, lane l in vector l / Lanes(d). Each phase of a
@@ -305,8 +307,11 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     p.reference[l] = loop.reference().data();
     p.lead[l] = timing.reference_lead;
     p.last_step[l] = timing.horizon - 1;
+    p.preview[l] = loop.controller().PreviewSteps();
+    p.samples[l] = static_cast<int>(loop.reference().size());
     transparent = transparent && actuators.IsTransparent();
-    one_reference = one_reference && p.reference[l] == p.reference[0] && p.lead[l] == p.lead[0];
+    one_reference = one_reference && p.reference[l] == p.reference[0] && p.lead[l] == p.lead[0] &&
+                    p.preview[l] == p.preview[0];
     steps = std::max(steps, timing.horizon);
   }
 
@@ -354,28 +359,37 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     prev_ur[v] = prev_ul[v] = error_sq[v] = wheel_sq[v] = wheel_step_sq[v] = hn::Zero(d);
   }
 
-  alignas(64) double a[5][kChunkLanes];
+  alignas(64) double a[7][kChunkLanes];
   alignas(64) double cos_lanes[kChunkLanes], sin_lanes[kChunkLanes];
-  V rx[kV], ry[kV], rth[kV], rv[kV], rw[kV], ex[kV], ey[kV], eth[kV], c[kV], s[kV];
+  V rx[kV], ry[kV], rth[kV], rv[kV], rw[kV], rv_ahead[kV], rw_ahead[kV], ex[kV], ey[kV], eth[kV], c[kV], s[kV];
   V x[kV * MlpStructure::kMaxInputs], o0[kV], o1[kV];
   for (int k = 0; k < steps; ++k) {
     if (one_reference) {
       const ReferenceSample& r = p.reference[0][k + p.lead[0]];
+      const Twist<double>& ahead =
+          p.reference[0][PreviewIndex(k + p.lead[0], p.preview[0], p.samples[0])].twist;
       for (int v = 0; v < kV; ++v) {
         rx[v] = hn::Set(d, r.pose.x);
         ry[v] = hn::Set(d, r.pose.y);
         rth[v] = hn::Set(d, r.pose.theta);
         rv[v] = hn::Set(d, r.twist.v);
         rw[v] = hn::Set(d, r.twist.omega);
+        rv_ahead[v] = hn::Set(d, ahead.v);
+        rw_ahead[v] = hn::Set(d, ahead.omega);
       }
     } else {
       for (size_t l = 0; l < total; ++l) {
-        const ReferenceSample& r = p.reference[l][std::min(k, p.last_step[l]) + p.lead[l]];
+        const int chased = std::min(k, p.last_step[l]) + p.lead[l];
+        const ReferenceSample& r = p.reference[l][chased];
+        const Twist<double>& ahead =
+            p.reference[l][PreviewIndex(chased, p.preview[l], p.samples[l])].twist;
         a[0][l] = r.pose.x;
         a[1][l] = r.pose.y;
         a[2][l] = r.pose.theta;
         a[3][l] = r.twist.v;
         a[4][l] = r.twist.omega;
+        a[5][l] = ahead.v;
+        a[6][l] = ahead.omega;
       }
       for (int v = 0; v < kV; ++v) {
         rx[v] = hn::Load(d, a[0] + v * n);
@@ -383,6 +397,8 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         rth[v] = hn::Load(d, a[2] + v * n);
         rv[v] = hn::Load(d, a[3] + v * n);
         rw[v] = hn::Load(d, a[4] + v * n);
+        rv_ahead[v] = hn::Load(d, a[5] + v * n);
+        rw_ahead[v] = hn::Load(d, a[6] + v * n);
       }
     }
     // e[k] (GlobalError, WrapAngle).
@@ -411,8 +427,9 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         em_th[v] = eth[v];
       }
       // The controller's signals in ControllerSignal's order, the configured ones picked.
-      const V signals[kNumControllerSignals] = {mx,       my,          eth[v],      em_x[v], em_y[v],
-                                                em_th[v], prev_cr[v], prev_cl[v], rv[v],   rw[v]};
+      const V signals[kNumControllerSignals] = {
+          mx,         my,         eth[v], em_x[v], em_y[v],        em_th[v],
+          prev_cr[v], prev_cl[v], rv[v],  rw[v],   rv_ahead[v], rw_ahead[v]};
       for (int i = 0; i < m; ++i) x[v * MlpStructure::kMaxInputs + i] = signals[pick[i]];
       em_x[v] = mx;
       em_y[v] = my;

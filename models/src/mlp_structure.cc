@@ -12,7 +12,8 @@ constexpr MlpInput kAllInputs[] = {
     MlpInput::kErrorX,          MlpInput::kErrorY,          MlpInput::kErrorTheta,
     MlpInput::kPreviousErrorX,  MlpInput::kPreviousErrorY,  MlpInput::kPreviousErrorTheta,
     MlpInput::kPreviousWheelRight, MlpInput::kPreviousWheelLeft, MlpInput::kReferenceSpeed,
-    MlpInput::kReferenceTurnRate};
+    MlpInput::kReferenceTurnRate, MlpInput::kReferenceSpeedAhead,
+    MlpInput::kReferenceTurnRateAhead};
 constexpr Activation kAllActivations[] = {Activation::kBipolarSigmoid, Activation::kTanh,
                                           Activation::kLogistic};
 constexpr MlpOutput kAllOutputs[] = {MlpOutput::kWheelSpeeds, MlpOutput::kTwist,
@@ -42,6 +43,8 @@ std::string ToString(MlpInput input) {
     case MlpInput::kPreviousWheelLeft: return "vl_prev";
     case MlpInput::kReferenceSpeed: return "v_ref";
     case MlpInput::kReferenceTurnRate: return "w_ref";
+    case MlpInput::kReferenceSpeedAhead: return "v_ref_ahead";
+    case MlpInput::kReferenceTurnRateAhead: return "w_ref_ahead";
   }
   return "unknown";
 }
@@ -104,6 +107,23 @@ bool ControllerInputsAreValid(const std::vector<MlpInput>& inputs, std::string* 
   return true;
 }
 
+bool ReadsPreview(const std::vector<MlpInput>& inputs) {
+  for (MlpInput input : inputs) {
+    if (input == MlpInput::kReferenceSpeedAhead || input == MlpInput::kReferenceTurnRateAhead) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool PreviewStepsIsValid(int preview_steps, std::string* error) {
+  if (preview_steps < 1 || preview_steps > kMaxPreviewSteps) {
+    return internal::Reject(error, "controller.preview_steps", preview_steps,
+                            "an integer between 1 and " + std::to_string(kMaxPreviewSteps));
+  }
+  return true;
+}
+
 bool WheelSpeedLimitIsValid(double limit_mps, std::string* error) {
   if (!(limit_mps >= 0) || !std::isfinite(limit_mps)) {
     return internal::Reject(error, "controller.wheel_speed_limit_mps", limit_mps,
@@ -119,6 +139,7 @@ bool MlpStructure::IsValid(std::string* error) const {
                             "an integer between 1 and " + std::to_string(kMaxHidden));
   }
   if (!WheelSpeedLimitIsValid(wheel_speed_limit_mps, error)) return false;
+  if (!PreviewStepsIsValid(preview_steps, error)) return false;
   return internal::CheckPositive(error, "controller.weight_bound", weight_bound);
 }
 

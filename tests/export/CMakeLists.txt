@@ -22,11 +22,13 @@ foreach(pair "GCC;GXX" "CLANG;CLANGXX")
 endforeach()
 
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
-set(export_kinds mlp-paper mlp-feedforward mlp-logistic linear kanayama)
+set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
+set(export_mlp-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-preview.json)
 set(export_linear DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear.json)
+set(export_linear-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-preview.json)
 set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
     CASE=${PROJECT_SOURCE_DIR}/examples/cases/paper-lemniscate-kanayama.json)
 foreach(kind ${export_kinds})

@@ -11,7 +11,18 @@
  * measured) or is NaN, 2 on bad input.
  *
  * One source for both exports: compiled as C99 with kt_controller.h and kt_controller.c, or as
- * C++17 (-x c++) with kt_controller.hpp and its class kt::Controller. */
+ * C++17 (-x c++) with kt_controller.hpp and its class kt::Controller. A controller that
+ * previews the reference (v_ref_ahead, w_ref_ahead) is driven with -DPREVIEW_STEPS=<its
+ * KT_PREVIEW_STEPS>: the twist PREVIEW_STEPS rows later, the last row's near the end (the
+ * simulation's reference has exactly one sample per row, lead included). */
+
+#ifdef PREVIEW_STEPS
+#define AHEAD_ARGUMENTS , v_ahead, w_ahead
+#define AHEAD_PARAMETERS , double v_ahead, double w_ahead
+#else
+#define AHEAD_ARGUMENTS
+#define AHEAD_PARAMETERS
+#endif
 
 #include <math.h>
 #include <stdio.h>
@@ -25,9 +36,9 @@
 #define TRACKING_ERROR kt::kt_tracking_error
 static kt::Controller controller;
 static void Reset(void) { controller.Reset(); }
-static void Step(double ex, double ey, double eth, double v_ref, double w_ref, double *vr,
-                 double *vl) {
-  controller.Step(ex, ey, eth, v_ref, w_ref, vr, vl);
+static void Step(double ex, double ey, double eth, double v_ref, double w_ref AHEAD_PARAMETERS,
+                 double *vr, double *vl) {
+  controller.Step(ex, ey, eth, v_ref, w_ref AHEAD_ARGUMENTS, vr, vl);
 }
 #else
 #include "kt_controller.h"
@@ -36,9 +47,9 @@ static void Step(double ex, double ey, double eth, double v_ref, double w_ref, d
 #define TRACKING_ERROR kt_tracking_error
 static kt_controller_state state;
 static void Reset(void) { kt_controller_reset(&state); }
-static void Step(double ex, double ey, double eth, double v_ref, double w_ref, double *vr,
-                 double *vl) {
-  kt_controller_step(&state, ex, ey, eth, v_ref, w_ref, vr, vl);
+static void Step(double ex, double ey, double eth, double v_ref, double w_ref AHEAD_PARAMETERS,
+                 double *vr, double *vl) {
+  kt_controller_step(&state, ex, ey, eth, v_ref, w_ref AHEAD_ARGUMENTS, vr, vl);
 }
 #endif
 
@@ -119,7 +130,14 @@ int main(int argc, char **argv) {
     const double *r = reference[k];
     int w;
     TRACKING_ERROR(r[0], r[1], r[2], x, y, theta, &ex, &ey, &eth);
+#ifdef PREVIEW_STEPS
+    {
+      const double *ahead = reference[k + PREVIEW_STEPS < steps ? k + PREVIEW_STEPS : steps - 1];
+      Step(ex, ey, eth, r[3], r[4], ahead[3], ahead[4], &vr, &vl);
+    }
+#else
     Step(ex, ey, eth, r[3], r[4], &vr, &vl);
+#endif
     for (w = 0; w < 2; ++w) {
       const double mine = w == 0 ? vr : vl;
       const double relative = Relative(mine, simulated[k][w]);

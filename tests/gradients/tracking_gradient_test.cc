@@ -87,6 +87,12 @@ std::vector<Variant> Variants() {
   c.controller.mlp.output = MlpOutput::kFeedforwardTwist;
   c.controller.mlp.wheel_speed_limit_mps = 0.5;
   v.push_back({"lemniscate/feedforward_twist_saturation", c});
+  // The reference's twist ahead: constants to the passes, but read at its own sample (the last
+  // one over the final steps).
+  c.controller.mlp.inputs.push_back(MlpInput::kReferenceTurnRateAhead);
+  c.controller.mlp.inputs.push_back(MlpInput::kReferenceSpeedAhead);
+  c.controller.mlp.preview_steps = 4;
+  v.push_back({"lemniscate/feedforward_twist_preview4", c});
   c = Case("paper-circle", "euler");
   c.initial_pose.theta += 4.0;  // heading error -4 rad at k = 0: the wrap is active
   v.push_back({"circle/wrapped_heading", c});
@@ -112,6 +118,14 @@ std::vector<Variant> Variants() {
   c.controller.linear.output = MlpOutput::kFeedforwardTwist;
   c.controller.linear.wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
   v.push_back({"linear/circle/feedforward_twist_saturation", c});
+  c = Case("paper-lemniscate", "euler");
+  c.controller.type = "linear";
+  c.controller.linear.inputs = {MlpInput::kErrorX, MlpInput::kErrorY, MlpInput::kErrorTheta,
+                                MlpInput::kReferenceSpeedAhead, MlpInput::kReferenceTurnRateAhead};
+  c.controller.linear.preview_steps = 2;
+  c.controller.linear.output = MlpOutput::kTwist;
+  c.controller.linear.wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
+  v.push_back({"linear/lemniscate/preview2", c});
   return v;
 }
 

@@ -73,6 +73,41 @@ TEST(ClosedLoop, PreviousInputsAreTheLastStepsValues) {
   EXPECT_DOUBLE_EQ(recorder->seen[1].reference_twist.v, 0.1);
 }
 
+TEST(ClosedLoop, PreviewReadsTheSampleAheadAndHoldsTheLast) {
+  // Sample i has the twist (i, -i): the twist ahead names the sample it was read at.
+  struct Previewer final : Controller<double> {
+    mutable std::vector<ControllerInput<double>> seen;
+    std::string_view Name() const override { return "previewer"; }
+    int NumParameters() const override { return 0; }
+    ParameterBox DefaultBox() const override { return {}; }
+    int PreviewSteps() const override { return 2; }
+    WheelSpeeds<double> Compute(std::span<const double>, std::span<const double>,
+                                const ControllerInput<double>& in) const override {
+      seen.push_back(in);
+      return {0.0, 0.0};
+    }
+  };
+  auto reference = std::make_shared<std::vector<ReferenceSample>>();
+  for (int i = 0; i < 6; ++i) {
+    ReferenceSample r;
+    r.pose = {0.1 * i, 0.0, 0.0};
+    r.twist = {static_cast<double>(i), -static_cast<double>(i)};
+    reference->push_back(r);
+  }
+  auto previewer = std::make_shared<Previewer>();
+  const ClosedLoop<double> loop(DiffDriveParams{}, previewer,
+                                std::make_shared<EulerIntegrator<double>>(), reference,
+                                {0.0, 0.0, 0.0}, {0.5, 5, 1});
+  loop.Run(std::span<const double>(), [](const auto&) {});
+  ASSERT_EQ(previewer->seen.size(), 5u);
+  const double expected[5] = {3, 4, 5, 5, 5};  // k + lead + 2, then the last sample (5)
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(previewer->seen[k].reference_twist.v, k + 1.0) << k;
+    EXPECT_EQ(previewer->seen[k].reference_twist_ahead.v, expected[k]) << k;
+    EXPECT_EQ(previewer->seen[k].reference_twist_ahead.omega, -expected[k]) << k;
+  }
+}
+
 TEST(ClosedLoop, KanayamaTracksTheCircle) {
   // A classical stability check: from the paper's offset start, Kanayama's law with moderate
   // gains brings the position error below 1 cm within the revolution.

@@ -150,6 +150,18 @@ TEST(BatchRollout, EveryControllerOptionBitIdentical) {
          c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
          c->controller.mlp.wheel_speed_limit_mps = 0.3;
        }},
+      {"the twist ahead (preview 3, the last sample over the final steps), lead 0",
+       [](CaseConfig* c) {
+         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
+                                     models::MlpInput::kErrorTheta,
+                                     models::MlpInput::kReferenceTurnRateAhead,
+                                     models::MlpInput::kReferenceSpeed,
+                                     models::MlpInput::kReferenceSpeedAhead};
+         c->controller.mlp.preview_steps = 3;
+         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
+         c->controller.mlp.wheel_speed_limit_mps = 0.5;
+         c->timing.reference_lead = 0;
+       }},
       {"twist output, logistic, 3 inputs",
        [](CaseConfig* c) {
          c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
@@ -201,6 +213,19 @@ TEST(BatchRollout, CasesOfDifferentPathsAndHorizonsShareChunks) {
   ExpectBatchMatchesSingle(loops, Candidates(n, 5, 5), "candidates x cases");
   // Interleaved (candidate-major): every chunk holds different cases.
   ExpectBatchMatchesSingle(loops, Candidates(n, 3, 9), "interleaved", true);
+
+  // With the twist ahead: each lane previews its own path and holds its own last sample.
+  models::MlpStructure& mlp = suite.base.controller.mlp;
+  mlp.inputs.push_back(models::MlpInput::kReferenceTurnRateAhead);
+  mlp.inputs.push_back(models::MlpInput::kReferenceSpeedAhead);
+  mlp.preview_steps = 6;
+  Loops previewing;
+  for (const CaseConfig& c : GenerateSuite(suite)) {
+    previewing.push_back(BuildClosedLoop<double>(c));
+  }
+  const int np = previewing.front()->NumParameters();
+  ExpectBatchMatchesSingle(previewing, Candidates(np, 5, 5), "preview: candidates x cases");
+  ExpectBatchMatchesSingle(previewing, Candidates(np, 3, 9), "preview: interleaved", true);
 }
 
 TEST(BatchRollout, SumsAreTheObjectivesSums) {

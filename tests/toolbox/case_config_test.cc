@@ -46,7 +46,16 @@ TEST(CaseConfig, JsonRoundTripIsExact) {
   for (const auto& name : PresetCaseNames()) {
     const json j = PresetCase(name).ToJson();
     EXPECT_EQ(ParseCaseConfig(j, "x").ToJson(), j) << name;
+    EXPECT_FALSE(j["controller"].contains("preview_steps")) << name;  // read by no input
   }
+  // A previewing controller records how far it looks, and reads it back.
+  json j = Circle();
+  j["controller"]["inputs"] = {"ex", "ey", "eth", "w_ref_ahead"};
+  j["controller"]["preview_steps"] = 3;
+  const CaseConfig c = ParseCaseConfig(j, "x");
+  EXPECT_EQ(c.controller.mlp.preview_steps, 3);
+  EXPECT_EQ(c.ToJson(), j);
+  EXPECT_EQ(BuildClosedLoop<double>(c)->controller().PreviewSteps(), 3);
 }
 
 TEST(CaseConfig, ExtendsAPresetAndOverrides) {
@@ -96,6 +105,14 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "with rows t,x,y,theta");
   EXPECT_EQ(with("controller", json{{"hidden_size", 0}}),
             "case.json: controller.hidden_size = 0; must be an integer between 1 and 256");
+  EXPECT_EQ(with("controller", json{{"preview_steps", 0}}),
+            "case.json: controller.preview_steps = 0; must be an integer between 1 and 100");
+  EXPECT_EQ(with("controller", json{{"type", "linear"}, {"preview_steps", 101}}),
+            "case.json: controller.preview_steps = 101; must be an integer between 1 and 100");
+  EXPECT_EQ(with("controller", json{{"inputs", {"ex", "w_ref_later"}}}),
+            "case.json: controller.inputs[] = \"w_ref_later\"; must be one of: ex, ey, eth, "
+            "ex_prev, ey_prev, eth_prev, vr_prev, vl_prev, v_ref, w_ref, v_ref_ahead, "
+            "w_ref_ahead");
   EXPECT_EQ(with("controller", json{{"activation", "relu"}}),
             "case.json: controller.activation = \"relu\"; must be one of: bipolar_sigmoid, "
             "tanh, logistic");

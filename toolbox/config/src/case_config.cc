@@ -41,6 +41,7 @@ void ReadSignalsAndOutput(JsonReader& in, Structure& s, const std::string& sourc
     throw ConfigError(source + ": " + e.what());
   }
   s.wheel_speed_limit_mps = in.Number("wheel_speed_limit_mps", s.wheel_speed_limit_mps);
+  s.preview_steps = in.Integer("preview_steps", s.preview_steps);
 }
 
 void ReadController(JsonReader in, ControllerConfig& c, const std::string& source) {
@@ -209,6 +210,7 @@ nlohmann::json CaseConfig::ToJson() const {
     for (auto input : s.inputs) inputs.push_back(models::ToString(input));
     ctl.update({{"inputs", inputs}, {"output", models::ToString(s.output)},
                 {"wheel_speed_limit_mps", s.wheel_speed_limit_mps}});
+    if (models::ReadsPreview(s.inputs)) ctl["preview_steps"] = s.preview_steps;
   };
   if (controller.type == "mlp") {
     const auto& s = controller.mlp;

@@ -27,7 +27,9 @@ constexpr SignalText kSignals[models::kNumControllerSignals] = {
     {"s->vr_prev", false, "right wheel speed of the previous step (m/s)"},
     {"s->vl_prev", false, "left wheel speed of the previous step (m/s)"},
     {"v_ref", true, "the reference's linear speed (m/s)"},
-    {"w_ref", true, "the reference's angular speed (rad/s)"}};
+    {"w_ref", true, "the reference's angular speed (rad/s)"},
+    {"v_ref_ahead", true, "v_ref of the reference sample KT_PREVIEW_STEPS periods later (m/s)"},
+    {"w_ref_ahead", true, "w_ref of the reference sample KT_PREVIEW_STEPS periods later (rad/s)"}};
 
 const SignalText& TextOf(ControllerSignal signal) { return kSignals[static_cast<int>(signal)]; }
 

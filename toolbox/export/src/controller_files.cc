@@ -26,6 +26,21 @@ bool KeepsPreviousWheels(const ControlLawCode& law) {
   return Reads(law, ControllerSignal::kPreviousWheelRight) ||
          Reads(law, ControllerSignal::kPreviousWheelLeft);
 }
+// A controller that previews the reference takes its twist PreviewSteps() periods later as two
+// more parameters of the step; the others keep the step's plain signature.
+bool ReadsPreview(const ControlLawCode& law) {
+  return Reads(law, ControllerSignal::kReferenceSpeedAhead) ||
+         Reads(law, ControllerSignal::kReferenceTurnRateAhead);
+}
+int PreviewStepsOf(const CaseConfig& config) {
+  return config.controller.type == "linear" ? config.controller.linear.preview_steps
+                                            : config.controller.mlp.preview_steps;
+}
+// The step's arguments after the state, as a caller writes them.
+std::string StepArguments(const ControlLawCode& law) {
+  return ReadsPreview(law) ? "ex, ey, eth, v_ref, w_ref, v_ref_ahead, w_ref_ahead, &vr, &vl"
+                           : "ex, ey, eth, v_ref, w_ref, &vr, &vl";
+}
 
 // "<math.h> alone", "<cmath> and <cstring>".
 std::string Headers(const ControlLawCode& law, const CodeDialect& d) {
@@ -67,9 +82,9 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
   const std::string period = d.IsCpp() ? "kt::kControlPeriodS" : "KT_CONTROL_PERIOD_S";
   const std::string lead = d.IsCpp() ? "kt::kReferenceLeadSteps" : "KT_REFERENCE_LEAD_STEPS";
   const std::string radius = d.IsCpp() ? "kt::kWheelRadiusM" : "KT_WHEEL_RADIUS_M";
-  const std::string step = d.IsCpp()
-                               ? "controller.Step(ex, ey, eth, v_ref, w_ref, &vr, &vl);"
-                               : "kt_controller_step(&state, ex, ey, eth, v_ref, w_ref, &vr, &vl);";
+  const std::string step = d.IsCpp() ? "controller.Step(" + StepArguments(law) + ");"
+                                     : "kt_controller_step(&state, " + StepArguments(law) + ");";
+  const std::string preview = d.IsCpp() ? "kt::kPreviewSteps" : "KT_PREVIEW_STEPS";
   out +=
       " * Use: " + std::string(d.IsCpp() ? "a kt::Controller" : "kt_controller_reset(&state)") +
       ", then once every " + period +
@@ -83,7 +98,11 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
       " * with the reference pose and twist " +
       lead +
       " periods ahead of the\n"
-      " * measured pose (as in the design). vr, vl are the wheels' linear speeds (m/s); divided\n"
+      " * measured pose (as in the design)" +
+      (ReadsPreview(law) ? ", and v_ref_ahead, w_ref_ahead\n * the reference's twist " +
+                               preview + " periods after that one (its last one near the end)"
+                         : std::string()) +
+      ". vr, vl are the wheels' linear speeds (m/s); divided\n"
       " * by " +
       radius + " they are the wheels' angular speeds (rad/s).\n */\n";
   return out;
@@ -91,7 +110,8 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
 
 // The robot, the period and the reference lead the controller was designed for: macros in C,
 // constants of namespace kt in C++.
-std::string RobotConstants(const CaseConfig& config, const CodeDialect& d) {
+std::string RobotConstants(const CaseConfig& config, const ControlLawCode& law,
+                           const CodeDialect& d) {
   const CodeDialect doubles({ExportLanguage::kC, ExportPrecision::kDouble});
   struct Constant {
     const char* c_name;
@@ -108,10 +128,13 @@ std::string RobotConstants(const CaseConfig& config, const CodeDialect& d) {
        "dt: one control step every dt seconds"},
       {"KT_REFERENCE_LEAD_STEPS", "int kReferenceLeadSteps",
        std::to_string(config.timing.reference_lead),
-       "the reference is taken this many periods ahead"}};
+       "the reference is taken this many periods ahead"},
+      {"KT_PREVIEW_STEPS", "int kPreviewSteps", std::to_string(PreviewStepsOf(config)),
+       "v_ref_ahead, w_ref_ahead: the reference's twist this many periods later"}};
   std::string out =
       "/* The robot, the control period and the reference lead it was designed for. */\n";
   for (const Constant& k : constants) {
+    if (std::string(k.c_name) == "KT_PREVIEW_STEPS" && !ReadsPreview(law)) continue;
     out += d.IsCpp()
                ? "inline constexpr " + std::string(k.cpp_type_and_name) + " = " + k.value +
                      "; /* " + k.comment + " */\n"
@@ -140,12 +163,19 @@ std::string StateStruct(const ControlLawCode& law, const CodeDialect& d) {
 const char* const kResetComment =
     "/* Forgets the earlier steps: call it before the first step and whenever the robot\n"
     "   restarts. */\n";
-const char* const kStepComment =
-    "/* One control step. ex, ey, eth: the tracking error in the robot frame (eq. 22, heading\n"
-    "   wrapped to (-pi, pi]); v_ref, w_ref: the reference's feedforward twist (ignored by a "
-    "network\n"
-    "   that does not take them). Writes the wheel linear speeds (m/s). The state keeps what the\n"
-    "   controller needs from earlier steps (previous errors, previous wheel speeds). */\n";
+std::string StepComment(const ControlLawCode& law) {
+  return std::string(
+             "/* One control step. ex, ey, eth: the tracking error in the robot frame (eq. 22, "
+             "heading\n"
+             "   wrapped to (-pi, pi]); v_ref, w_ref: the reference's feedforward twist (ignored "
+             "by a network\n"
+             "   that does not take them).") +
+         (ReadsPreview(law) ? "\n   v_ref_ahead, w_ref_ahead: the twist of the reference sample "
+                              "KT_PREVIEW_STEPS periods after\n   the one chased."
+                            : "") +
+         " Writes the wheel linear speeds (m/s). The state keeps what the\n"
+         "   controller needs from earlier steps (previous errors, previous wheel speeds). */\n";
+}
 const char* const kErrorComment =
     "/* The tracking error in the robot frame (eq. 21-22) of the measured pose (x, y, theta)\n"
     "   against the reference pose (x_ref, y_ref, theta_ref): the difference reference - pose,\n"
@@ -172,9 +202,13 @@ std::string Signature(const std::string& prefix, const std::string& name,
 }
 
 const std::vector<std::string> kResetParameters = {"kt_controller_state *s"};
-const std::vector<std::string> kStepParameters = {
-    "kt_controller_state *s", "double ex",    "double ey",  "double eth",
-    "double v_ref",           "double w_ref", "double *vr", "double *vl"};
+std::vector<std::string> StepParameters(const ControlLawCode& law) {
+  std::vector<std::string> out = {"kt_controller_state *s", "double ex", "double ey",
+                                  "double eth", "double v_ref", "double w_ref"};
+  if (ReadsPreview(law)) out.insert(out.end(), {"double v_ref_ahead", "double w_ref_ahead"});
+  out.insert(out.end(), {"double *vr", "double *vl"});
+  return out;
+}
 const std::vector<std::string> kErrorParameters = {
     "double x_ref", "double y_ref", "double theta_ref", "double x",   "double y",
     "double theta", "double *ex",   "double *ey",       "double *eth"};
@@ -245,15 +279,19 @@ constexpr const char* kFirstStep = R"(  if (!s->started) {
 )";
 
 std::string StepDefinition(const ControlLawCode& law, const CodeDialect& d) {
-  std::string out = kStepComment;
-  out += Signature(d.Interface(), "kt_controller_step", kStepParameters) +
+  std::string out = StepComment(law);
+  out += Signature(d.Interface(), "kt_controller_step", StepParameters(law)) +
          " {\n  kt_real right, left;\n";
-  const std::pair<ControllerSignal, const char*> parameters[] = {
+  std::vector<std::pair<ControllerSignal, const char*>> parameters = {
       {ControllerSignal::kErrorX, "ex"},
       {ControllerSignal::kErrorY, "ey"},
       {ControllerSignal::kErrorTheta, "eth"},
       {ControllerSignal::kReferenceSpeed, "v_ref"},
       {ControllerSignal::kReferenceTurnRate, "w_ref"}};
+  if (ReadsPreview(law)) {
+    parameters.push_back({ControllerSignal::kReferenceSpeedAhead, "v_ref_ahead"});
+    parameters.push_back({ControllerSignal::kReferenceTurnRateAhead, "w_ref_ahead"});
+  }
   CodeDialect::Values values;
   for (const auto& [signal, name] : parameters) {
     values.push_back({name, d.FromDouble(name)});
@@ -291,9 +329,9 @@ std::vector<ExportedFile> CFiles(const ExportSource& source, const ControlLawCod
       HeaderComment("kt_controller.h", source, law, d) +
       "#ifndef KT_CONTROLLER_H\n#define KT_CONTROLLER_H\n\n"
       "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n" +
-      RealTypedef(d) + "\n" + RobotConstants(source.config, d) + "\n" + StateStruct(law, d) + "\n" +
-      kResetComment + Signature("", "kt_controller_reset", kResetParameters) + ";\n\n" +
-      kStepComment + Signature("", "kt_controller_step", kStepParameters) + ";\n\n" +
+      RealTypedef(d) + "\n" + RobotConstants(source.config, law, d) + "\n" + StateStruct(law, d) +
+      "\n" + kResetComment + Signature("", "kt_controller_reset", kResetParameters) + ";\n\n" +
+      StepComment(law) + Signature("", "kt_controller_step", StepParameters(law)) + ";\n\n" +
       kErrorComment + Signature("", "kt_tracking_error", kErrorParameters) + ";\n\n" +
       "#ifdef __cplusplus\n}\n#endif\n\n#endif /* KT_CONTROLLER_H */\n";
   const std::string code =
@@ -316,10 +354,7 @@ class Controller {
   void Reset() { kt::kt_controller_reset(&state_); }
   /* kt_controller_step: the wheel linear speeds (m/s) for the error ex, ey, eth (eq. 22)
      and the reference twist v_ref, w_ref. */
-  void Step(double ex, double ey, double eth, double v_ref, double w_ref, double *vr,
-            double *vl) {
-    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, vr, vl);
-  }
+@step@
   const kt_controller_state &state() const { return state_; }
 
  private:
@@ -327,14 +362,28 @@ class Controller {
 };
 )";
 
+std::string CppClass(const ControlLawCode& law, const CodeDialect& d) {
+  const std::string step =
+      ReadsPreview(law)
+          ? "  void Step(double ex, double ey, double eth, double v_ref, double w_ref,\n"
+            "            double v_ref_ahead, double w_ref_ahead, double *vr, double *vl) {\n"
+            "    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, v_ref_ahead, "
+            "w_ref_ahead, vr,\n"
+            "                           vl);\n  }"
+          : "  void Step(double ex, double ey, double eth, double v_ref, double w_ref, double *vr,\n"
+            "            double *vl) {\n"
+            "    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, vr, vl);\n  }";
+  return d.Fill(kCppClass, {{"step", step}});
+}
+
 std::vector<ExportedFile> CppFiles(const ExportSource& source, const ControlLawCode& law,
                                    const CodeDialect& d) {
   const std::string header = HeaderComment("kt_controller.hpp", source, law, d) +
                              "#ifndef KT_CONTROLLER_HPP\n#define KT_CONTROLLER_HPP\n\n"
                              "#include <cmath>\n" +
                              Includes(law) + "\nnamespace kt {\n\n" + RealTypedef(d) + "\n" +
-                             RobotConstants(source.config, d) + "\n" + StateStruct(law, d) + "\n" +
-                             Definitions(law, d) + "\n" + kCppClass +
+                             RobotConstants(source.config, law, d) + "\n" + StateStruct(law, d) +
+                             "\n" + Definitions(law, d) + "\n" + CppClass(law, d) +
                              "\n}  // namespace kt\n\n#endif  // KT_CONTROLLER_HPP\n";
   return {{"kt_controller.hpp", header}};
 }

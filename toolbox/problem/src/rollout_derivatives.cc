@@ -106,6 +106,7 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   num_parameters_ = loop_->NumParameters();
   horizon_ = loop_->timing().horizon;
   lead_ = loop_->timing().reference_lead;
+  preview_ = loop_->controller().PreviewSteps();
   dt_s_ = loop_->timing().dt_s;
   axle_length_m_ = loop_->robot().axle_length_m;
 
@@ -118,6 +119,7 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   probe.previous_error = {0.05, 0.13, -0.21};
   probe.previous_wheels = {0.17, -0.09};
   probe.reference_twist = {0.1, 0.12};
+  probe.reference_twist_ahead = {0.07, -0.15};
   std::vector<double> tape(std::max(controller_tape_, 1));
   const models::WheelSpeeds<double> derived =
       controller_->Forward(params, models::SignalsOf(probe), tape.data());
@@ -149,7 +151,11 @@ models::StepPoint RolloutDerivatives::PointOf(const double* t, int /*k*/) const 
 
 void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_derivatives,
                               double* state, double* t) const {
-  const models::ReferenceSample& r = loop_->reference()[k + lead_];
+  const std::vector<models::ReferenceSample>& reference = loop_->reference();
+  const models::ReferenceSample& r = reference[k + lead_];
+  const models::Twist<double> ahead =
+      reference[models::PreviewIndex(k + lead_, preview_, static_cast<int>(reference.size()))]
+          .twist;
   const models::Pose<double> q{state[0], state[1], state[2]};
   // The operations of ClosedLoop::RunSteps, in its order.
   const models::Pose<double> e = models::GlobalError(r.pose, q);
@@ -173,7 +179,7 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   t[kEmth] = em.theta;
   const models::ControllerSignals signals = {em.x,     em.y,     em.theta, state[3],  state[4],
                                              state[5], state[6], state[7], r.twist.v,
-                                             r.twist.omega};
+                                             r.twist.omega, ahead.v,  ahead.omega};
   const models::WheelSpeeds<double> command =
       controller_->Forward(params, signals, t + kLoopFixed);
   models::ActuatorState<double> actuator{{state[kStatePendingRight], state[kStatePendingLeft]},

@@ -2,7 +2,8 @@
 // The closed-loop rollout of the paper (figure 2): at every control step k = 0..N-1
 //   e[k]  = r[k + lead] - q[k]           (eq. 21, heading wrapped)
 //   em[k] = Rot(theta[k]) e[k]           (eq. 22)
-//   c[k] = controller(em[k], em[k-1], c[k-1])   (the commanded wheel speeds; c[-1] = 0)
+//   c[k] = controller(em[k], em[k-1], c[k-1], twist of r[k + lead], of r[k + lead + preview])
+//                                               (the commanded wheel speeds; c[-1] = 0)
 //   (VR, VL)[k] = actuators(c[k], ...)          (the robot's limits and delay, actuator.h;
 //                                                c[k] itself unless the case sets them)
 //   q[k+1] = integrator(q[k], twist(VR, VL)[k], dt)
@@ -137,6 +138,8 @@ class ClosedLoop {
     input.previous_wheels = {T(0.0), T(0.0)};
     ActuatorState<T> actuator_state{{T(0.0), T(0.0)}, {T(0.0), T(0.0)}};
     const std::vector<ReferenceSample>& reference = *reference_;
+    const int preview = controller_->PreviewSteps();
+    const int samples = static_cast<int>(reference.size());
     for (int k = 0; k < timing_.horizon; ++k) {
       const ReferenceSample& r = reference[k + timing_.reference_lead];
       const Pose<T> error = GlobalError(r.pose, q);
@@ -153,6 +156,8 @@ class ClosedLoop {
       }
       if (k == 0) input.previous_error = input.error;
       input.reference_twist = r.twist;
+      input.reference_twist_ahead =
+          reference[PreviewIndex(k + timing_.reference_lead, preview, samples)].twist;
       const WheelSpeeds<T> command = controller_->Compute(params, workspace, input);
       WheelSpeeds<T> wheels =
           ApplyActuators(actuators_, timing_.dt_s, command, &actuator_state, nullptr);

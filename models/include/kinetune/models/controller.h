@@ -26,8 +26,12 @@ enum class ControllerSignal {
   kPreviousWheelLeft,   ///< "vl_prev": VL[k-1]
   kReferenceSpeed,      ///< "v_ref": feedforward linear speed of the reference
   kReferenceTurnRate,   ///< "w_ref": feedforward angular speed of the reference
+  /// "v_ref_ahead", "w_ref_ahead": the reference's twist PreviewSteps() samples beyond the one
+  /// chased (the last sample near the end), so that the controller can anticipate a turn.
+  kReferenceSpeedAhead,
+  kReferenceTurnRateAhead,
 };
-inline constexpr int kNumControllerSignals = 10;
+inline constexpr int kNumControllerSignals = 12;
 
 /// What a configurable controller's two outputs are.
 enum class ControllerOutput {
@@ -53,7 +57,14 @@ struct ControllerInput {
   Pose<T> previous_error;          ///< em[k-1]; equals em[0] at k = 0
   WheelSpeeds<T> previous_wheels;  ///< wheel speeds applied at k-1; zero at k = 0
   Twist<double> reference_twist;   ///< feedforward twist of the reference being chased
+  Twist<double> reference_twist_ahead;  ///< the reference's twist PreviewSteps() samples later
 };
+
+/// The reference sample a controller previews: `preview` samples beyond the chased one, the
+/// last sample when that lies beyond the reference's end.
+inline int PreviewIndex(int chased, int preview, int num_samples) {
+  return chased + preview < num_samples ? chased + preview : num_samples - 1;
+}
 
 /// A box on the parameter vector: the default search space offered to solvers.
 struct ParameterBox {
@@ -81,6 +92,9 @@ class Controller {
   /// `workspace` is what Prepare made of the same params (empty when WorkspaceSize() is 0).
   virtual WheelSpeeds<T> Compute(std::span<const T> params, std::span<const T> workspace,
                                  const ControllerInput<T>& input) const = 0;
+
+  /// How many samples beyond the chased one the *_ahead signals look; 0 when none is read.
+  virtual int PreviewSteps() const { return 0; }
 
   /// The exact derivatives of Compute at one step (controller_derivatives.h), for T = double;
   /// nullptr when the controller has none (then a problem over it has no gradient).

@@ -2,13 +2,14 @@
 // A controller's derivatives at one step of the closed loop, beside its forward code (a model
 // owns its derivatives, as Drake's systems and Ceres' cost functions do). At step k a
 // controller maps its parameters w and the step's signals s to the wheel speeds,
-//   (VR, VL)[k] = u(w; s[k]),   s = (em[k], em[k-1], VR[k-1], VL[k-1], v_ref, w_ref)
+//   (VR, VL)[k] = u(w; s[k]),
+//   s = (em[k], em[k-1], VR[k-1], VL[k-1], v_ref, w_ref, v_ref_ahead, w_ref_ahead)
 // (the order of ControllerSignal). The loop's derivative passes (toolbox/problem/
 // rollout_derivatives.h) chain these maps through the steps; a controller differentiates only
 // its own map, at the point recorded on a small per-step tape by Forward:
 //   Reverse: the adjoints  w_bar += (du/dw)^T u_bar,  s_bar += (du/ds)^T u_bar;
 //   Tangent: the sensitivities  du/dw = (du/ds)(ds/dw) + (partial u/partial w), all P columns.
-// The reference twist does not depend on w: only the first kNumStateSignals signals carry
+// The reference's twists do not depend on w: only the first kNumStateSignals signals carry
 // adjoints and sensitivities.
 //
 // Conventions at the kinks are the ones automatic differentiation makes: a clamp passes its
@@ -30,7 +31,8 @@ inline ControllerSignals SignalsOf(const ControllerInput<double>& in) {
   return {in.error.x,           in.error.y,           in.error.theta,
           in.previous_error.x,  in.previous_error.y,  in.previous_error.theta,
           in.previous_wheels.right, in.previous_wheels.left,
-          in.reference_twist.v, in.reference_twist.omega};
+          in.reference_twist.v, in.reference_twist.omega,
+          in.reference_twist_ahead.v, in.reference_twist_ahead.omega};
 }
 
 class ControllerDerivatives {

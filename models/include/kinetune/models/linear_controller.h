@@ -29,6 +29,8 @@ struct LinearStructure {
   ControllerOutput output = ControllerOutput::kWheelSpeeds;
   /// Symmetric wheel-speed saturation |VR|, |VL| <= limit (m/s); 0 means none.
   double wheel_speed_limit_mps = 0.0;
+  /// Samples beyond the chased one that v_ref_ahead and w_ref_ahead read (ignored without them).
+  int preview_steps = 2;
   /// Default search box of every entry of K and b, [-gain_bound, gain_bound].
   double gain_bound = 2.0;
 
@@ -37,6 +39,7 @@ struct LinearStructure {
   bool IsValid(std::string* error) const {
     if (!ControllerInputsAreValid(inputs, error)) return false;
     if (!WheelSpeedLimitIsValid(wheel_speed_limit_mps, error)) return false;
+    if (!PreviewStepsIsValid(preview_steps, error)) return false;
     if (!(gain_bound > 0) || !std::isfinite(gain_bound)) {
       if (error != nullptr) {
         *error = "controller.gain_bound = " + std::to_string(gain_bound) +
@@ -158,6 +161,9 @@ class LinearController final : public Controller<T> {
             std::vector<double>(n, structure_.gain_bound)};
   }
   const LinearStructure& structure() const { return structure_; }
+  int PreviewSteps() const override {
+    return ReadsPreview(structure_.inputs) ? structure_.preview_steps : 0;
+  }
 
   WheelSpeeds<T> Compute(std::span<const T> w, std::span<const T> /*workspace*/,
                          const ControllerInput<T>& in) const override {
@@ -165,7 +171,8 @@ class LinearController final : public Controller<T> {
         in.error.x,          in.error.y,          in.error.theta,
         in.previous_error.x, in.previous_error.y, in.previous_error.theta,
         in.previous_wheels.right, in.previous_wheels.left,
-        T(in.reference_twist.v), T(in.reference_twist.omega)};
+        T(in.reference_twist.v), T(in.reference_twist.omega),
+        T(in.reference_twist_ahead.v), T(in.reference_twist_ahead.omega)};
     const auto& inputs = structure_.inputs;
     return linear_law::Apply(structure_, robot_, w.data(),
                              [&](int i) { return all[static_cast<int>(inputs[i])]; },

@@ -61,6 +61,9 @@ class MlpController final : public Controller<T> {
             std::vector<double>(n, structure_.weight_bound)};
   }
   const MlpStructure& structure() const { return structure_; }
+  int PreviewSteps() const override {
+    return ReadsPreview(structure_.inputs) ? structure_.preview_steps : 0;
+  }
   /// The robot the output stage turns a twist into wheel speeds for.
   const DiffDriveParams& robot() const { return robot_; }
 
@@ -95,7 +98,8 @@ class MlpController final : public Controller<T> {
         in.error.x,           in.error.y,           in.error.theta,
         in.previous_error.x,  in.previous_error.y,  in.previous_error.theta,
         in.previous_wheels.right, in.previous_wheels.left,
-        T(in.reference_twist.v), T(in.reference_twist.omega)};
+        T(in.reference_twist.v), T(in.reference_twist.omega),
+        T(in.reference_twist_ahead.v), T(in.reference_twist_ahead.omega)};
     std::array<T, MlpStructure::kMaxInputs> x;
     for (int i = 0; i < m; ++i) x[i] = all[static_cast<int>(structure_.inputs[i])];
 

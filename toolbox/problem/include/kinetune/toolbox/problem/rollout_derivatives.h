@@ -131,6 +131,7 @@ class RolloutDerivatives {
   int num_parameters_ = 0;
   int horizon_ = 0;
   int lead_ = 1;
+  int preview_ = 0;  // the controller's PreviewSteps()
   double dt_s_ = 0.5;
   double axle_length_m_ = 0.36;
 };
