@@ -137,6 +137,55 @@ TEST_F(DesignCli, EvaluateNeedsACaseForBareWeights) {
   EXPECT_NE(r.out.find("--case is required"), std::string::npos) << r.out;
 }
 
+TEST_F(DesignCli, EvaluateOverASuiteScoresEveryGeneratedCase) {
+  const Result d = Kinetune("design " + kExample + "paper-circle.json --budget 300 --quiet "
+                            "--no-figures --no-bound --output " + Path("out"));
+  ASSERT_EQ(d.status, 0) << d.out;
+  // The suite's cases carry the paper network's structure (its default case).
+  std::ofstream(Path("suite.json"))
+      << R"({"suite": {"name": "unseen", "seed": 5, "counts": {"circle": 2, "straight": 1},
+                       "horizon_s": [20, 30]}})";
+  const Result e = Kinetune("evaluate --weights " + Path("out/controller.json") + " --suite " +
+                            Path("suite.json"));
+  ASSERT_EQ(e.status, 0) << e.out;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["case"], "suite unseen (3 cases)");
+  ASSERT_EQ(j["cases"].size(), 3u);
+  // Each case's J is what `evaluate --case` gives on that case as show-suite prints it.
+  const Result shown = Kinetune("show-suite " + Path("suite.json"));
+  ASSERT_EQ(shown.status, 0) << shown.out;
+  const auto cases = nlohmann::json::parse(shown.out)["cases"];
+  ASSERT_EQ(cases.size(), 3u);
+  double mean = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string file = Path("case" + std::to_string(i) + ".json");
+    std::ofstream(file) << cases[i].dump();
+    const Result one =
+        Kinetune("evaluate --case " + file + " --weights " + Path("out/controller.json"));
+    ASSERT_EQ(one.status, 0) << one.out;
+    const double J = nlohmann::json::parse(one.out)["J"].get<double>();
+    EXPECT_EQ(j["cases"][i]["metrics"]["J"].get<double>(), J) << i;
+    EXPECT_EQ(j["cases"][i]["name"], cases[i]["name"]);
+    mean += J;
+  }
+  EXPECT_NEAR(j["J"].get<double>(), mean / 3, 1e-15 * mean);
+
+  // A suite whose cases carry another structure is refused, naming both.
+  std::ofstream(Path("other.json"))
+      << R"({"suite": {"name": "other", "seed": 5, "counts": {"circle": 1},
+                       "case": {"extends": "paper-circle", "controller": {"hidden_size": 5}}}})";
+  const Result wrong = Kinetune("evaluate --weights " + Path("out/controller.json") +
+                                " --suite " + Path("other.json"));
+  EXPECT_EQ(wrong.status, 2);
+  EXPECT_NE(wrong.out.find("case 'other-circle-0' has controller"), std::string::npos)
+      << wrong.out;
+  EXPECT_NE(wrong.out.find("give the suite the controller's structure"), std::string::npos);
+  const Result both = Kinetune("evaluate --weights " + Path("out/controller.json") +
+                               " --suite " + Path("suite.json") + " --case paper-circle");
+  EXPECT_EQ(both.status, 2);
+  EXPECT_NE(both.out.find("--suite and --case: give one of them"), std::string::npos) << both.out;
+}
+
 TEST_F(DesignCli, EvaluateGradientIsThereOrSaysWhyNot) {
   std::ofstream out(Path("w.txt"));
   for (int i = 0; i < 189; ++i) out << 0.01 * ((i * 37) % 19 - 9) << " ";

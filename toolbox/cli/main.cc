@@ -5,7 +5,7 @@
 //   kinetune design CONFIG [--output DIR] [--force] [--seed N] [--budget N] [--quiet]
 //                          [--no-figures] [--no-bound]
 //                                                   design a controller, write an output folder
-//   kinetune evaluate [--case CASE] --weights FILE [--gradient]
+//   kinetune evaluate [--case CASE | --suite SUITE] --weights FILE [--gradient]
 //                                                   J and side metrics as one JSON object (the
 //                                                   case may come from a controller.json)
 //   kinetune simulate --case CASE --weights FILE --output FILE.csv
@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -65,6 +66,7 @@ struct RolloutArgs {
   std::string case_name;   // empty: the case(s) recorded in a controller JSON
   std::string weights_file;
   std::string integrator;  // empty: the case's own
+  std::string suite;       // evaluate: a suite's generated cases instead of --case
 };
 
 void AddRolloutOptions(CLI::App* command, RolloutArgs& args) {
@@ -84,11 +86,26 @@ struct LoadedRollout {
   std::vector<toolbox::WeightedCase> cases;
   std::vector<std::shared_ptr<const models::ClosedLoop<double>>> loops;
   std::vector<double> weights;
+  std::string suite;  // the suite's name when the cases are a suite's
 };
 
 LoadedRollout Load(const RolloutArgs& args) {
   LoadedRollout r;
-  if (!args.case_name.empty()) {
+  if (!args.suite.empty()) {
+    if (!args.case_name.empty()) throw ConfigError("--suite and --case: give one of them");
+    std::optional<toolbox::ControllerRecord> record;
+    try {
+      record = toolbox::ReadControllerRecord(args.weights_file);
+    } catch (const ConfigError&) {
+      // Plain weights: the suite's own controller structure, checked against their count below.
+    }
+    const toolbox::SuiteConfig suite = toolbox::LoadSuiteConfig(args.suite);
+    const std::vector<toolbox::CaseConfig> cases =
+        record ? toolbox::SuiteCasesForController(suite, args.suite, *record, args.weights_file)
+               : toolbox::GenerateSuite(suite);
+    for (const toolbox::CaseConfig& c : cases) r.cases.push_back({c, 1.0});
+    r.suite = suite.name;
+  } else if (!args.case_name.empty()) {
     r.cases.push_back({toolbox::LoadCaseConfig(args.case_name), 1.0});
   } else {
     r.cases = toolbox::ReadControllerRecord(args.weights_file).cases;
@@ -121,6 +138,9 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
   toolbox::TrackingProblem problem(std::move(tracking));
   std::string case_names;
   for (const auto& c : r.cases) case_names += (case_names.empty() ? "" : "+") + c.config.name;
+  if (!r.suite.empty()) {
+    case_names = "suite " + r.suite + " (" + std::to_string(r.cases.size()) + " cases)";
+  }
   if (gradient && !problem.HasGradient()) {
     throw ConfigError("--gradient: the objective of case " + case_names +
                       " offers no gradient in this build");
@@ -335,6 +355,10 @@ int main(int argc, char** argv) {
   bool eval_gradient = false;
   auto* evaluate = app.add_subcommand("evaluate", "J (eq. 38) and side metrics, as JSON");
   AddRolloutOptions(evaluate, eval_args);
+  evaluate->add_option("--suite", eval_args.suite,
+                       "evaluate on this suite's generated cases (suite file, or design file "
+                       "with a suite; each case weighted 1) instead of --case or the recorded "
+                       "cases");
   evaluate->add_flag("--gradient", eval_gradient,
                      "add the gradient of J with respect to the weights (\"gradient\")");
 

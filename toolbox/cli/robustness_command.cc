@@ -3,7 +3,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/design/controller_record.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/io/weights_io.h"
@@ -58,16 +57,8 @@ int RunRobustnessCommand(const RobustnessArgs& args) {
   if (args.suite.empty()) {
     for (const toolbox::WeightedCase& c : record.cases) cases.push_back(c.config);
   } else {
-    cases = toolbox::GenerateSuite(toolbox::LoadSuiteConfig(args.suite));
-    const nlohmann::json structure = record.cases.front().config.ToJson()["controller"];
-    for (const toolbox::CaseConfig& c : cases) {
-      if (c.ToJson()["controller"] != structure) {
-        throw toolbox::ConfigError(
-            "--suite " + args.suite + ": case '" + c.name + "' has controller " +
-            c.ToJson()["controller"].dump() + "; " + args.controller + " was designed as " +
-            structure.dump() + " (give the suite the controller's structure)");
-      }
-    }
+    cases = toolbox::SuiteCasesForController(toolbox::LoadSuiteConfig(args.suite), args.suite,
+                                             record, args.controller);
   }
   std::string output = args.output;
   if (output.empty()) {

@@ -46,4 +46,21 @@ ControllerRecord ReadControllerRecord(const std::string& file) {
   return record;
 }
 
+std::vector<CaseConfig> SuiteCasesForController(const SuiteConfig& suite,
+                                                const std::string& suite_file,
+                                                const ControllerRecord& record,
+                                                const std::string& controller_file) {
+  std::vector<CaseConfig> cases = GenerateSuite(suite);
+  const nlohmann::json structure = record.cases.front().config.ToJson()["controller"];
+  for (const CaseConfig& c : cases) {
+    const nlohmann::json own = c.ToJson()["controller"];
+    if (own != structure) {
+      throw ConfigError("--suite " + suite_file + ": case '" + c.name + "' has controller " +
+                        own.dump() + "; " + controller_file + " was designed as " +
+                        structure.dump() + " (give the suite the controller's structure)");
+    }
+  }
+  return cases;
+}
+
 }  // namespace kinetune::toolbox

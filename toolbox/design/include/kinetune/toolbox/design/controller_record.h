@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kinetune/toolbox/config/design_config.h"
+#include "kinetune/toolbox/config/suite_config.h"
 
 namespace kinetune::toolbox {
 
@@ -21,5 +22,13 @@ struct ControllerRecord {
 /// controller JSON recording its case ("--case is required: ..."), or when a recorded case is
 /// invalid (naming the file and the case).
 ControllerRecord ReadControllerRecord(const std::string& file);
+
+/// The cases of `suite` (read from `suite_file`), to run the controller recorded in
+/// `controller_file` on: ConfigError unless every case carries the controller structure the
+/// record was designed with.
+std::vector<CaseConfig> SuiteCasesForController(const SuiteConfig& suite,
+                                                const std::string& suite_file,
+                                                const ControllerRecord& record,
+                                                const std::string& controller_file);
 
 }  // namespace kinetune::toolbox
