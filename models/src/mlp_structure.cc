@@ -124,6 +124,21 @@ bool PreviewStepsIsValid(int preview_steps, std::string* error) {
   return true;
 }
 
+bool InputScalesAreValid(const std::vector<double>& scales, std::size_t num_inputs,
+                         std::string* error) {
+  if (!scales.empty() && scales.size() != num_inputs) {
+    return internal::Reject(error, "controller.input_scales (count)",
+                            static_cast<int>(scales.size()),
+                            "one per input (" + std::to_string(num_inputs) + ")");
+  }
+  for (double s : scales) {
+    if (!(s > 0) || !std::isfinite(s)) {
+      return internal::Reject(error, "controller.input_scales[]", s, "a finite number > 0");
+    }
+  }
+  return true;
+}
+
 bool WheelSpeedLimitIsValid(double limit_mps, std::string* error) {
   if (!(limit_mps >= 0) || !std::isfinite(limit_mps)) {
     return internal::Reject(error, "controller.wheel_speed_limit_mps", limit_mps,
@@ -140,6 +155,7 @@ bool MlpStructure::IsValid(std::string* error) const {
   }
   if (!WheelSpeedLimitIsValid(wheel_speed_limit_mps, error)) return false;
   if (!PreviewStepsIsValid(preview_steps, error)) return false;
+  if (!InputScalesAreValid(input_scales, inputs.size(), error)) return false;
   return internal::CheckPositive(error, "controller.weight_bound", weight_bound);
 }
 

@@ -151,6 +151,42 @@ TEST(MlpStructure, InvalidStructuresNameTheField) {
   EXPECT_FALSE(s.IsValid(&error));
   EXPECT_NE(error.find("controller.wheel_speed_limit_mps = -1"), std::string::npos);
   EXPECT_THROW(MlpInputFromString("exm"), std::invalid_argument);
+  s = MlpStructure{};
+  s.input_scales = {1, 2};
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_EQ(error, "controller.input_scales (count) = 2; must be one per input (8)");
+  s.input_scales = std::vector<double>(8, 1.0);
+  s.input_scales[3] = 0;
+  EXPECT_FALSE(s.IsValid(&error));
+  EXPECT_EQ(error, "controller.input_scales[] = 0; must be a finite number > 0");
+}
+
+TEST(MlpController, InputScalesWidenOnlyTheBoxOfTheirInputsWeights) {
+  MlpStructure s = TinyStructure();  // V (2 x 2), B1 (2), W (2 x 2), B2 (2)
+  s.weight_bound = 3;
+  s.input_scales = {1.0, 10.0};
+  const DiffDriveParams robot;
+  const ParameterBox box = MlpController<double>(s, robot).DefaultBox();
+  const std::vector<double> upper = {3, 30, 3, 30, 3, 3, 3, 3, 3, 3, 3, 3};
+  EXPECT_EQ(box.upper, upper);
+  for (std::size_t i = 0; i < upper.size(); ++i) EXPECT_EQ(box.lower[i], -upper[i]) << i;
+  // The forward pass is untouched: the same weights give the same wheel speeds.
+  const std::vector<double> w = {0.1, -0.2, 0.3, 0.05, 0.02, -0.01, 0.4, -0.3, 0.2, 0.1, 0.0, 0.1};
+  ControllerInput<double> in;
+  in.error = {0.2, -0.1, 0.3};
+  MlpStructure plain = s;
+  plain.input_scales.clear();
+  const WheelSpeeds<double> a = MlpController<double>(s, robot).Compute(w, {}, in);
+  const WheelSpeeds<double> b = MlpController<double>(plain, robot).Compute(w, {}, in);
+  EXPECT_EQ(a.right, b.right);
+  EXPECT_EQ(a.left, b.left);
+
+  LinearStructure l;
+  l.inputs = {MlpInput::kErrorX, MlpInput::kReferenceSpeed, MlpInput::kErrorY};
+  l.gain_bound = 2;
+  l.input_scales = {1.0, 5.0, 0.5};
+  const ParameterBox lbox = LinearController<double>(l, robot).DefaultBox();
+  EXPECT_EQ(lbox.upper, (std::vector<double>{2, 10, 1, 2, 10, 1, 2, 2}));  // K row-major, b
 }
 
 TEST(KanayamaController, LawByHand) {

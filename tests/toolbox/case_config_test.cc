@@ -56,6 +56,14 @@ TEST(CaseConfig, JsonRoundTripIsExact) {
   EXPECT_EQ(c.controller.mlp.preview_steps, 3);
   EXPECT_EQ(c.ToJson(), j);
   EXPECT_EQ(BuildClosedLoop<double>(c)->controller().PreviewSteps(), 3);
+
+  // Input scales are named by input; absent ones are 1 and are not written back.
+  j = Circle();
+  j["controller"]["input_scales"] = {{"ey", 4.0}, {"vl_prev", 0.5}};
+  const CaseConfig scaled = ParseCaseConfig(j, "x");
+  EXPECT_EQ(scaled.controller.mlp.input_scales,
+            (std::vector<double>{1, 4, 1, 1, 1, 1, 1, 0.5}));
+  EXPECT_EQ(scaled.ToJson(), j);
 }
 
 TEST(CaseConfig, ExtendsAPresetAndOverrides) {
@@ -113,6 +121,11 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: controller.inputs[] = \"w_ref_later\"; must be one of: ex, ey, eth, "
             "ex_prev, ey_prev, eth_prev, vr_prev, vl_prev, v_ref, w_ref, v_ref_ahead, "
             "w_ref_ahead");
+  EXPECT_EQ(with("controller", json{{"input_scales", {{"v_ref", 2}}}}),
+            "case.json: controller.input_scales.v_ref is not a known field; allowed here: eth, "
+            "eth_prev, ex, ex_prev, ey, ey_prev, vl_prev, vr_prev");
+  EXPECT_EQ(with("controller", json{{"input_scales", {{"ex", -2}}}}),
+            "case.json: controller.input_scales[] = -2; must be a finite number > 0");
   EXPECT_EQ(with("controller", json{{"activation", "relu"}}),
             "case.json: controller.activation = \"relu\"; must be one of: bipolar_sigmoid, "
             "tanh, logistic");

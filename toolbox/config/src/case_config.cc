@@ -42,6 +42,15 @@ void ReadSignalsAndOutput(JsonReader& in, Structure& s, const std::string& sourc
   }
   s.wheel_speed_limit_mps = in.Number("wheel_speed_limit_mps", s.wheel_speed_limit_mps);
   s.preview_steps = in.Integer("preview_steps", s.preview_steps);
+  if (in.Has("input_scales")) {
+    // {"v_ref": 10, ...}: the configured inputs' names, 1 for those not given.
+    JsonReader scales = in.Object("input_scales");
+    s.input_scales.clear();
+    for (const auto input : s.inputs) {
+      s.input_scales.push_back(scales.Number(models::ToString(input), 1.0));
+    }
+    scales.RejectUnknownKeys();
+  }
 }
 
 void ReadController(JsonReader in, ControllerConfig& c, const std::string& source) {
@@ -211,6 +220,11 @@ nlohmann::json CaseConfig::ToJson() const {
     ctl.update({{"inputs", inputs}, {"output", models::ToString(s.output)},
                 {"wheel_speed_limit_mps", s.wheel_speed_limit_mps}});
     if (models::ReadsPreview(s.inputs)) ctl["preview_steps"] = s.preview_steps;
+    nlohmann::json scales = nlohmann::json::object();
+    for (std::size_t i = 0; i < s.input_scales.size(); ++i) {
+      if (s.input_scales[i] != 1.0) scales[models::ToString(s.inputs[i])] = s.input_scales[i];
+    }
+    if (!scales.empty()) ctl["input_scales"] = scales;
   };
   if (controller.type == "mlp") {
     const auto& s = controller.mlp;

@@ -31,8 +31,10 @@ struct LinearStructure {
   double wheel_speed_limit_mps = 0.0;
   /// Samples beyond the chased one that v_ref_ahead and w_ref_ahead read (ignored without them).
   int preview_steps = 2;
-  /// Default search box of every entry of K and b, [-gain_bound, gain_bound].
+  /// Default search box of every entry of K and b, [-gain_bound, gain_bound]; the entries of K
+  /// that read input i, [-gain_bound, gain_bound] * InputScale(input_scales, i).
   double gain_bound = 2.0;
+  std::vector<double> input_scales;
 
   int NumInputs() const { return static_cast<int>(inputs.size()); }
   int NumParameters() const { return 2 * NumInputs() + 2; }
@@ -40,6 +42,7 @@ struct LinearStructure {
     if (!ControllerInputsAreValid(inputs, error)) return false;
     if (!WheelSpeedLimitIsValid(wheel_speed_limit_mps, error)) return false;
     if (!PreviewStepsIsValid(preview_steps, error)) return false;
+    if (!InputScalesAreValid(input_scales, inputs.size(), error)) return false;
     if (!(gain_bound > 0) || !std::isfinite(gain_bound)) {
       if (error != nullptr) {
         *error = "controller.gain_bound = " + std::to_string(gain_bound) +
@@ -157,8 +160,17 @@ class LinearController final : public Controller<T> {
   int NumParameters() const override { return structure_.NumParameters(); }
   ParameterBox DefaultBox() const override {
     const auto n = static_cast<std::size_t>(NumParameters());
-    return {std::vector<double>(n, -structure_.gain_bound),
-            std::vector<double>(n, structure_.gain_bound)};
+    ParameterBox box{std::vector<double>(n, -structure_.gain_bound),
+                     std::vector<double>(n, structure_.gain_bound)};
+    const int m = structure_.NumInputs();
+    for (int row = 0; row < 2; ++row) {  // K, row-major: column i reads input i
+      for (int i = 0; i < m; ++i) {
+        const double scale = InputScale(structure_.input_scales, i);
+        box.lower[row * m + i] *= scale;
+        box.upper[row * m + i] *= scale;
+      }
+    }
+    return box;
   }
   const LinearStructure& structure() const { return structure_; }
   int PreviewSteps() const override {

@@ -43,6 +43,14 @@ bool ReadsPreview(const std::vector<MlpInput>& inputs);
 /// How far a controller may look ahead, in samples.
 inline constexpr int kMaxPreviewSteps = 100;
 bool PreviewStepsIsValid(int preview_steps, std::string* error);
+/// Per-input multiples of the search box of the weights that read the input, as if the input
+/// were fed multiplied by them (an input normalisation that leaves the forward pass, and so every
+/// rollout's bits, as they are): empty (all 1) or one finite number > 0 per input.
+bool InputScalesAreValid(const std::vector<double>& scales, std::size_t num_inputs,
+                         std::string* error);
+inline double InputScale(const std::vector<double>& scales, int input) {
+  return scales.empty() ? 1.0 : scales[static_cast<std::size_t>(input)];
+}
 
 struct MlpStructure {
   static constexpr int kMaxInputs = kNumControllerSignals;
@@ -56,8 +64,10 @@ struct MlpStructure {
   double wheel_speed_limit_mps = 0.0;
   /// Samples beyond the chased one that v_ref_ahead and w_ref_ahead read (ignored without them).
   int preview_steps = 2;
-  /// Default search box of every weight, [-weight_bound, weight_bound].
+  /// Default search box of every weight, [-weight_bound, weight_bound]; the weights of V that
+  /// read input i, [-weight_bound, weight_bound] * InputScale(input_scales, i).
   double weight_bound = 1.0;
+  std::vector<double> input_scales;
 
   int NumInputs() const { return static_cast<int>(inputs.size()); }
   /// hidden * inputs + hidden + 2 * hidden + 2 (189 for the preset).
