@@ -98,6 +98,45 @@ TEST_F(StudyCli, EditedStudyIsRefusedAndReportIsWritten) {
   EXPECT_EQ(RunCli("report " + Path("missing.jsonl")), 2);
 }
 
+TEST_F(StudyCli, ASuiteIsOneProblemWithTheDesignsObjective) {
+  // A study over a suite and a plain case; each suite run's J is what `kinetune design` over
+  // the same suite reaches with the run's solver, seed and budget: the same objective.
+  const json suite = json::parse(R"({"name": "mini", "seed": 9, "counts": {"circle": 2, "weave": 1},
+      "horizon_s": [20, 30],
+      "case": {"extends": "paper-circle",
+               "controller": {"inputs": ["ex", "ey", "eth", "v_ref", "w_ref"], "hidden_size": 5,
+                              "output": "feedforward_twist"}}})");
+  const json solver = {{"name", "cfa_abc"}, {"options", {{"preset", "kinetune"}}}};
+  json study = {{"name", "suite-study"}, {"seed", 3}, {"seeds", 2}, {"budget", 300},
+                {"cases", {"paper-circle", {{"suite", suite}}}}, {"solvers", {solver}}};
+  std::ofstream(Path("study.json")) << study.dump();
+  ASSERT_EQ(RunCli("study " + Path("study.json") + " -o " + Path("out") + " -q --no-report"), 0);
+  int suite_runs = 0;
+  for (const auto& [key, r] : Comparable(Path("out/results.jsonl"))) {
+    if (r["case"] != "mini") {
+      EXPECT_TRUE(r.contains("metrics")) << key;
+      continue;
+    }
+    ++suite_runs;
+    EXPECT_EQ(r["suite_cases"], 3) << key;
+    EXPECT_FALSE(r.contains("metrics")) << key;  // one case's metrics would not describe it
+    const json design = {{"name", "mini-design"}, {"suite", suite}, {"solver", solver},
+                         {"seed", r["seed"]}, {"budget", 300}};
+    std::ofstream(Path("design.json")) << design.dump();
+    ASSERT_EQ(RunCli("design " + Path("design.json") + " -o " + Path("design") +
+                     " -q --force --no-bound --no-figures"),
+              0);
+    std::ifstream in(Path("design/controller.json"));
+    EXPECT_EQ(r["J"].get<double>(), json::parse(in)["objective"].get<double>()) << key;
+  }
+  EXPECT_EQ(suite_runs, 2);
+
+  // A suite entry holds the suite alone.
+  study["cases"][1]["weight"] = 2;
+  std::ofstream(Path("bad.json")) << study.dump();
+  EXPECT_EQ(RunCli("study " + Path("bad.json") + " -o " + Path("bad") + " -q"), 2);
+}
+
 #ifdef KINETUNE_WITH_MPI
 TEST_F(StudyCli, MpiRanksGiveTheThreadResults) {
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not found";

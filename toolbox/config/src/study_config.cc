@@ -8,6 +8,7 @@
 #include "kinetune/models/integrator_registry.h"
 #include "kinetune/solvers/random.h"
 #include "kinetune/solvers/registry.h"
+#include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/io/json_reader.h"
 
 namespace kinetune::toolbox {
@@ -90,8 +91,21 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
   if (!cases.is_array() || cases.empty()) in.Fail("cases", "a non-empty list of cases");
   std::set<std::string> case_names;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    s.cases.push_back(
-        ResolveCaseValue(cases[i], source, "cases[" + std::to_string(i) + "]", base_dir));
+    const std::string field = "cases[" + std::to_string(i) + "]";
+    if (cases[i].is_object() && cases[i].contains("suite")) {
+      JsonReader entry(cases[i], source, field);
+      entry.Object("suite", true);  // read below; marks the key as known
+      entry.RejectUnknownKeys();
+      const SuiteConfig suite =
+          ParseSuiteConfig(cases[i].at("suite"), source, field + ".suite", base_dir);
+      std::vector<CaseConfig> generated = GenerateSuite(suite);
+      CaseConfig entry_case = generated.front();
+      entry_case.name = suite.name;
+      s.suites[suite.name] = std::move(generated);
+      s.cases.push_back(std::move(entry_case));
+    } else {
+      s.cases.push_back(ResolveCaseValue(cases[i], source, field, base_dir));
+    }
     if (!case_names.insert(s.cases.back().name).second) {
       throw ConfigError(source + ": cases[" + std::to_string(i) + "] repeats the case name '" +
                         s.cases.back().name + "'; each case must have its own name");

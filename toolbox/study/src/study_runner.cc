@@ -11,6 +11,7 @@
 
 #include "kinetune/toolbox/design/design_output.h"
 #include "kinetune/toolbox/io/config_error.h"
+#include "kinetune/toolbox/problem/tracking_problem.h"
 #include "kinetune/toolbox/io/version.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
@@ -75,15 +76,28 @@ StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& r
     if (added) {
       CaseConfig c = study.cases[run.case_index];
       c.integrator = run.integrator;
+      const auto suite = study.suites.find(c.name);
       std::shared_ptr<const TrackingProblem> problem;
       try {
-        problem = std::make_shared<const TrackingProblem>(c);
+        if (suite == study.suites.end()) {
+          problem = std::make_shared<const TrackingProblem>(c);
+        } else {
+          std::vector<TrackingCase> cases;
+          for (CaseConfig member : suite->second) {
+            member.integrator = run.integrator;
+            cases.push_back(MakeTrackingCase(member));
+          }
+          problem = std::make_shared<const TrackingProblem>(std::move(cases));
+        }
       } catch (const std::invalid_argument& e) {
         throw ConfigError("study '" + study.name + "': case '" + c.name + "': " + e.what());
       }
       g.grid.problems.push_back({c.name + "/" + run.integrator, problem});
       g.tracking.push_back(std::move(problem));
-      g.open_loop_bounds.push_back(StudyOpenLoopBound(c));
+      // A suite's bound would be one per case: left out (a design over the suite reports them).
+      g.open_loop_bounds.push_back(suite == study.suites.end()
+                                       ? StudyOpenLoopBound(c)
+                                       : std::numeric_limits<double>::quiet_NaN());
     }
     g.runs.push_back({run.solver_index, it->second, run.seed});
   }
@@ -122,9 +136,10 @@ nlohmann::json StudyRecord(const StudyConfig& study, const StudyRun& run, const 
   if (std::isfinite(open_loop_bound)) out["open_loop_bound"] = open_loop_bound;
   // A run under a time limit depends on the machine it ran on: say which.
   if (solver.time_limit_s > 0) out["machine"] = MachineDescription();
-  if (ok) {
+  if (ok && problem.cases().size() == 1) {
     out["metrics"] = MetricsJson(ComputeMetrics(*problem.cases().front().loop, record.best_x));
   }
+  if (problem.cases().size() > 1) out["suite_cases"] = problem.cases().size();
   return out;
 }
 

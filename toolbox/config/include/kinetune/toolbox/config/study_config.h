@@ -9,7 +9,8 @@
 //     "seeds": 15,                         // runs per (case, integrator, solver)
 //     "budget": 23000,                     // objective evaluations per run (see below)
 //     "time_limit_s": 60,                  // optional: wall-clock seconds per run (equal time)
-//     "cases": ["paper-circle", "paper-lemniscate"],   // presets, paths or case objects
+//     "cases": ["paper-circle", "paper-lemniscate"],   // presets, paths, case objects or
+//                                          // {"suite": {...}}: one problem over a suite
 //     "integrators": ["euler"],            // optional; default: each case's own
 //     "solvers": [
 //       {"label": "cfa_abc", "name": "cfa_abc", "options": {"preset": "paper"}},
@@ -52,6 +53,10 @@ struct StudyConfig {
   std::uint64_t seed = 0;
   int seeds = 1;
   std::vector<CaseConfig> cases;
+  /// A "cases" entry {"suite": {...}} is one problem, the mean objective over the suite's
+  /// generated cases (as a design over the suite): here by its name, which its entry of `cases`
+  /// carries (with the first generated case's integrator).
+  std::map<std::string, std::vector<CaseConfig>> suites;
   std::vector<std::string> integrators;  ///< empty: each case's own
   std::vector<StudySolver> solvers;
   std::map<std::string, double> targets;  ///< by case name; paper cases default to the paper
