@@ -47,19 +47,24 @@ TEST(ClosedLoop, TwoStepsByHand) {
   EXPECT_DOUBLE_EQ(last.y, poses[1].y + 0.075 * std::sin(th1));
 }
 
+// Records what the loop hands it; commands VR = 0.1 times the step count.
+struct Recorder final : Controller<double> {
+  explicit Recorder(int preview_steps = 0) : preview(preview_steps) {}
+  const int preview;
+  mutable std::vector<ControllerInput<double>> seen;
+  std::string_view Name() const override { return "recorder"; }
+  int NumParameters() const override { return 0; }
+  ParameterBox DefaultBox() const override { return {}; }
+  int PreviewSteps() const override { return preview; }
+  WheelSpeeds<double> Compute(std::span<const double>, std::span<const double>,
+                              const ControllerInput<double>& in) const override {
+    seen.push_back(in);
+    return {0.1 * static_cast<double>(seen.size()), 0.0};
+  }
+};
+
 TEST(ClosedLoop, PreviousInputsAreTheLastStepsValues) {
   // Kanayama ignores previous inputs; check them through a recording controller instead.
-  struct Recorder final : Controller<double> {
-    mutable std::vector<ControllerInput<double>> seen;
-    std::string_view Name() const override { return "recorder"; }
-    int NumParameters() const override { return 0; }
-    ParameterBox DefaultBox() const override { return {}; }
-    WheelSpeeds<double> Compute(std::span<const double>, std::span<const double>,
-                                const ControllerInput<double>& in) const override {
-      seen.push_back(in);
-      return {0.1 * static_cast<double>(seen.size()), 0.0};
-    }
-  };
   auto recorder = std::make_shared<Recorder>();
   const ClosedLoop<double> loop(DiffDriveParams{}, recorder,
                                 std::make_shared<ExactZohIntegrator<double>>(), CircleReference(4),
@@ -75,18 +80,6 @@ TEST(ClosedLoop, PreviousInputsAreTheLastStepsValues) {
 
 TEST(ClosedLoop, PreviewReadsTheSampleAheadAndHoldsTheLast) {
   // Sample i has the twist (i, -i): the twist ahead names the sample it was read at.
-  struct Previewer final : Controller<double> {
-    mutable std::vector<ControllerInput<double>> seen;
-    std::string_view Name() const override { return "previewer"; }
-    int NumParameters() const override { return 0; }
-    ParameterBox DefaultBox() const override { return {}; }
-    int PreviewSteps() const override { return 2; }
-    WheelSpeeds<double> Compute(std::span<const double>, std::span<const double>,
-                                const ControllerInput<double>& in) const override {
-      seen.push_back(in);
-      return {0.0, 0.0};
-    }
-  };
   auto reference = std::make_shared<std::vector<ReferenceSample>>();
   for (int i = 0; i < 6; ++i) {
     ReferenceSample r;
@@ -94,7 +87,7 @@ TEST(ClosedLoop, PreviewReadsTheSampleAheadAndHoldsTheLast) {
     r.twist = {static_cast<double>(i), -static_cast<double>(i)};
     reference->push_back(r);
   }
-  auto previewer = std::make_shared<Previewer>();
+  auto previewer = std::make_shared<Recorder>(2);
   const ClosedLoop<double> loop(DiffDriveParams{}, previewer,
                                 std::make_shared<EulerIntegrator<double>>(), reference,
                                 {0.0, 0.0, 0.0}, {0.5, 5, 1});
