@@ -28,8 +28,8 @@ constexpr SignalText kSignals[models::kNumControllerSignals] = {
     {"s->vl_prev", false, "left wheel speed of the previous step (m/s)"},
     {"v_ref", true, "the reference's linear speed (m/s)"},
     {"w_ref", true, "the reference's angular speed (rad/s)"},
-    {"v_ref_ahead", true, "v_ref of the reference sample KT_PREVIEW_STEPS periods later (m/s)"},
-    {"w_ref_ahead", true, "w_ref of the reference sample KT_PREVIEW_STEPS periods later (rad/s)"}};
+    {"v_ref_ahead", true, "v_ref of the reference sample the preview's periods later (m/s)"},
+    {"w_ref_ahead", true, "w_ref of the reference sample the preview's periods later (rad/s)"}};
 
 const SignalText& TextOf(ControllerSignal signal) { return kSignals[static_cast<int>(signal)]; }
 

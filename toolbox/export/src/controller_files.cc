@@ -100,9 +100,9 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
       " periods ahead of the\n"
       " * measured pose (as in the design)" +
       (ReadsPreview(law) ? ", and v_ref_ahead, w_ref_ahead\n * the reference's twist " +
-                               preview + " periods after that one (its last one near the end)"
-                         : std::string()) +
-      ". vr, vl are the wheels' linear speeds (m/s); divided\n"
+                               preview + " periods after that one (its last one near the end).\n"
+                               " * vr, vl are the wheels' linear speeds (m/s); divided\n"
+                         : std::string(". vr, vl are the wheels' linear speeds (m/s); divided\n")) +
       " * by " +
       radius + " they are the wheels' angular speeds (rad/s).\n */\n";
   return out;
@@ -163,16 +163,17 @@ std::string StateStruct(const ControlLawCode& law, const CodeDialect& d) {
 const char* const kResetComment =
     "/* Forgets the earlier steps: call it before the first step and whenever the robot\n"
     "   restarts. */\n";
-std::string StepComment(const ControlLawCode& law) {
+std::string StepComment(const ControlLawCode& law, const CodeDialect& d) {
   return std::string(
              "/* One control step. ex, ey, eth: the tracking error in the robot frame (eq. 22, "
              "heading\n"
              "   wrapped to (-pi, pi]); v_ref, w_ref: the reference's feedforward twist (ignored "
              "by a network\n"
              "   that does not take them).") +
-         (ReadsPreview(law) ? "\n   v_ref_ahead, w_ref_ahead: the twist of the reference sample "
-                              "KT_PREVIEW_STEPS periods after\n   the one chased."
-                            : "") +
+         (ReadsPreview(law) ? "\n   v_ref_ahead, w_ref_ahead: the twist of the reference sample " +
+                                  std::string(d.IsCpp() ? "kPreviewSteps" : "KT_PREVIEW_STEPS") +
+                                  " periods after\n   the one chased."
+                            : std::string()) +
          " Writes the wheel linear speeds (m/s). The state keeps what the\n"
          "   controller needs from earlier steps (previous errors, previous wheel speeds). */\n";
 }
@@ -279,7 +280,7 @@ constexpr const char* kFirstStep = R"(  if (!s->started) {
 )";
 
 std::string StepDefinition(const ControlLawCode& law, const CodeDialect& d) {
-  std::string out = StepComment(law);
+  std::string out = StepComment(law, d);
   out += Signature(d.Interface(), "kt_controller_step", StepParameters(law)) +
          " {\n  kt_real right, left;\n";
   std::vector<std::pair<ControllerSignal, const char*>> parameters = {
@@ -331,7 +332,7 @@ std::vector<ExportedFile> CFiles(const ExportSource& source, const ControlLawCod
       "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n" +
       RealTypedef(d) + "\n" + RobotConstants(source.config, law, d) + "\n" + StateStruct(law, d) +
       "\n" + kResetComment + Signature("", "kt_controller_reset", kResetParameters) + ";\n\n" +
-      StepComment(law) + Signature("", "kt_controller_step", StepParameters(law)) + ";\n\n" +
+      StepComment(law, d) + Signature("", "kt_controller_step", StepParameters(law)) + ";\n\n" +
       kErrorComment + Signature("", "kt_tracking_error", kErrorParameters) + ";\n\n" +
       "#ifdef __cplusplus\n}\n#endif\n\n#endif /* KT_CONTROLLER_H */\n";
   const std::string code =
