@@ -361,35 +361,46 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
 
   alignas(64) double a[7][kChunkLanes];
   alignas(64) double cos_lanes[kChunkLanes], sin_lanes[kChunkLanes];
-  V rx[kV], ry[kV], rth[kV], rv[kV], rw[kV], rv_ahead[kV], rw_ahead[kV], ex[kV], ey[kV], eth[kV], c[kV], s[kV];
+  // The twist ahead is read only by previewing controllers (all of a chunk's or none: its
+  // lanes share the inputs); otherwise its vectors stay zero and are never picked.
+  const bool previews = p.preview[0] > 0;
+  V rx[kV], ry[kV], rth[kV], rv[kV], rw[kV], ex[kV], ey[kV], eth[kV], c[kV], s[kV];
+  V rv_ahead[kV], rw_ahead[kV];
+  for (int v = 0; v < kV; ++v) rv_ahead[v] = rw_ahead[v] = hn::Zero(d);
   V x[kV * MlpStructure::kMaxInputs], o0[kV], o1[kV];
   for (int k = 0; k < steps; ++k) {
     if (one_reference) {
       const ReferenceSample& r = p.reference[0][k + p.lead[0]];
-      const Twist<double>& ahead =
-          p.reference[0][PreviewIndex(k + p.lead[0], p.preview[0], p.samples[0])].twist;
       for (int v = 0; v < kV; ++v) {
         rx[v] = hn::Set(d, r.pose.x);
         ry[v] = hn::Set(d, r.pose.y);
         rth[v] = hn::Set(d, r.pose.theta);
         rv[v] = hn::Set(d, r.twist.v);
         rw[v] = hn::Set(d, r.twist.omega);
-        rv_ahead[v] = hn::Set(d, ahead.v);
-        rw_ahead[v] = hn::Set(d, ahead.omega);
+      }
+      if (previews) {
+        const Twist<double>& ahead =
+            p.reference[0][PreviewIndex(k + p.lead[0], p.preview[0], p.samples[0])].twist;
+        for (int v = 0; v < kV; ++v) {
+          rv_ahead[v] = hn::Set(d, ahead.v);
+          rw_ahead[v] = hn::Set(d, ahead.omega);
+        }
       }
     } else {
       for (size_t l = 0; l < total; ++l) {
         const int chased = std::min(k, p.last_step[l]) + p.lead[l];
         const ReferenceSample& r = p.reference[l][chased];
-        const Twist<double>& ahead =
-            p.reference[l][PreviewIndex(chased, p.preview[l], p.samples[l])].twist;
         a[0][l] = r.pose.x;
         a[1][l] = r.pose.y;
         a[2][l] = r.pose.theta;
         a[3][l] = r.twist.v;
         a[4][l] = r.twist.omega;
-        a[5][l] = ahead.v;
-        a[6][l] = ahead.omega;
+        if (previews) {
+          const Twist<double>& ahead =
+              p.reference[l][PreviewIndex(chased, p.preview[l], p.samples[l])].twist;
+          a[5][l] = ahead.v;
+          a[6][l] = ahead.omega;
+        }
       }
       for (int v = 0; v < kV; ++v) {
         rx[v] = hn::Load(d, a[0] + v * n);
@@ -397,8 +408,10 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         rth[v] = hn::Load(d, a[2] + v * n);
         rv[v] = hn::Load(d, a[3] + v * n);
         rw[v] = hn::Load(d, a[4] + v * n);
-        rv_ahead[v] = hn::Load(d, a[5] + v * n);
-        rw_ahead[v] = hn::Load(d, a[6] + v * n);
+        if (previews) {
+          rv_ahead[v] = hn::Load(d, a[5] + v * n);
+          rw_ahead[v] = hn::Load(d, a[6] + v * n);
+        }
       }
     }
     // e[k] (GlobalError, WrapAngle).

@@ -139,6 +139,19 @@ bool InputScalesAreValid(const std::vector<double>& scales, std::size_t num_inpu
   return true;
 }
 
+ParameterBox InputScaledBox(int num_parameters, double bound, int rows, int inputs,
+                            const std::vector<double>& scales) {
+  const auto n = static_cast<std::size_t>(num_parameters);
+  ParameterBox box{std::vector<double>(n, -bound), std::vector<double>(n, bound)};
+  for (int row = 0; row < rows; ++row) {
+    for (int i = 0; i < inputs; ++i) {
+      box.lower[row * inputs + i] *= InputScale(scales, i);
+      box.upper[row * inputs + i] *= InputScale(scales, i);
+    }
+  }
+  return box;
+}
+
 bool WheelSpeedLimitIsValid(double limit_mps, std::string* error) {
   if (!(limit_mps >= 0) || !std::isfinite(limit_mps)) {
     return internal::Reject(error, "controller.wheel_speed_limit_mps", limit_mps,

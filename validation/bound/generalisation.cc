@@ -100,21 +100,6 @@ kt::DesignResult Design(kt::DesignConfig d, std::uint64_t seed, std::int64_t bud
 }
 
 // Kanayama's law on `c`'s path, limits and objective, gains tuned on `cases`.
-kt::DesignConfig KanayamaDesign(std::vector<kt::CaseConfig> cases, std::int64_t budget) {
-  kt::DesignConfig d;
-  d.name = "kanayama";
-  for (kt::CaseConfig& c : cases) {
-    c.controller = kt::ControllerConfig{};
-    c.controller.type = "kanayama";
-    c.controller.gain_bound = 20.0;
-    d.cases.push_back({std::move(c), 1.0});
-  }
-  d.solver = "cfa_abc_then_ceres";
-  d.solver_options = {{"preset", std::string("kinetune")}};
-  d.max_evaluations = budget;
-  return d;
-}
-
 std::string Range(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return kv::Fmt(v.front(), 3) + ".." + kv::Fmt(v.back(), 3);
@@ -189,7 +174,7 @@ int main(int argc, char** argv) {
     std::vector<kt::CaseConfig> training;
     for (const auto& c : general.cases) training.push_back(c.config);
     const kt::DesignResult kanayama_suite =
-        Design(KanayamaDesign(training, 4 * kanayama_budget), 1, 0);
+        Design(kt::KanayamaTuningDesign(training, 4 * kanayama_budget), 1, 0);
     const kt::DesignResult paper = Design(kt::PresetDesign("paper-circle-cfa-abc"), 1, 0);
 
     std::ostringstream csv;
@@ -217,7 +202,7 @@ int main(int argc, char** argv) {
         j.push_back(m.J);
         record(path.name, "general", static_cast<int>(s + 1), m);
       }
-      kt::DesignConfig tuned = KanayamaDesign({path}, kanayama_budget);
+      kt::DesignConfig tuned = kt::KanayamaTuningDesign({path}, kanayama_budget);
       kt::DesignRunOptions with_bound;
       with_bound.open_loop_bound = !no_bound;
       const kt::DesignResult k = [&] {

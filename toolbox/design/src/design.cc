@@ -82,20 +82,11 @@ void ParallelOverCases(std::size_t n, int threads, const Fn& fn) {
 }
 
 // Kanayama's law tuned on one case alone, as validation/bound/generalisation tunes it on each
-// held-out path: CFA-ABC (kinetune preset) then Ceres, 3000 evaluations, seed 1, gains in
-// [0, 20], the case's robot, limits and objective. Its J (eq. 38).
+// held-out path (3000 evaluations, seed 1), single-threaded. Its J (eq. 38).
 double TunedKanayamaJ(const CaseConfig& c) {
-  DesignConfig d;
-  d.name = "kanayama-weight";
-  CaseConfig k = c;
-  k.controller = ControllerConfig{};
-  k.controller.type = "kanayama";
-  k.controller.gain_bound = 20.0;
-  d.cases.push_back({std::move(k), 1.0});
-  d.solver = "cfa_abc_then_ceres";
-  d.solver_options = {{"preset", std::string("kinetune")}, {"parallel", false}};
+  DesignConfig d = KanayamaTuningDesign({c}, 3000);
+  d.solver_options["parallel"] = false;
   d.seed = 1;
-  d.max_evaluations = 3000;
   DesignRunOptions quiet;
   quiet.open_loop_bound = false;
   const DesignResult r = RunDesign(d, quiet);
@@ -142,6 +133,21 @@ void ApplyKanayamaWeights(DesignConfig* config) {
 }
 
 }  // namespace
+
+DesignConfig KanayamaTuningDesign(std::vector<CaseConfig> cases, std::int64_t budget) {
+  DesignConfig d;
+  d.name = "kanayama";
+  for (CaseConfig& c : cases) {
+    c.controller = ControllerConfig{};
+    c.controller.type = "kanayama";
+    c.controller.gain_bound = 20.0;
+    d.cases.push_back({std::move(c), 1.0});
+  }
+  d.solver = "cfa_abc_then_ceres";
+  d.solver_options = {{"preset", std::string("kinetune")}};
+  d.max_evaluations = budget;
+  return d;
+}
 
 void ApplySuiteCaseWeights(DesignConfig* config) {
   if (config->suite && config->suite->case_weights == "kanayama") ApplyKanayamaWeights(config);

@@ -159,18 +159,8 @@ class LinearController final : public Controller<T> {
   std::string_view Name() const override { return kName; }
   int NumParameters() const override { return structure_.NumParameters(); }
   ParameterBox DefaultBox() const override {
-    const auto n = static_cast<std::size_t>(NumParameters());
-    ParameterBox box{std::vector<double>(n, -structure_.gain_bound),
-                     std::vector<double>(n, structure_.gain_bound)};
-    const int m = structure_.NumInputs();
-    for (int row = 0; row < 2; ++row) {  // K, row-major: column i reads input i
-      for (int i = 0; i < m; ++i) {
-        const double scale = InputScale(structure_.input_scales, i);
-        box.lower[row * m + i] *= scale;
-        box.upper[row * m + i] *= scale;
-      }
-    }
-    return box;
+    return InputScaledBox(NumParameters(), structure_.gain_bound, 2, structure_.NumInputs(),
+                          structure_.input_scales);  // K: 2 x m
   }
   const LinearStructure& structure() const { return structure_; }
   int PreviewSteps() const override {

@@ -56,18 +56,8 @@ class MlpController final : public Controller<T> {
   std::string_view Name() const override { return "mlp"; }
   int NumParameters() const override { return structure_.NumParameters(); }
   ParameterBox DefaultBox() const override {
-    const auto n = static_cast<std::size_t>(NumParameters());
-    ParameterBox box{std::vector<double>(n, -structure_.weight_bound),
-                     std::vector<double>(n, structure_.weight_bound)};
-    const int m = structure_.NumInputs();
-    for (int j = 0; j < structure_.hidden_size; ++j) {  // V, row-major: row j reads input i
-      for (int i = 0; i < m; ++i) {
-        const double scale = InputScale(structure_.input_scales, i);
-        box.lower[j * m + i] *= scale;
-        box.upper[j * m + i] *= scale;
-      }
-    }
-    return box;
+    return InputScaledBox(NumParameters(), structure_.weight_bound, structure_.hidden_size,
+                          structure_.NumInputs(), structure_.input_scales);  // V: hidden x m
   }
   const MlpStructure& structure() const { return structure_; }
   int PreviewSteps() const override {

@@ -51,6 +51,11 @@ bool InputScalesAreValid(const std::vector<double>& scales, std::size_t num_inpu
 inline double InputScale(const std::vector<double>& scales, int input) {
   return scales.empty() ? 1.0 : scales[static_cast<std::size_t>(input)];
 }
+/// The box [-bound, bound] on `num_parameters` entries whose first rows x inputs entries (a
+/// row-major matrix, column i reading input i: the MLP's V, the linear law's K) are scaled by
+/// InputScale(scales, i).
+ParameterBox InputScaledBox(int num_parameters, double bound, int rows, int inputs,
+                            const std::vector<double>& scales);
 
 struct MlpStructure {
   static constexpr int kMaxInputs = kNumControllerSignals;

@@ -87,6 +87,12 @@ struct DesignResult {
   }
 };
 
+/// Kanayama's law tuned on `cases` (their robot, limits and objective; the controller replaced by
+/// the law, gains in [0, 20]) with CFA-ABC (kinetune preset) then Ceres on `budget`
+/// evaluations: the per-path baseline of validation/bound/generalisation and of
+/// "case_weights": "kanayama". The seed is the caller's.
+DesignConfig KanayamaTuningDesign(std::vector<CaseConfig> cases, std::int64_t budget);
+
 /// Sets the weights of a suite design's cases when its suite asks for it
 /// (SuiteConfig::case_weights "kanayama": tunes Kanayama's law on each case, about 0.1 s a
 /// case); otherwise leaves them. RunDesign calls it; DesignResult::config holds the weights.
