@@ -11,6 +11,7 @@ add_library(kinetune_solvers
   src/observers.cc
   src/option_table.cc
   src/problem.cc
+  src/random.cc
   src/registry.cc
   src/solver.cc
   src/solver_context.cc

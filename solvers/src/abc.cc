@@ -210,8 +210,8 @@ class AbcRun {
       : o_(options), ctx_(context), n_(context.dimension()), sn_(options.food_sources) {}
 
   void Run() {
-    const int limit = o_.EffectiveLimit(n_);
-    ctx_.summary().counters["limit"] = limit;
+    limit_ = o_.EffectiveLimit(n_);
+    ctx_.summary().counters["limit"] = limit_;
     pop_ = ctx_.InitialPopulation(sn_);
     f_ = ctx_.EvaluateInitial(pop_);
     trial_.assign(sn_, 0);
@@ -221,24 +221,8 @@ class AbcRun {
     if (o_.step_rule == AbcStepRule::kAdaptive) {
       sigma_.assign(sn_, std::vector<double>(n_, o_.step_initial));
     }
-    while (!ctx_.stopped()) {
-      bool go_on = Phase(AllSources());  // employed bees: one per source, in order
-      if (go_on) {
-        std::vector<double> fitness(sn_);
-        if (o_.onlooker_weights == OnlookerWeights::kRank) {
-          fitness = internal::RankWeights(f_);
-        } else {
-          for (int i = 0; i < sn_; ++i) fitness[i] = internal::AbcFitness(f_[i]);
-        }
-        const std::vector<int> chosen = internal::SelectOnlookerSources(
-            o_.onlooker_rule, fitness, o_.EffectiveOnlookers(), ctx_.rng());
-        for (int i : chosen) ++onlooker_visits_[i];
-        ctx_.AddCounter("onlooker_visits", static_cast<std::int64_t>(chosen.size()));
-        go_on = Phase(chosen);
-      }
-      if (go_on) Scouts(limit);
-      ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
-    }
+    employed_ = AllSources();
+    while (!ctx_.stopped()) RunAhead();
     // How many distinct sources onlookers reached: a fork whose loop stops at SN - 1 shows here.
     std::int64_t visited = 0;
     for (std::int64_t v : onlooker_visits_) visited += v > 0 ? 1 : 0;
@@ -257,10 +241,8 @@ class AbcRun {
   // + psi (best_j - x_ij) (GABC) and, for a modification rate MR > 0, every coordinate changed
   // with probability MR (at least one). With step_rule = adaptive the step of coordinate j is
   // phi sigma_ij (upper_j - lower_j) instead of phi (x_ij - x_kj). The changed coordinates are
-  // listed in changed_[slot] for the step adaptation.
-  std::vector<double> Neighbour(int i, std::size_t slot) {
-    if (changed_.size() <= slot) changed_.resize(slot + 1);
-    std::vector<int>& changed = changed_[slot];
+  // listed in `changed` for the step adaptation.
+  std::vector<double> Neighbour(int i, std::vector<int>& changed) {
     changed.clear();
     std::vector<double> v = pop_[i];
     const int j = UniformIndex(ctx_.rng(), n_);
@@ -325,7 +307,7 @@ class AbcRun {
     return o_.accept_equal ? candidate <= current : candidate < current;
   }
 
-  void Greedy(int i, std::vector<double>&& v, double fv, const std::vector<int>& changed) {
+  bool Greedy(int i, std::vector<double>&& v, double fv, const std::vector<int>& changed) {
     const bool success = Improves(fv, f_[i]);
     if (success) {
       pop_[i] = std::move(v);
@@ -335,29 +317,146 @@ class AbcRun {
       ++trial_[i];
     }
     AdaptSteps(i, changed, success);
+    return success;
   }
 
-  // One bee per entry of `sources`; false when the budget ran out.
-  bool Phase(const std::vector<int>& sources) {
-    if (o_.phase_update == PhaseUpdate::kSequential) {
-      for (int i : sources) {
-        std::vector<double> v = Neighbour(i, 0);
-        double fv = 0.0;
-        if (!ctx_.Evaluate(v, &fv)) return false;
-        Greedy(i, std::move(v), fv, changed_[0]);
+  // Where the cycle stands: the next bees to draw are onlookers (else employed bees) from
+  // entry `next` of their phase's list of sources.
+  struct Cursor {
+    bool onlookers = false;
+    std::size_t next = 0;
+    std::vector<int> chosen;  // the onlookers' sources in this cycle
+  };
+
+  // Bees whose candidates the algorithm evaluates together: a whole phase when phases are
+  // synchronous, one bee when they are sequential. Candidates [first, first + count) of the
+  // draw-ahead lists.
+  struct Group {
+    std::size_t first = 0, count = 0;
+    bool opens_onlookers = false;  // the onlookers were chosen just before this group's draws
+    bool ends_cycle = false;       // the onlooker phase's last group: scouts, end of iteration
+    Cursor after;                  // the cycle's state after the group's draws
+    Rng rng_after;                 // the engine's state after them
+  };
+
+  std::size_t NextGroupSize() const {
+    const std::size_t phase = cursor_.onlookers ? static_cast<std::size_t>(o_.EffectiveOnlookers())
+                                                : employed_.size();
+    return o_.phase_update == PhaseUpdate::kSequential ? 1 : phase - cursor_.next;
+  }
+
+  // Draws the next group's candidates, in the algorithm's order of draws.
+  Group DrawGroup() {
+    Group g;
+    g.first = ahead_sources_.size();
+    if (cursor_.onlookers && cursor_.next == 0) {
+      std::vector<double> fitness(sn_);
+      if (o_.onlooker_weights == OnlookerWeights::kRank) {
+        fitness = internal::RankWeights(f_);
+      } else {
+        for (int i = 0; i < sn_; ++i) fitness[i] = internal::AbcFitness(f_[i]);
       }
-      return true;
+      cursor_.chosen = internal::SelectOnlookerSources(o_.onlooker_rule, fitness,
+                                                       o_.EffectiveOnlookers(), ctx_.rng());
+      g.opens_onlookers = true;
     }
-    std::vector<std::vector<double>> candidates;
-    candidates.reserve(sources.size());
-    for (std::size_t b = 0; b < sources.size(); ++b) candidates.push_back(Neighbour(sources[b], b));
-    std::vector<double> fc(candidates.size());
-    const int k = ctx_.EvaluateBatch(candidates, fc);
-    for (int b = 0; b < k; ++b) Greedy(sources[b], std::move(candidates[b]), fc[b], changed_[b]);
-    return k == static_cast<int>(candidates.size());
+    const std::vector<int>& phase = cursor_.onlookers ? cursor_.chosen : employed_;
+    g.count = NextGroupSize();
+    for (std::size_t b = 0; b < g.count; ++b) {
+      const int i = phase[cursor_.next + b];
+      ahead_sources_.push_back(i);
+      ahead_changed_.emplace_back();
+      ahead_.push_back(Neighbour(i, ahead_changed_.back()));
+    }
+    cursor_.next += g.count;
+    if (cursor_.next == phase.size()) {
+      g.ends_cycle = cursor_.onlookers;
+      cursor_.onlookers = !cursor_.onlookers;
+      cursor_.next = 0;
+    }
+    g.after = cursor_;
+    g.rng_after = ctx_.rng();
+    return g;
   }
 
-  void Scouts(int limit) {
+  // True when the scouts would replace a source now.
+  bool ScoutsDue() const {
+    const int best = static_cast<int>(std::min_element(f_.begin(), f_.end()) - f_.begin());
+    for (int i = 0; i < sn_; ++i) {
+      if (!(o_.keep_best_source && i == best) && trial_[i] >= limit_) return true;
+    }
+    return false;
+  }
+
+  // Speculation: the next groups are drawn as if each of their candidates failed, the only
+  // outcome that leaves the sources, values and best point as they are (only the failure
+  // counters and the steps change, as Greedy would change them), and are evaluated in one
+  // batch that fills the problem's SIMD lanes. Replayed in order, each group is committed
+  // and selected as the unspeculated algorithm would; the first that changes a source or the
+  // best point (or sends a scout, or ends the run) ends the replay, the engine and the cycle
+  // set back to just after it, and the groups drawn on the state it changed are dropped,
+  // uncounted. So every decision, and the run, is the same with or without speculation: a
+  // problem that does not batch gets one group at a time. About 30% of the kinetune preset's
+  // bee phases improve a source, so most speculated phases are used.
+  void RunAhead() {
+    ahead_.clear();
+    ahead_sources_.clear();
+    ahead_changed_.clear();
+    groups_.clear();
+    saved_trial_ = trial_;
+    saved_sigma_ = sigma_;
+    const std::size_t lanes = static_cast<std::size_t>(ctx_.PreferredBatchSize());
+    const std::size_t budget = static_cast<std::size_t>(
+        std::min<std::int64_t>(ctx_.RemainingEvaluations(), std::numeric_limits<int>::max()));
+    do {
+      groups_.push_back(DrawGroup());
+      const Group& g = groups_.back();
+      for (std::size_t c = g.first; c < g.first + g.count; ++c) {
+        ++trial_[ahead_sources_[c]];
+        AdaptSteps(ahead_sources_[c], ahead_changed_[c], false);
+      }
+      if (g.ends_cycle && ScoutsDue()) break;
+    } while (ahead_.size() + NextGroupSize() <= lanes && ahead_.size() < budget);
+    trial_ = saved_trial_;
+    sigma_ = saved_sigma_;
+    // Only what the budget can still count: the last group may be committed in part.
+    values_.resize(ahead_.size());
+    const std::size_t evaluated = std::min(ahead_.size(), budget);
+    ctx_.EvaluateAhead(std::span<const std::vector<double>>(ahead_.data(), evaluated),
+                       std::span<double>(values_.data(), evaluated));
+
+    for (const Group& g : groups_) {
+      if (g.opens_onlookers) {
+        for (int i : g.after.chosen) ++onlooker_visits_[i];
+        ctx_.AddCounter("onlooker_visits", o_.EffectiveOnlookers());
+      }
+      const double best_before = ctx_.best_f();
+      const std::span<const std::vector<double>> points(ahead_.data() + g.first, g.count);
+      const int k = ctx_.Commit(points, std::span<const double>(values_.data() + g.first, g.count));
+      bool changed = ctx_.best_f() != best_before;
+      for (std::size_t c = g.first; c < g.first + k; ++c) {
+        changed = Greedy(ahead_sources_[c], std::move(ahead_[c]), values_[c], ahead_changed_[c]) ||
+                  changed;
+      }
+      ctx_.rng() = g.rng_after;
+      cursor_ = g.after;
+      if (static_cast<std::size_t>(k) < g.count) {
+        // The budget ran out inside the group: the cycle ends here, without scouts.
+        cursor_ = Cursor{};
+        ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
+        return;
+      }
+      if (g.ends_cycle) {
+        changed = Scouts(limit_) || changed;
+        ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
+        if (ctx_.stopped()) return;
+      }
+      if (changed) return;
+    }
+  }
+
+  // Returns true when it replaced a source.
+  bool Scouts(int limit) {
     // Sources whose counter reached the limit, most exhausted first (ties by index).
     std::vector<int> exhausted;
     const int best = static_cast<int>(std::min_element(f_.begin(), f_.end()) - f_.begin());
@@ -384,7 +483,7 @@ class AbcRun {
         ApplyBoundHandling(o_.bound_handling, ctx_.bounds(), x, ctx_.rng());
       }
       double fx = 0.0;
-      if (!ctx_.Evaluate(x, &fx)) return;
+      if (!ctx_.Evaluate(x, &fx)) return true;
       // The scout replaces the source whatever its value: abandonment, not selection.
       pop_[i] = std::move(x);
       f_[i] = fx;
@@ -392,6 +491,7 @@ class AbcRun {
       ResetSteps(i);
       ctx_.AddCounter("scouts", 1);
     }
+    return !exhausted.empty();
   }
 
   const AbcOptions& o_;
@@ -404,7 +504,17 @@ class AbcRun {
   std::vector<std::int64_t> onlooker_visits_;
   std::vector<double> width_;
   std::vector<std::vector<double>> sigma_;  // adaptive steps, fraction of the box width
-  std::vector<std::vector<int>> changed_;   // coordinates changed by each candidate of a phase
+  int limit_ = 0;
+  std::vector<int> employed_;  // the employed bees' sources: all, in order
+  Cursor cursor_;
+  // The groups drawn ahead, their candidates, sources, changed coordinates and values.
+  std::vector<Group> groups_;
+  std::vector<std::vector<double>> ahead_;
+  std::vector<int> ahead_sources_;
+  std::vector<std::vector<int>> ahead_changed_;
+  std::vector<double> values_;
+  std::vector<int> saved_trial_;                  // the counters and steps before the draws
+  std::vector<std::vector<double>> saved_sigma_;
   double phi_ = 0.0;
   double psi_ = 0.0;
 };

@@ -85,6 +85,15 @@ bool SolverContext::Evaluate(std::span<const double> x, double* f) {
 
 int SolverContext::EvaluateBatch(std::span<const std::vector<double>> xs, std::span<double> fs) {
   if (fs.size() < xs.size()) throw std::logic_error("EvaluateBatch: fs shorter than xs");
+  const std::size_t k = static_cast<std::size_t>(
+      std::min<std::int64_t>(static_cast<std::int64_t>(xs.size()), RemainingEvaluations()));
+  if (k == 0) return 0;
+  EvaluateAhead(xs.first(k), fs.first(k));
+  return Commit(xs.first(k), fs.first(k));
+}
+
+void SolverContext::EvaluateAhead(std::span<const std::vector<double>> xs, std::span<double> fs) {
+  if (fs.size() < xs.size()) throw std::logic_error("EvaluateAhead: fs shorter than xs");
   for (const std::vector<double>& x : xs) {
     if (static_cast<int>(x.size()) != dimension()) {
       throw std::logic_error("solver '" + solver_name_ + "' evaluated a point of size " +
@@ -92,16 +101,21 @@ int SolverContext::EvaluateBatch(std::span<const std::vector<double>> xs, std::s
                              std::to_string(dimension()));
     }
   }
-  const int k = static_cast<int>(
-      std::min<std::int64_t>(static_cast<std::int64_t>(xs.size()), RemainingEvaluations()));
-  if (k <= 0) return 0;
-  // Blocks of at most the problem's preferred batch size (its SIMD width), and small enough
-  // that every thread gets one; a batch's values do not depend on how it is split, so neither
-  // do the results.
+  const int k = static_cast<int>(xs.size());
+  if (k == 0) return;
+  if (k == 1) {
+    fs[0] = Sanitize(problem_.Evaluate(xs[0]));
+    return;
+  }
+  // Blocks of the problem's preferred batch size (its SIMD width), spread over the threads;
+  // a problem that does not batch gets a block per thread. A batch that fills no more than
+  // one block stays on this thread: split, its lanes would run narrower at the same cost and
+  // pay the threads' hand-over besides. A batch's values do not depend on how it is split,
+  // so neither do the results.
   batch_points_.resize(static_cast<std::size_t>(k));
   for (int i = 0; i < k; ++i) batch_points_[i] = xs[i].data();
-  const int block = std::max(1, std::min(problem_.PreferredBatchSize(),
-                                         (k + num_threads_ - 1) / num_threads_));
+  const int width = problem_.PreferredBatchSize();
+  const int block = width > 1 ? width : std::max(1, (k + num_threads_ - 1) / num_threads_);
   const int blocks = (k + block - 1) / block;
   const auto run_block = [&](int b) {
     const int begin = b * block;
@@ -117,13 +131,19 @@ int SolverContext::EvaluateBatch(std::span<const std::vector<double>> xs, std::s
   } else {
     for (int b = 0; b < blocks; ++b) run_block(b);
   }
+  for (int i = 0; i < k; ++i) fs[i] = Sanitize(fs[i]);
+}
+
+int SolverContext::Commit(std::span<const std::vector<double>> xs, std::span<const double> fs) {
+  if (fs.size() < xs.size()) throw std::logic_error("Commit: fs shorter than xs");
+  const int k = static_cast<int>(
+      std::min<std::int64_t>(static_cast<std::int64_t>(xs.size()), RemainingEvaluations()));
   // Counting and the best-so-far update happen in index order, as in a serial loop.
   for (int i = 0; i < k; ++i) {
-    fs[i] = Sanitize(fs[i]);
     ++evaluations_;
     OfferBest(xs[i], fs[i]);
   }
-  return k;
+  return std::max(0, k);
 }
 
 std::vector<double> SolverContext::SamplePoint() {

@@ -2,6 +2,7 @@
 include(GoogleTest)
 
 add_executable(kinetune_solvers_tests
+  abc_speculation_test.cc
   abc_test.cc
   benchmarks_test.cc
   budget_test.cc
@@ -10,6 +11,7 @@ add_executable(kinetune_solvers_tests
   evaluation_test.cc
   firefly_test.cc
   options_test.cc
+  random_test.cc
 )
 target_link_libraries(kinetune_solvers_tests PRIVATE GTest::gtest_main kinetune::solvers
                       $<BUILD_INTERFACE:kinetune_warnings>)

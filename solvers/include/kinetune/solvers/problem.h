@@ -53,7 +53,10 @@ class Problem {
                              std::span<double> values) const;
   /// How many candidates one EvaluateBatch call should get to run at full speed (a multiple
   /// of the SIMD width); 1 when batching brings nothing. Callers that split a population
-  /// between threads hand each thread blocks of this size.
+  /// between threads hand each thread blocks of this size. A problem above 1 also lets ABC
+  /// evaluate ahead (SolverContext::EvaluateAhead): it may be asked for points that the run
+  /// then drops, which are neither counted nor used, so it sees more calls than the run's
+  /// evaluations; at 1 it sees exactly those.
   virtual int PreferredBatchSize() const { return 1; }
 
   virtual bool HasGradient() const { return false; }

@@ -4,6 +4,7 @@
 // maps NaN to +inf, keeps the best point ever evaluated, evaluates populations in parallel,
 // records the history and fires observers.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -53,13 +54,27 @@ class SolverContext {
   /// false, without evaluating, when the budget forbids another evaluation.
   bool Evaluate(std::span<const double> x, double* f);
   /// Evaluates the first k points, k = min(xs.size(), evaluations the budget allows), through
-  /// Problem::EvaluateBatch in blocks of at most PreferredBatchSize() (the problem's SIMD
-  /// width), the blocks spread over the threads when enabled; fs[i] is written for i < k only.
-  /// Returns k. The values do not depend on the blocks or the threads, so neither does a run:
-  /// the phases that evaluate a whole population at once (initial populations, CFA's
-  /// per-generation moves, ABC's synchronous bee phases, pagmo's batch evaluator) batch;
-  /// the paper preset's sequential moves and the scouts evaluate one point at a time.
+  /// Problem::EvaluateBatch in blocks of the problem's SIMD width, the blocks spread over the
+  /// threads when enabled; fs[i] is written for i < k only. Returns k. The values do not
+  /// depend on the blocks or the threads, so neither does a run: the phases that evaluate a
+  /// whole population at once (initial populations, CFA's per-generation moves, pagmo's batch
+  /// evaluator) batch, and ABC's bee phases batch through speculation (EvaluateAhead); the
+  /// paper preset's firefly moves and the scouts evaluate one point at a time.
   int EvaluateBatch(std::span<const std::vector<double>> xs, std::span<double> fs);
+  /// EvaluateBatch in two halves, for a solver that evaluates ahead of its decisions (ABC's
+  /// speculative bee phases): EvaluateAhead writes every fs[i], in the same blocks and on the
+  /// same threads, but neither counts the points nor offers them as the best; Commit then
+  /// counts the first k = min(xs.size(), evaluations the budget allows) of points evaluated
+  /// ahead and offers them as the best, in order, exactly as EvaluateBatch would have, and
+  /// returns k. Points evaluated ahead and never committed leave no trace in the run.
+  void EvaluateAhead(std::span<const std::vector<double>> xs, std::span<double> fs);
+  int Commit(std::span<const std::vector<double>> xs, std::span<const double> fs);
+  /// How many points one batch should hold to fill the problem's SIMD lanes (its width); 1
+  /// when the problem evaluates one point at a time.
+  int PreferredBatchSize() const {
+    const int width = problem_.PreferredBatchSize();
+    return width > 1 ? width : 1;
+  }
   std::int64_t evaluations() const { return evaluations_; }
   /// Evaluations still allowed inside the current iteration (a large number if unlimited).
   std::int64_t RemainingEvaluations() const;
