@@ -2,9 +2,11 @@
 # closed-loop rollout. Knows nothing of optimisation.
 add_library(kinetune_models
   src/batch_rollout.cc
+  src/sincos_table.cc
   src/circle_trajectory.cc
   src/diff_drive.cc
   src/lemniscate_trajectory.cc
+  src/libm_sincos.cc
   src/mlp_derivatives.cc
   src/mlp_forward.cc
   src/mlp_structure.cc

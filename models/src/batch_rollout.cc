@@ -69,6 +69,8 @@ double* ThreadWeights(std::size_t size) {
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "libm_sincos-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace kinetune::models::HWY_NAMESPACE {
 namespace {
@@ -169,29 +171,32 @@ HWY_INLINE void Forward(D d, const double* const* w, const V* x, int run_inputs,
     acc0[v][sum] = hn::Add(acc0[v][sum], hn::Mul(hn::LoadU(d, w[v] + w0 + j * n), hj));
     acc1[v][sum] = hn::Add(acc1[v][sum], hn::Mul(hn::LoadU(d, w[v] + w1 + j * n), hj));
   };
-  // Nodes j .. j + 3 of every vector at once: 4 kV independent chains, in registers.
+  // Nodes j .. j + kNodes - 1 of every vector at once: kNodes kV independent chains, in
+  // registers (8 nodes for one vector: 4 leave its step waiting on each group's exp). Node j
+  // still adds into sum j % 4, in node order.
+  constexpr int kNodes = kV == 1 ? 8 : 4;
   int j = 0;
-  for (; j + 4 <= h; j += 4) {
-    V z[kV][4];
+  for (; j + kNodes <= h; j += kNodes) {
+    V z[kV][kNodes];
     HWY_UNROLL(8)
     for (int v = 0; v < kV; ++v) {
       HWY_UNROLL(8)
-      for (int l = 0; l < 4; ++l) z[v][l] = hn::Mul(weight(v, 0, j + l), x[v * kStride]);
+      for (int l = 0; l < kNodes; ++l) z[v][l] = hn::Mul(weight(v, 0, j + l), x[v * kStride]);
     }
     HWY_UNROLL(16)
     for (int i = 1; i < m; ++i) {
       HWY_UNROLL(8)
       for (int v = 0; v < kV; ++v) {
         HWY_UNROLL(8)
-        for (int l = 0; l < 4; ++l) {
+        for (int l = 0; l < kNodes; ++l) {
           z[v][l] = hn::Add(z[v][l], hn::Mul(weight(v, i, j + l), x[v * kStride + i]));
         }
       }
     }
     HWY_UNROLL(8)
-    for (int l = 0; l < 4; ++l) {
+    for (int l = 0; l < kNodes; ++l) {
       HWY_UNROLL(8)
-      for (int v = 0; v < kV; ++v) add_node(v, j + l, z[v][l], l);
+      for (int v = 0; v < kV; ++v) add_node(v, j + l, z[v][l], l % 4);
     }
   }
   for (; j < h; ++j) {
@@ -360,7 +365,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   }
 
   alignas(64) double a[7][kChunkLanes];
-  alignas(64) double cos_lanes[kChunkLanes], sin_lanes[kChunkLanes];
+  const internal::SinCosTable& trig_table = internal::TheSinCosTable();
   // The twist ahead is read only by previewing controllers (all of a chunk's or none: its
   // lanes share the inputs); otherwise its vectors stay zero and are never picked.
   const bool previews = p.preview[0] > 0;
@@ -419,18 +424,10 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       ex[v] = hn::Sub(rx[v], qx[v]);
       ey[v] = hn::Sub(ry[v], qy[v]);
       eth[v] = Wrap(d, hn::Sub(rth[v], qth[v]));
-      hn::Store(qth[v], d, a[1] + v * n);
     }
-    // libm's cos and sin of the heading, lane by lane (TrigOf): no vector routine gives
-    // libm's bits.
-    for (size_t l = 0; l < count; ++l) {
-      cos_lanes[l] = std::cos(a[1][l]);
-      sin_lanes[l] = std::sin(a[1][l]);
-    }
-    for (size_t l = count; l < total; ++l) cos_lanes[l] = sin_lanes[l] = 0.0;
+    // libm's cos and sin of the heading (TrigOf), to the bit (libm_sincos-inl.h).
+    for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v]);
     for (int v = 0; v < kV; ++v) {
-      c[v] = hn::Load(d, cos_lanes + v * n);
-      s[v] = hn::Load(d, sin_lanes + v * n);
       // em[k] (ToRobotFrame).
       const V mx = hn::Add(hn::Mul(c[v], ex[v]), hn::Mul(s[v], ey[v]));
       const V my = hn::Sub(hn::Mul(c[v], ey[v]), hn::Mul(s[v], ex[v]));
@@ -505,19 +502,15 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       } else {
         const V half_turn = hn::Mul(tw, hn::Mul(dt[v], half));
         double* turn = a[2] + v * n;
-        double* half_cos = a[3] + v * n;
         double* half_sin = a[4] + v * n;
+        V hs, hc;
+        SinCosAsLibm(d, half_turn, trig_table, &hs, &hc);
         hn::Store(half_turn, d, turn);
+        hn::Store(hs, d, half_sin);
         const size_t live = count > v * n ? std::min(n, count - v * n) : 0;
-        for (size_t l = 0; l < live; ++l) {
-          half_cos[l] = std::cos(turn[l]);
-          half_sin[l] = std::sin(turn[l]);
-          turn[l] = Sinc(turn[l], half_sin[l]);
-        }
-        for (size_t l = live; l < n; ++l) turn[l] = half_cos[l] = half_sin[l] = 0.0;
+        for (size_t l = 0; l < live; ++l) turn[l] = Sinc(turn[l], half_sin[l]);
+        for (size_t l = live; l < n; ++l) turn[l] = 0.0;
         const V sinc = hn::Load(d, turn);
-        const V hc = hn::Load(d, half_cos);
-        const V hs = hn::Load(d, half_sin);
         const V chord = hn::Mul(hn::Mul(tv, dt[v]), sinc);
         const V mid_cos = hn::Sub(hn::Mul(c[v], hc), hn::Mul(s[v], hs));
         const V mid_sin = hn::Add(hn::Mul(s[v], hc), hn::Mul(c[v], hs));

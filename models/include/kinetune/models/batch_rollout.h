@@ -4,8 +4,9 @@
 // for the last. Independent rollouts (the candidates of a population, the cases of a suite)
 // fill the vector units instead. Every lane performs the operations of ClosedLoop::Run with
 // the MLP's prepared forward pass (mlp_forward.cc) in the same order on the same values, so a
-// lane's sums are bit-identical to running its loop alone; libm's sin, cos and tanh, which no
-// vector routine reproduces to the bit, are called per lane.
+// lane's sums are bit-identical to running its loop alone. sin and cos are libm's bits
+// (libm_sincos.h: computed in the lanes to within 1/2000 of an ulp, libm called for the lanes
+// whose rounding that cannot settle); tanh is libm's, called per lane.
 //
 // Lanes run together when their loops have the same controller structure and integrator
 // (BatchRolloutCompatible); each lane may have its own reference, horizon, initial pose, time
