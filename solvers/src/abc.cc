@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 namespace kinetune::solvers {
@@ -336,7 +337,7 @@ class AbcRun {
     bool opens_onlookers = false;  // the onlookers were chosen just before this group's draws
     bool ends_cycle = false;       // the onlooker phase's last group: scouts, end of iteration
     Cursor after;                  // the cycle's state after the group's draws
-    Rng rng_after;                 // the engine's state after them
+    std::optional<Rng> rng_after;  // the engine's state after them (copied, never seeded)
   };
 
   std::size_t NextGroupSize() const {
@@ -375,7 +376,7 @@ class AbcRun {
       cursor_.next = 0;
     }
     g.after = cursor_;
-    g.rng_after = ctx_.rng();
+    g.rng_after.emplace(ctx_.rng());
     return g;
   }
 
@@ -438,20 +439,30 @@ class AbcRun {
         changed = Greedy(ahead_sources_[c], std::move(ahead_[c]), values_[c], ahead_changed_[c]) ||
                   changed;
       }
-      ctx_.rng() = g.rng_after;
       cursor_ = g.after;
+      // The engine as the group's draws left it, before anything else draws (once: the
+      // scouts draw after it); after the last group drawn it is there already.
+      bool rewound = &g == &groups_.back();
+      const auto rewind = [&] {
+        if (!rewound) ctx_.rng() = *g.rng_after;
+        rewound = true;
+      };
       if (static_cast<std::size_t>(k) < g.count) {
         // The budget ran out inside the group: the cycle ends here, without scouts.
         cursor_ = Cursor{};
+        rewind();
         ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
         return;
       }
       if (g.ends_cycle) {
-        changed = Scouts(limit_) || changed;
+        if (ScoutsDue()) {
+          rewind();
+          changed = Scouts(limit_) || changed;
+        }
         ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
-        if (ctx_.stopped()) return;
+        if (ctx_.stopped()) return rewind();
       }
-      if (changed) return;
+      if (changed) return rewind();
     }
   }
 
