@@ -23,8 +23,10 @@ set_target_properties(kinetune_solvers PROPERTIES EXPORT_NAME solvers)
 target_include_directories(kinetune_solvers PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(kinetune_solvers PUBLIC Eigen3::Eigen Threads::Threads
+target_link_libraries(kinetune_solvers PUBLIC Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS}
                       PRIVATE $<BUILD_INTERFACE:kinetune_warnings>)
+# Linked into solver plugins (AddSolverPlugin) as well as into programs.
+set_target_properties(kinetune_solvers PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Optional gradient-based adapters, each its own library registering itself by name.
 foreach(adapter ceres ipopt pagmo)

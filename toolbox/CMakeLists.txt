@@ -85,9 +85,18 @@ target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_w
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The gradient-based solvers join the CLI's registry when they were built.
-foreach(adapter ceres ipopt pagmo)
+foreach(adapter ceres ipopt)
   if(TARGET kinetune::solvers_${adapter})
     target_link_libraries(kinetune PRIVATE kinetune::solvers_${adapter})
   endif()
 endforeach()
+# pagmo's solvers come as a plugin, loaded when one is asked for (cli/main.cc): from beside
+# the binary in the build tree, else from the install tree. The plugin binds to the CLI's
+# registry, so the CLI exports its symbols.
+if(TARGET kinetune_pagmo_plugin)
+  add_dependencies(kinetune kinetune_pagmo_plugin)
+  set_target_properties(kinetune PROPERTIES ENABLE_EXPORTS ON)
+  target_compile_definitions(kinetune PRIVATE
+    KINETUNE_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/kinetune")
+endif()
 install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

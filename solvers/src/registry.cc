@@ -4,9 +4,12 @@
 #include "kinetune/solvers/cfa_abc.h"
 #include "kinetune/solvers/firefly.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <optional>
 
 namespace kinetune::solvers {
 
@@ -30,9 +33,68 @@ std::map<std::string, Registered>& Extensions() {
 
 std::vector<std::string> BuiltinNames() { return {"abc", "cfa", "cfa_abc", "firefly"}; }
 
+bool IsBuiltin(std::string_view name) {
+  const auto builtin = BuiltinNames();
+  return std::find(builtin.begin(), builtin.end(), name) != builtin.end();
+}
+
+struct Plugins {
+  std::mutex loading;  // held while loading: a second caller waits for the solvers
+  std::vector<std::string> pending;
+  std::string errors;  // "path: dlerror" of the plugins that failed
+};
+
+Plugins& ThePlugins() {
+  static Plugins plugins;
+  return plugins;
+}
+
+// Loads the plugins added since the last call; their initialisers register their solvers
+// (RegisterSolver takes the registry's own mutex, never held here).
+void LoadPendingPlugins() {
+  Plugins& plugins = ThePlugins();
+  std::lock_guard<std::mutex> lock(plugins.loading);
+  for (const std::string& path : plugins.pending) {
+    if (dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL) == nullptr) {
+      const char* why = dlerror();
+      plugins.errors += "; plugin " + path + " did not load: " + (why != nullptr ? why : "?");
+    }
+  }
+  plugins.pending.clear();
+}
+
+std::string PluginErrors() {
+  Plugins& plugins = ThePlugins();
+  std::lock_guard<std::mutex> lock(plugins.loading);
+  return plugins.errors;
+}
+
+// The registered extension `name`, loading the pending plugins when it is not there yet.
+std::optional<Registered> FindExtension(std::string_view name) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    {
+      std::lock_guard<std::mutex> lock(RegistryMutex());
+      if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
+        return it->second;
+      }
+    }
+    if (attempt == 0) LoadPendingPlugins();
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
+void AddSolverPlugin(std::string path) {
+  Plugins& plugins = ThePlugins();
+  std::lock_guard<std::mutex> lock(plugins.loading);
+  plugins.pending.push_back(std::move(path));
+}
+
+bool HasSolver(std::string_view name) { return IsBuiltin(name) || FindExtension(name).has_value(); }
+
 std::vector<std::string> SolverNames() {
+  LoadPendingPlugins();
   std::vector<std::string> names = BuiltinNames();
   {
     std::lock_guard<std::mutex> lock(RegistryMutex());
@@ -44,8 +106,7 @@ std::vector<std::string> SolverNames() {
 
 bool RegisterSolver(const std::string& name, SolverFactory factory, std::vector<OptionDoc> docs,
                     std::vector<std::string> budget_bound_caps) {
-  const auto builtin = BuiltinNames();
-  if (!factory || std::find(builtin.begin(), builtin.end(), name) != builtin.end()) return false;
+  if (!factory || IsBuiltin(name)) return false;
   std::lock_guard<std::mutex> lock(RegistryMutex());
   return Extensions()
       .emplace(name, Registered{std::move(factory), std::move(docs), std::move(budget_bound_caps)})
@@ -66,10 +127,7 @@ std::vector<std::string> BudgetBoundCaps(std::string_view name) {
   if (name == "firefly" || name == "cfa" || name == "abc") return {"max_iterations"};
   // The CFA stage's iteration cap is where the paper hands over to ABC; ABC's is the end.
   if (name == "cfa_abc") return {"abc.max_iterations"};
-  std::lock_guard<std::mutex> lock(RegistryMutex());
-  if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
-    return it->second.budget_bound_caps;
-  }
+  if (const auto extension = FindExtension(name)) return extension->budget_bound_caps;
   return {};
 }
 
@@ -119,15 +177,8 @@ std::vector<OptionDoc> Docs(const O& defaults) {
 std::unique_ptr<Solver> MakeSolver(std::string_view name, const OptionMap& given,
                                    std::string* error) {
   const OptionMap options = LiftDefaultIterationCaps(name, given);
-  {
-    SolverFactory factory;
-    {
-      std::lock_guard<std::mutex> lock(RegistryMutex());
-      if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
-        factory = it->second.factory;
-      }
-    }
-    if (factory) return factory(options, error);
+  if (!IsBuiltin(name)) {
+    if (const auto extension = FindExtension(name)) return extension->factory(options, error);
   }
   std::string preset = "paper";
   if (auto it = options.find("preset"); it != options.end()) {
@@ -159,7 +210,7 @@ std::unique_ptr<Solver> MakeSolver(std::string_view name, const OptionMap& given
     return std::make_unique<CfaAbcSolver>(std::move(o));
   }
   Fail(error, "unknown solver '" + std::string(name) + "'; valid solvers: " +
-                  JoinNames(SolverNames()));
+                  JoinNames(SolverNames()) + PluginErrors());
   return nullptr;
 }
 
@@ -168,10 +219,7 @@ std::vector<OptionDoc> SolverOptionDocs(std::string_view name) {
   if (name == "cfa") return Docs(FireflyOptions::PaperCfa());
   if (name == "abc") return Docs(AbcOptions::Paper());
   if (name == "cfa_abc") return Docs(CfaAbcOptions::Paper());
-  std::lock_guard<std::mutex> lock(RegistryMutex());
-  if (auto it = Extensions().find(std::string(name)); it != Extensions().end()) {
-    return it->second.docs;
-  }
+  if (const auto extension = FindExtension(name)) return extension->docs;
   return {};
 }
 

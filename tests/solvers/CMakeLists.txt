@@ -12,6 +12,7 @@ add_executable(kinetune_solvers_tests
   firefly_test.cc
   options_test.cc
   random_test.cc
+  solver_plugins_test.cc
 )
 target_link_libraries(kinetune_solvers_tests PRIVATE GTest::gtest_main kinetune::solvers
                       $<BUILD_INTERFACE:kinetune_warnings>)

@@ -52,6 +52,7 @@
 #include "kinetune/toolbox/export/export_source.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
+#include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/io/version.h"
 #include "kinetune/toolbox/io/weights_io.h"
 
@@ -303,9 +304,28 @@ int Export(const ExportArgs& args) {
 
 }  // namespace
 
+// The pagmo solvers' plugin (solvers/pagmo/CMakeLists.txt), loaded only if a pagmo solver is
+// asked for: beside this binary (the build tree), else where it was installed.
+void AddPagmoPlugin() {
+#ifdef KINETUNE_PLUGIN_INSTALL_DIR
+  std::error_code error;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  for (const std::filesystem::path& dir :
+       {error ? std::filesystem::path() : self.parent_path(),
+        std::filesystem::path(KINETUNE_PLUGIN_INSTALL_DIR)}) {
+    const std::filesystem::path plugin = dir / "kinetune_pagmo.so";
+    if (!dir.empty() && std::filesystem::exists(plugin, error)) {
+      kinetune::solvers::AddSolverPlugin(plugin.string());
+      return;
+    }
+  }
+#endif
+}
+
 int main(int argc, char** argv) {
-  // The optional solvers (ceres, ipopt, pagmo) registered themselves before main(): linking
-  // their libraries is enough (each target's -u link option, solvers/*/CMakeLists.txt).
+  // The optional solvers ceres and ipopt registered themselves before main(): linking their
+  // libraries is enough (each target's -u link option, solvers/*/CMakeLists.txt).
+  AddPagmoPlugin();
   CLI::App app{"kinetune: design and evaluate kinematic controllers for differential-drive "
                "robots (version " + std::string(kinetune::kVersion) + ")"};
   app.set_version_flag("--version", std::string(kinetune::kVersion));

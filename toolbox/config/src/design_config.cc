@@ -215,10 +215,7 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
     RejectKeysExcept(solver, {"name", "options"}, source, "solver");
     JsonReader s(solver, source, "solver");
     const std::string name = s.String("name");
-    const auto names = solvers::SolverNames();
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
-      s.Fail("name", "one of: " + JoinNames(names));
-    }
+    if (!solvers::HasSolver(name)) s.Fail("name", "one of: " + JoinNames(solvers::SolverNames()));
     if (name != d.solver) d.solver_options.clear();  // a preset's options belong to its solver
     d.solver = name;
     if (solver.contains("options")) {

@@ -40,10 +40,7 @@ class StageObserver final : public solvers::Observer {
 // Euler: all 8 starts of validation/results/open-loop-bound.md agree within 1% on both paper
 // cases. Under exact ZOH it is the best of one local minimum, and the note says so.
 void AddOpenLoopBound(DesignCaseResult* r) {
-  const std::vector<std::string> names = solvers::SolverNames();
-  const auto has = [&](const char* n) {
-    return std::find(names.begin(), names.end(), n) != names.end();
-  };
+  const auto has = [](const char* n) { return solvers::HasSolver(n); };
   const std::string solver = has("ceres") ? "ceres" : has("ipopt") ? "ipopt" : "";
   const std::string& integrator = r->config.integrator;
   if (solver.empty()) {
@@ -101,8 +98,7 @@ double TunedKanayamaJ(const CaseConfig& c) {
 // normalised to a mean of 1. The cases are tuned side by side, each single-threaded: the same
 // weights whatever the thread count.
 void ApplyKanayamaWeights(DesignConfig* config) {
-  const std::vector<std::string> names = solvers::SolverNames();
-  if (std::find(names.begin(), names.end(), "cfa_abc_then_ceres") == names.end()) {
+  if (!solvers::HasSolver("cfa_abc_then_ceres")) {
     throw ConfigError("design '" + config->name + "': case_weights \"kanayama\" needs the Ceres "
                       "adapter (cfa_abc_then_ceres), which this build lacks");
   }

@@ -34,10 +34,7 @@ nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 // As a design computes it (design.cc): one start from the feedforward speeds, with Ceres or,
 // without it, Ipopt; deterministic, so every rank and thread count records the same value.
 double StudyOpenLoopBound(const CaseConfig& config) {
-  const std::vector<std::string> names = solvers::SolverNames();
-  const auto has = [&](const char* n) {
-    return std::find(names.begin(), names.end(), n) != names.end();
-  };
+  const auto has = [](const char* n) { return solvers::HasSolver(n); };
   OpenLoopBoundOptions o;
   o.solver = has("ceres") ? "ceres" : has("ipopt") ? "ipopt" : "";
   o.starts = 1;

@@ -12,8 +12,18 @@
 
 namespace kinetune::solvers {
 
-/// The registered solver names, sorted.
+/// The registered solver names, sorted (the pending plugins loaded first).
 std::vector<std::string> SolverNames();
+/// True when `name` is a solver; the pending plugins are loaded only if it is not (yet).
+bool HasSolver(std::string_view name);
+
+/// A shared library that registers solvers when it is loaded (RegisterSolver from a static
+/// initialiser, as the adapters do), loaded on first need: SolverNames(), or a lookup of a
+/// name that is not registered (MakeSolver, HasSolver, SolverOptionDocs, BudgetBoundCaps).
+/// For adapters whose dependencies are slow to load: libpagmo's static initialisers cost
+/// about 60 ms, which every kinetune command paid while the CLI linked pagmo in. Each plugin
+/// is tried once; a failure is named by MakeSolver's error for an unknown solver.
+void AddSolverPlugin(std::string path);
 /// "paper", "kinetune".
 std::vector<std::string> PresetNames();
 
