@@ -10,6 +10,10 @@
 // whole build, so both clones compute the same bits. Not under ThreadSanitizer: GCC
 // instruments the clones' ifunc resolver, which the loader runs before the TSan runtime is
 // set up, so every program linking the models crashed at load (scripts/sanitize tsan).
+// Highway did not replace these clones: the single rollout's forward pass written with it (the
+// hidden nodes four to a vector, with the batch kernel's Exp and Activate, mlp_kernel-inl.h)
+// gave the same bits but 134 ns per step against the clone's 125 (`kinetune bench`, the two
+// builds in turn, three rounds each).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(__SANITIZE_THREAD__)
 #define KINETUNE_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
