@@ -27,10 +27,11 @@ target_link_options(kinetune_solvers_pagmo INTERFACE "LINKER:-u,kinetune_solvers
 # The same adapter as a plugin, which the CLI loads only when a pagmo solver is asked for
 # (solvers::AddSolverPlugin): libpagmo's static initialisers take about 60 ms, which every
 # kinetune command paid while the CLI linked it in. It registers into the program's own
-# registry: the CLI exports its symbols (ENABLE_EXPORTS), which take precedence over the
-# plugin's copies of kinetune::solvers.
+# registry: the plugin holds the adapter only, and the kinetune::solvers it calls are the CLI's
+# own, which the CLI exports (ENABLE_EXPORTS). A copy of kinetune::solvers in the plugin would
+# define its globals twice (ASan reports that as an ODR violation).
 add_library(kinetune_pagmo_plugin MODULE $<TARGET_OBJECTS:kinetune_solvers_pagmo_objects>)
-target_link_libraries(kinetune_pagmo_plugin PRIVATE kinetune::solvers Pagmo::pagmo)
+target_link_libraries(kinetune_pagmo_plugin PRIVATE Pagmo::pagmo)
 set_target_properties(kinetune_pagmo_plugin PROPERTIES PREFIX "" OUTPUT_NAME kinetune_pagmo
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS kinetune_pagmo_plugin LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/kinetune)
