@@ -91,12 +91,14 @@ foreach(adapter ceres ipopt)
   endif()
 endforeach()
 # pagmo's solvers come as a plugin, loaded when one is asked for (cli/main.cc): from beside
-# the binary in the build tree, else from the install tree. The plugin binds to the CLI's
-# registry, so the CLI exports its symbols.
+# the binary in the build tree, else from the install tree relative to the binary (wherever
+# the tree was installed). The plugin binds to the CLI's registry, so the CLI exports its
+# symbols.
 if(TARGET kinetune_pagmo_plugin)
   add_dependencies(kinetune kinetune_pagmo_plugin)
   set_target_properties(kinetune PROPERTIES ENABLE_EXPORTS ON)
-  target_compile_definitions(kinetune PRIVATE
-    KINETUNE_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/kinetune")
+  file(RELATIVE_PATH plugin_dir_from_bin ${CMAKE_INSTALL_FULL_BINDIR}
+       ${CMAKE_INSTALL_FULL_LIBDIR}/kinetune)
+  target_compile_definitions(kinetune PRIVATE KINETUNE_PLUGIN_DIR_FROM_BIN="${plugin_dir_from_bin}")
 endif()
 install(TARGETS kinetune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

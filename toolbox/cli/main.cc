@@ -305,17 +305,17 @@ int Export(const ExportArgs& args) {
 }  // namespace
 
 // The pagmo solvers' plugin (solvers/pagmo/CMakeLists.txt), loaded only if a pagmo solver is
-// asked for: beside this binary (the build tree), else where it was installed.
+// asked for: beside this binary (the build tree), else in the install tree's lib/kinetune.
 void AddPagmoPlugin() {
-#ifdef KINETUNE_PLUGIN_INSTALL_DIR
+#ifdef KINETUNE_PLUGIN_DIR_FROM_BIN
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) return;
   for (const std::filesystem::path& dir :
-       {error ? std::filesystem::path() : self.parent_path(),
-        std::filesystem::path(KINETUNE_PLUGIN_INSTALL_DIR)}) {
+       {self.parent_path(), self.parent_path() / KINETUNE_PLUGIN_DIR_FROM_BIN}) {
     const std::filesystem::path plugin = dir / "kinetune_pagmo.so";
-    if (!dir.empty() && std::filesystem::exists(plugin, error)) {
-      kinetune::solvers::AddSolverPlugin(plugin.string());
+    if (std::filesystem::exists(plugin, error)) {
+      kinetune::solvers::AddSolverPlugin(plugin.lexically_normal().string());
       return;
     }
   }
