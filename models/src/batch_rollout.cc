@@ -311,6 +311,9 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
 
   alignas(64) double a[7][kChunkLanes];
   const internal::SinCosTable& trig_table = internal::TheSinCosTable();
+  // Lanes of vector v that hold a rollout; the rest are padding, never worth a libm call.
+  size_t live[kV];
+  for (int v = 0; v < kV; ++v) live[v] = count > v * n ? std::min(n, count - v * n) : 0;
   // The twist ahead is read only by previewing controllers (all of a chunk's or none: its
   // lanes share the inputs); otherwise its vectors stay zero and are never picked.
   const bool previews = p.preview[0] > 0;
@@ -371,7 +374,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       eth[v] = Wrap(d, hn::Sub(rth[v], qth[v]));
     }
     // libm's cos and sin of the heading (TrigOf), to the bit (libm_sincos-inl.h).
-    for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v]);
+    for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v], live[v]);
     for (int v = 0; v < kV; ++v) {
       // em[k] (ToRobotFrame).
       const V mx = hn::Add(hn::Mul(c[v], ex[v]), hn::Mul(s[v], ey[v]));
@@ -449,12 +452,11 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         double* turn = a[2] + v * n;
         double* half_sin = a[4] + v * n;
         V hs, hc;
-        SinCosAsLibm(d, half_turn, trig_table, &hs, &hc);
+        SinCosAsLibm(d, half_turn, trig_table, &hs, &hc, live[v]);
         hn::Store(half_turn, d, turn);
         hn::Store(hs, d, half_sin);
-        const size_t live = count > v * n ? std::min(n, count - v * n) : 0;
-        for (size_t l = 0; l < live; ++l) turn[l] = Sinc(turn[l], half_sin[l]);
-        for (size_t l = live; l < n; ++l) turn[l] = 0.0;
+        for (size_t l = 0; l < live[v]; ++l) turn[l] = Sinc(turn[l], half_sin[l]);
+        for (size_t l = live[v]; l < n; ++l) turn[l] = 0.0;
         const V sinc = hn::Load(d, turn);
         const V chord = hn::Mul(hn::Mul(tv, dt[v]), sinc);
         const V mid_cos = hn::Sub(hn::Mul(c[v], hc), hn::Mul(s[v], hs));

@@ -160,27 +160,25 @@ HWY_INLINE void Compute(D d, V x, const internal::SinCosTable& table, V* sin, V*
 #endif
 }
 
-}  // namespace libm_sincos
-
-// *sin, *cos = std::sin(x), std::cos(x), lane by lane to the bit: the vector computation where
-// it vouches for libm's result, libm itself in the other lanes.
+// Replaces *sin and *cos by libm's own values in lanes [0, live) that Compute did not vouch
+// for; the lanes from `live` on (a batch's padding) are left as they are.
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE void SinCosAsLibm(D d, V x, const internal::SinCosTable& table, V* sin, V* cos) {
-  hn::Mask<D> sin_vouched, cos_vouched;
-  libm_sincos::Compute(d, x, table, sin, cos, &sin_vouched, &cos_vouched);
-  if (hn::AllTrue(d, hn::And(sin_vouched, cos_vouched))) return;
+HWY_INLINE void CallLibmWhereNotVouched(D d, V x, hn::Mask<D> sin_vouched,
+                                        hn::Mask<D> cos_vouched, size_t live, V* sin, V* cos) {
+  const auto padding = hn::Not(hn::FirstN(d, live));
+  if (hn::AllTrue(d, hn::Or(hn::And(sin_vouched, cos_vouched), padding))) return;
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
   alignas(HWY_MAX_BYTES) double xs[kMax], ss[kMax], cs[kMax];
   hn::Store(x, d, xs);
   hn::Store(*sin, d, ss);
   hn::Store(*cos, d, cs);
-  // The lanes left to libm, as bit sets (at most 16 lanes), visited lowest first.
+  // The live lanes left to libm, as bit sets (at most 16 lanes), visited lowest first.
   const auto left = [&](hn::Mask<D> vouched) HWY_ATTR {
     uint8_t bytes[8] = {};
-    hn::StoreMaskBits(d, hn::Not(vouched), bytes);
+    hn::StoreMaskBits(d, hn::AndNot(padding, hn::Not(vouched)), bytes);
     uint64_t bits = 0;
     std::memcpy(&bits, bytes, sizeof bits);
-    return bits & ((uint64_t{1} << hn::Lanes(d)) - 1);
+    return bits;
   };
   for (uint64_t bits = left(sin_vouched); bits != 0; bits &= bits - 1) {
     const int l = __builtin_ctzll(bits);
@@ -192,6 +190,19 @@ HWY_INLINE void SinCosAsLibm(D d, V x, const internal::SinCosTable& table, V* si
   }
   *sin = hn::Load(d, ss);
   *cos = hn::Load(d, cs);
+}
+
+}  // namespace libm_sincos
+
+// *sin, *cos = std::sin(x), std::cos(x), lane by lane to the bit in lanes [0, live): the
+// vector computation where it vouches for libm's result, libm itself in the other live lanes.
+// Lanes from `live` on (padding) get the vector approximation and never cost a libm call.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void SinCosAsLibm(D d, V x, const internal::SinCosTable& table, V* sin, V* cos,
+                             size_t live) {
+  hn::Mask<D> sin_vouched, cos_vouched;
+  libm_sincos::Compute(d, x, table, sin, cos, &sin_vouched, &cos_vouched);
+  libm_sincos::CallLibmWhereNotVouched(d, x, sin_vouched, cos_vouched, live, sin, cos);
 }
 
 }  // namespace kinetune::models::HWY_NAMESPACE

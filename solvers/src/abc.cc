@@ -380,14 +380,20 @@ class AbcRun {
     return g;
   }
 
-  // True when the scouts would replace a source now.
-  bool ScoutsDue() const {
+  // Sources whose counter reached the limit (the best one kept, if so configured), in index
+  // order: those the scouts abandon.
+  std::vector<int> Exhausted() const {
+    std::vector<int> exhausted;
     const int best = static_cast<int>(std::min_element(f_.begin(), f_.end()) - f_.begin());
     for (int i = 0; i < sn_; ++i) {
-      if (!(o_.keep_best_source && i == best) && trial_[i] >= limit_) return true;
+      if (o_.keep_best_source && i == best) continue;
+      if (trial_[i] >= limit_) exhausted.push_back(i);
     }
-    return false;
+    return exhausted;
   }
+
+  // True when the scouts would replace a source now.
+  bool ScoutsDue() const { return !Exhausted().empty(); }
 
   // Speculation: the next groups are drawn as if each of their candidates failed, the only
   // outcome that leaves the sources, values and best point as they are (only the failure
@@ -457,7 +463,8 @@ class AbcRun {
       if (g.ends_cycle) {
         if (ScoutsDue()) {
           rewind();
-          changed = Scouts(limit_) || changed;
+          Scouts();
+          changed = true;
         }
         ctx_.EndIteration(*std::min_element(f_.begin(), f_.end()));
         if (ctx_.stopped()) return rewind();
@@ -466,15 +473,9 @@ class AbcRun {
     }
   }
 
-  // Returns true when it replaced a source.
-  bool Scouts(int limit) {
-    // Sources whose counter reached the limit, most exhausted first (ties by index).
-    std::vector<int> exhausted;
-    const int best = static_cast<int>(std::min_element(f_.begin(), f_.end()) - f_.begin());
-    for (int i = 0; i < sn_; ++i) {
-      if (o_.keep_best_source && i == best) continue;
-      if (trial_[i] >= limit) exhausted.push_back(i);
-    }
+  void Scouts() {
+    // The exhausted sources, most exhausted first (ties by index).
+    std::vector<int> exhausted = Exhausted();
     std::stable_sort(exhausted.begin(), exhausted.end(),
                      [&](int a, int b) { return trial_[a] > trial_[b]; });
     if (o_.max_scouts_per_cycle > 0 &&
@@ -494,7 +495,7 @@ class AbcRun {
         ApplyBoundHandling(o_.bound_handling, ctx_.bounds(), x, ctx_.rng());
       }
       double fx = 0.0;
-      if (!ctx_.Evaluate(x, &fx)) return true;
+      if (!ctx_.Evaluate(x, &fx)) return;
       // The scout replaces the source whatever its value: abandonment, not selection.
       pop_[i] = std::move(x);
       f_[i] = fx;
@@ -502,7 +503,6 @@ class AbcRun {
       ResetSteps(i);
       ctx_.AddCounter("scouts", 1);
     }
-    return !exhausted.empty();
   }
 
   const AbcOptions& o_;

@@ -114,8 +114,8 @@ void SolverContext::EvaluateAhead(std::span<const std::vector<double>> xs, std::
   // so neither do the results.
   batch_points_.resize(static_cast<std::size_t>(k));
   for (int i = 0; i < k; ++i) batch_points_[i] = xs[i].data();
-  const int width = problem_.PreferredBatchSize();
-  const int block = width > 1 ? width : std::max(1, (k + num_threads_ - 1) / num_threads_);
+  const int width = PreferredBatchSize();
+  const int block = width > 1 ? width : (k + num_threads_ - 1) / num_threads_;
   const int blocks = (k + block - 1) / block;
   const auto run_block = [&](int b) {
     const int begin = b * block;

@@ -40,17 +40,13 @@ class StageObserver final : public solvers::Observer {
 // Euler: all 8 starts of validation/results/open-loop-bound.md agree within 1% on both paper
 // cases. Under exact ZOH it is the best of one local minimum, and the note says so.
 void AddOpenLoopBound(DesignCaseResult* r) {
-  const auto has = [](const char* n) { return solvers::HasSolver(n); };
-  const std::string solver = has("ceres") ? "ceres" : has("ipopt") ? "ipopt" : "";
+  const OpenLoopBoundOptions o = ReportBoundOptions();
+  const std::string& solver = o.solver;
   const std::string& integrator = r->config.integrator;
   if (solver.empty()) {
     r->bound_note = "not computed: kinetune was built without Ceres and Ipopt";
     return;
   }
-  OpenLoopBoundOptions o;
-  o.solver = solver;
-  o.starts = 1;
-  o.parallel = false;
   try {
     const OpenLoopBound b = ComputeOpenLoopBound(r->config, o);
     r->open_loop_bound = b.J;

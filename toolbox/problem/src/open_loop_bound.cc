@@ -184,6 +184,14 @@ bool OpenLoopProblem::EvaluateResiduals(std::span<const double> u, std::span<dou
   return finite;
 }
 
+OpenLoopBoundOptions ReportBoundOptions() {
+  OpenLoopBoundOptions o;
+  o.solver = solvers::HasSolver("ceres") ? "ceres" : solvers::HasSolver("ipopt") ? "ipopt" : "";
+  o.starts = 1;
+  o.parallel = false;
+  return o;
+}
+
 OpenLoopBound ComputeOpenLoopBound(const CaseConfig& config, const OpenLoopBoundOptions& o) {
   const OpenLoopProblem problem(config, o.wheel_speed_bound_mps);
   solvers::OptionMap options = {{"starts", static_cast<double>(o.starts)},

@@ -13,7 +13,6 @@
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 #include "kinetune/toolbox/io/version.h"
-#include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/study/machine.h"
@@ -31,14 +30,9 @@ std::string Clock(double seconds) {
 
 nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
 
-// As a design computes it (design.cc): one start from the feedforward speeds, with Ceres or,
-// without it, Ipopt; deterministic, so every rank and thread count records the same value.
+// As a design computes it (ReportBoundOptions).
 double StudyOpenLoopBound(const CaseConfig& config) {
-  const auto has = [](const char* n) { return solvers::HasSolver(n); };
-  OpenLoopBoundOptions o;
-  o.solver = has("ceres") ? "ceres" : has("ipopt") ? "ipopt" : "";
-  o.starts = 1;
-  o.parallel = false;
+  const OpenLoopBoundOptions o = ReportBoundOptions();
   if (o.solver.empty()) return std::numeric_limits<double>::quiet_NaN();
   try {
     return ComputeOpenLoopBound(config, o).J;

@@ -71,10 +71,7 @@ class SolverContext {
   int Commit(std::span<const std::vector<double>> xs, std::span<const double> fs);
   /// How many points one batch should hold to fill the problem's SIMD lanes (its width); 1
   /// when the problem evaluates one point at a time.
-  int PreferredBatchSize() const {
-    const int width = problem_.PreferredBatchSize();
-    return width > 1 ? width : 1;
-  }
+  int PreferredBatchSize() const { return std::max(1, problem_.PreferredBatchSize()); }
   std::int64_t evaluations() const { return evaluations_; }
   /// Evaluations still allowed inside the current iteration (a large number if unlimited).
   std::int64_t RemainingEvaluations() const;

@@ -81,6 +81,11 @@ struct OpenLoopBound {
   solvers::Summary summary;             ///< the multi-start's Summary
 };
 
+/// The bound a design's report and a study's records compute: one start (the feedforward
+/// speeds), serial (so every rank and thread count gets the same value), with Ceres or,
+/// without it, Ipopt; `solver` is empty when the build has neither.
+OpenLoopBoundOptions ReportBoundOptions();
+
 /// Minimises J over the wheel speeds of `config` with a multi-start of `options.solver` (which
 /// must be registered: link kinetune::solvers_ceres or kinetune::solvers_ipopt). Throws
 /// std::invalid_argument naming the valid solvers when it is not, std::runtime_error when the
