@@ -39,3 +39,8 @@ add_executable(export_bench export_bench.cc ${export_c}/kt_controller.c ${export
 target_include_directories(export_bench PRIVATE ${export_c} ${export_cpp})
 target_compile_definitions(export_bench PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(export_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)
+
+# The robustness Monte Carlo's perturbed runs one by one vs in SIMD lanes (issue 16), and the
+# whole evaluation. Run: build/bench/robustness_bench
+add_executable(robustness_bench robustness_bench.cc)
+target_link_libraries(robustness_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)

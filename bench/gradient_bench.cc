@@ -19,6 +19,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_common.h"
+
 #if __has_include(<ceres/jet.h>)
 #define KINETUNE_HAVE_JETS 1
 #include "../tests/gradients/jet_rollout.h"
@@ -31,11 +33,7 @@ namespace {
 using kinetune::toolbox::PresetCase;
 using kinetune::toolbox::TrackingProblem;
 
-std::vector<double> TestVector(int n) {
-  std::vector<double> w(n);
-  for (int i = 0; i < n; ++i) w[i] = 0.5 * std::sin(0.37 * i + 0.1);
-  return w;
-}
+using kinetune::bench::TestVector;
 
 kinetune::toolbox::CaseConfig Config(const std::string& preset, const std::string& integrator) {
   auto c = PresetCase(preset);

@@ -10,6 +10,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_common.h"
+
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/models/tracking_error.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
@@ -19,19 +21,8 @@ namespace {
 using kinetune::toolbox::PresetCase;
 using kinetune::toolbox::TrackingProblem;
 
-// The reference data's test vector: w[i] = 0.5 sin(0.37 i + 0.1).
-std::vector<double> TestVector(int n) {
-  std::vector<double> w(n);
-  for (int i = 0; i < n; ++i) w[i] = 0.5 * std::sin(0.37 * i + 0.1);
-  return w;
-}
-
-// Wall time per control step, in nanoseconds.
-void SetPerStepCounter(benchmark::State& state, int steps) {
-  state.counters["ns_per_step"] = benchmark::Counter(
-      1e-9 * static_cast<double>(state.iterations()) * steps,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
+using kinetune::bench::SetPerStepCounter;
+using kinetune::bench::TestVector;
 
 void BM_Evaluate(benchmark::State& state, const std::string& case_name,
                  const std::string& integrator) {

@@ -212,6 +212,12 @@ struct LaneValues {
   alignas(64) double delay[kChunkLanes];            // 1: one-step delay
   alignas(64) double horizon[kChunkLanes];          // 0 for padding lanes: never active
   alignas(64) double x0[kChunkLanes], y0[kChunkLanes], th0[kChunkLanes];
+  alignas(64) double gain_r[kChunkLanes], gain_l[kChunkLanes];  // perturbation's; 1: none
+  alignas(64) double pose_noisy[kChunkLanes];                    // 1: pose_noise[l] is read
+  alignas(64) double wheel_noisy[kChunkLanes];                   // 1: wheel_noise[l] is read
+  alignas(64) double tube_sq[kChunkLanes];
+  const double* pose_noise[kChunkLanes];   // 3 per step, or null
+  const double* wheel_noise[kChunkLanes];  // 2 per step, or null
   const ReferenceSample* reference[kChunkLanes];
   int lead[kChunkLanes];
   int last_step[kChunkLanes];  // the last k a lane reads the reference at
@@ -239,9 +245,13 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   LaneValues p;
   bool transparent = true;
   bool one_reference = true;
+  bool perturbed = false;        // some lane's wheels are the real robot's
+  bool any_pose_noise = false;   // some lane's controller sees a noisy pose
+  bool any_wheel_noise = false;
   int steps = 0;
   for (size_t l = 0; l < total; ++l) {
-    const ClosedLoop<double>& loop = *lanes[l < count ? l : 0].loop;
+    const BatchLane& lane = lanes[l < count ? l : 0];
+    const ClosedLoop<double>& loop = *lane.loop;
     const LoopTiming& timing = loop.timing();
     const ActuatorParams& actuators = loop.actuators();
     p.dt[l] = timing.dt_s;
@@ -254,6 +264,19 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     p.x0[l] = loop.initial_pose().x;
     p.y0[l] = loop.initial_pose().y;
     p.th0[l] = loop.initial_pose().theta;
+    const LoopPerturbation* perturbation = lane.perturbation;
+    p.gain_r[l] = perturbation != nullptr ? perturbation->wheel_speed_gain[0] : 1.0;
+    p.gain_l[l] = perturbation != nullptr ? perturbation->wheel_speed_gain[1] : 1.0;
+    p.pose_noise[l] = perturbation != nullptr && !perturbation->pose_noise.empty()
+                          ? perturbation->pose_noise.data() : nullptr;
+    p.wheel_noise[l] = perturbation != nullptr && !perturbation->wheel_speed_noise.empty()
+                           ? perturbation->wheel_speed_noise.data() : nullptr;
+    p.pose_noisy[l] = p.pose_noise[l] != nullptr ? 1.0 : 0.0;
+    p.wheel_noisy[l] = p.wheel_noise[l] != nullptr ? 1.0 : 0.0;
+    p.tube_sq[l] = lane.tube_radius_m * lane.tube_radius_m;
+    perturbed = perturbed || perturbation != nullptr;
+    any_pose_noise = any_pose_noise || p.pose_noise[l] != nullptr;
+    any_wheel_noise = any_wheel_noise || p.wheel_noise[l] != nullptr;
     p.reference[l] = loop.reference().data();
     p.lead[l] = timing.reference_lead;
     p.last_step[l] = timing.horizon - 1;
@@ -285,7 +308,10 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   const V half = hn::Set(d, 0.5);
 
   V dt[kV], axle[kV], half_axle[kV], max_speed[kV], max_step[kV], horizon[kV];
-  M delayed[kV];
+  V gain_r[kV], gain_l[kV], tube_sq[kV];
+  M delayed[kV], pose_noisy[kV], wheel_noisy[kV];
+  V max_position_sq[kV];
+  M finite[kV], entered[kV], left[kV];
   V qx[kV], qy[kV], qth[kV];
   V em_x[kV], em_y[kV], em_th[kV];                                    // em[k-1]
   V prev_cr[kV], prev_cl[kV];                                          // c[k-1]
@@ -301,6 +327,14 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     max_step[v] = hn::Load(d, p.max_step + o);
     delayed[v] = hn::Gt(hn::Load(d, p.delay + o), hn::Zero(d));
     horizon[v] = hn::Load(d, p.horizon + o);
+    gain_r[v] = hn::Load(d, p.gain_r + o);
+    gain_l[v] = hn::Load(d, p.gain_l + o);
+    tube_sq[v] = hn::Load(d, p.tube_sq + o);
+    pose_noisy[v] = hn::Gt(hn::Load(d, p.pose_noisy + o), hn::Zero(d));
+    wheel_noisy[v] = hn::Gt(hn::Load(d, p.wheel_noisy + o), hn::Zero(d));
+    max_position_sq[v] = hn::Zero(d);
+    finite[v] = hn::Eq(hn::Zero(d), hn::Zero(d));
+    entered[v] = left[v] = hn::Lt(hn::Zero(d), hn::Zero(d));
     qx[v] = hn::Load(d, p.x0 + o);
     qy[v] = hn::Load(d, p.y0 + o);
     qth[v] = hn::Load(d, p.th0 + o);
@@ -310,6 +344,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   }
 
   alignas(64) double a[7][kChunkLanes];
+  alignas(64) double noise[5][kChunkLanes];  // step k's pose (x, y, theta), wheel (r, l) noise
   const internal::SinCosTable& trig_table = internal::TheSinCosTable();
   // Lanes of vector v that hold a rollout; the rest are padding, never worth a libm call.
   size_t live[kV];
@@ -367,6 +402,17 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         }
       }
     }
+    // The perturbations' noise at step k; zero in lanes without it (and past a lane's
+    // horizon), where the masks keep the nominal values anyway.
+    if (any_pose_noise || any_wheel_noise) {
+      for (size_t l = 0; l < total; ++l) {
+        const bool in_horizon = k < p.last_step[l] + 1 && l < count;
+        const double* pose = in_horizon ? p.pose_noise[l] : nullptr;
+        const double* wheel = in_horizon ? p.wheel_noise[l] : nullptr;
+        for (int i = 0; i < 3; ++i) noise[i][l] = pose != nullptr ? pose[3 * k + i] : 0.0;
+        for (int i = 0; i < 2; ++i) noise[3 + i][l] = wheel != nullptr ? wheel[2 * k + i] : 0.0;
+      }
+    }
     // e[k] (GlobalError, WrapAngle).
     for (int v = 0; v < kV; ++v) {
       ex[v] = hn::Sub(rx[v], qx[v]);
@@ -377,21 +423,35 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v], live[v]);
     for (int v = 0; v < kV; ++v) {
       // em[k] (ToRobotFrame).
-      const V mx = hn::Add(hn::Mul(c[v], ex[v]), hn::Mul(s[v], ey[v]));
-      const V my = hn::Sub(hn::Mul(c[v], ey[v]), hn::Mul(s[v], ex[v]));
+      V mx = hn::Add(hn::Mul(c[v], ex[v]), hn::Mul(s[v], ey[v]));
+      V my = hn::Sub(hn::Mul(c[v], ey[v]), hn::Mul(s[v], ex[v]));
+      V mth = eth[v];
+      if (any_pose_noise) {
+        // The error of the measured pose, in the measured frame, where a lane has noise.
+        const size_t o = v * n;
+        const V measured_th = hn::Add(qth[v], hn::Load(d, noise[2] + o));
+        const V nx = hn::Sub(rx[v], hn::Add(qx[v], hn::Load(d, noise[0] + o)));
+        const V ny = hn::Sub(ry[v], hn::Add(qy[v], hn::Load(d, noise[1] + o)));
+        const V nth = Wrap(d, hn::Sub(rth[v], measured_th));
+        V ms, mc;
+        SinCosAsLibm(d, measured_th, trig_table, &ms, &mc, live[v]);
+        mx = hn::IfThenElse(pose_noisy[v], hn::Add(hn::Mul(mc, nx), hn::Mul(ms, ny)), mx);
+        my = hn::IfThenElse(pose_noisy[v], hn::Sub(hn::Mul(mc, ny), hn::Mul(ms, nx)), my);
+        mth = hn::IfThenElse(pose_noisy[v], nth, mth);
+      }
       if (k == 0) {
         em_x[v] = mx;
         em_y[v] = my;
-        em_th[v] = eth[v];
+        em_th[v] = mth;
       }
       // The controller's signals in ControllerSignal's order, the configured ones picked.
       const V signals[kNumControllerSignals] = {
-          mx,         my,         eth[v], em_x[v], em_y[v],        em_th[v],
-          prev_cr[v], prev_cl[v], rv[v],  rw[v],   rv_ahead[v], rw_ahead[v]};
+          mx,         my,         mth,   em_x[v], em_y[v],        em_th[v],
+          prev_cr[v], prev_cl[v], rv[v], rw[v],   rv_ahead[v], rw_ahead[v]};
       for (int i = 0; i < m; ++i) x[v * MlpStructure::kMaxInputs + i] = signals[pick[i]];
       em_x[v] = mx;
       em_y[v] = my;
-      em_th[v] = eth[v];
+      em_th[v] = mth;
     }
     Forward<kInputs, kHidden, kV>(d, workspace, x, m, h, structure.activation, o0, o1);
     for (int v = 0; v < kV; ++v) {
@@ -426,10 +486,29 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         applied_r[v] = ur;
         applied_l[v] = ul;
       }
-      // The sums (TrackingObjective), in active lanes only.
-      const V e2 = hn::Add(hn::Add(hn::Mul(ex[v], ex[v]), hn::Mul(ey[v], ey[v])),
-                           hn::Mul(eth[v], eth[v]));
+      if (perturbed) {
+        // The speeds the real wheels make (ClosedLoop::Run's perturbed form); a gain of 1
+        // leaves a nominal lane's speeds as they are.
+        ur = hn::Mul(ur, gain_r[v]);
+        ul = hn::Mul(ul, gain_l[v]);
+        if (any_wheel_noise) {
+          const size_t o = v * n;
+          ur = hn::IfThenElse(wheel_noisy[v], hn::Add(ur, hn::Load(d, noise[3] + o)), ur);
+          ul = hn::IfThenElse(wheel_noisy[v], hn::Add(ul, hn::Load(d, noise[4] + o)), ul);
+        }
+      }
+      // The sums (TrackingObjective) and what robustness watches, in active lanes only.
+      const V position_sq = hn::Add(hn::Mul(ex[v], ex[v]), hn::Mul(ey[v], ey[v]));
+      const V e2 = hn::Add(position_sq, hn::Mul(eth[v], eth[v]));
       error_sq[v] = hn::IfThenElse(active, hn::Add(error_sq[v], e2), error_sq[v]);
+      const auto bad = hn::And(active, hn::Not(hn::And(hn::IsFinite(position_sq),
+                                                       hn::IsFinite(eth[v]))));
+      finite[v] = hn::AndNot(bad, finite[v]);
+      max_position_sq[v] = hn::IfThenElse(hn::And(active, hn::Lt(max_position_sq[v], position_sq)),
+                                          position_sq, max_position_sq[v]);
+      const auto inside = hn::Le(position_sq, tube_sq[v]);
+      left[v] = hn::Or(left[v], hn::And(entered[v], hn::AndNot(inside, active)));
+      entered[v] = hn::Or(entered[v], hn::And(active, inside));
       const V u2 = hn::Add(hn::Mul(ur, ur), hn::Mul(ul, ul));
       wheel_sq[v] = hn::IfThenElse(active, hn::Add(wheel_sq[v], u2), wheel_sq[v]);
       const V dr = hn::Sub(ur, prev_ur[v]);
@@ -467,13 +546,22 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       qth[v] = hn::Add(qth[v], hn::Mul(tw, dt[v]));
     }
   }
-  alignas(64) double out[3][kChunkLanes];
+  alignas(64) double out[8][kChunkLanes];
   for (int v = 0; v < kV; ++v) {
-    hn::Store(error_sq[v], d, out[0] + v * n);
-    hn::Store(wheel_sq[v], d, out[1] + v * n);
-    hn::Store(wheel_step_sq[v], d, out[2] + v * n);
+    const size_t o = v * n;
+    hn::Store(error_sq[v], d, out[0] + o);
+    hn::Store(wheel_sq[v], d, out[1] + o);
+    hn::Store(wheel_step_sq[v], d, out[2] + o);
+    hn::Store(max_position_sq[v], d, out[3] + o);
+    hn::Store(hn::VecFromMask(d, finite[v]), d, out[4] + o);
+    hn::Store(hn::VecFromMask(d, entered[v]), d, out[5] + o);
+    hn::Store(hn::VecFromMask(d, left[v]), d, out[6] + o);
   }
-  for (size_t l = 0; l < count; ++l) sums[l] = {out[0][l], out[1][l], out[2][l]};
+  // A mask's true lanes are all ones: a NaN, never equal to 0.
+  for (size_t l = 0; l < count; ++l) {
+    sums[l] = {out[0][l], out[1][l], out[2][l], out[3][l],
+               out[4][l] != 0.0, out[5][l] != 0.0, out[6][l] != 0.0};
+  }
 }
 
 }  // namespace
@@ -496,7 +584,7 @@ void RunBatchImpl(const BatchLane* lanes, size_t count, RolloutSums* sums) {
   while (begin < count) {
     const ClosedLoop<double>& first = *lanes[begin].loop;
     if (!BatchRolloutSupports(first)) {
-      sums[begin] = RunRolloutSums(first, lanes[begin].params);
+      sums[begin] = RunRolloutSums(lanes[begin]);
       ++begin;
       continue;
     }
@@ -509,7 +597,7 @@ void RunBatchImpl(const BatchLane* lanes, size_t count, RolloutSums* sums) {
     if (chunk <= 2) {
       // One or two lanes in a vector are no faster than single rollouts (measured with
       // bench/rollout_bench): libm's sin and cos per lane cost the same either way.
-      for (size_t l = begin; l < end; ++l) sums[l] = RunRolloutSums(*lanes[l].loop, lanes[l].params);
+      for (size_t l = begin; l < end; ++l) sums[l] = RunRolloutSums(lanes[l]);
     } else if (chunk <= hn::Lanes(DQuad())) {
       RunChunkOf<1>(DQuad(), lanes + begin, chunk, sums + begin);
     } else if (chunk <= width) {
@@ -559,19 +647,34 @@ bool BatchRolloutCompatible(const ClosedLoop<double>& a, const ClosedLoop<double
          sa.wheel_speed_limit_mps == sb.wheel_speed_limit_mps;
 }
 
-RolloutSums RunRolloutSums(const ClosedLoop<double>& loop, const double* params) {
+RolloutSums RunRolloutSums(const BatchLane& lane) {
   RolloutSums sums;
   WheelSpeeds<double> previous{0.0, 0.0};
-  loop.Run(std::span<const double>(params, static_cast<std::size_t>(loop.NumParameters())),
-           [&](const StepRecord<double>& s) {
-             sums.error_sq += s.error.x * s.error.x + s.error.y * s.error.y +
-                              s.error.theta * s.error.theta;
-             sums.wheel_sq += s.wheels.right * s.wheels.right + s.wheels.left * s.wheels.left;
-             const double d_right = s.wheels.right - previous.right;
-             const double d_left = s.wheels.left - previous.left;
-             sums.wheel_step_sq += d_right * d_right + d_left * d_left;
-             previous = s.wheels;
-           });
+  const double tube_sq = lane.tube_radius_m * lane.tube_radius_m;
+  const auto visit = [&](const StepRecord<double>& s) {
+    const double position_sq = s.error.x * s.error.x + s.error.y * s.error.y;
+    sums.error_sq += position_sq + s.error.theta * s.error.theta;
+    sums.wheel_sq += s.wheels.right * s.wheels.right + s.wheels.left * s.wheels.left;
+    const double d_right = s.wheels.right - previous.right;
+    const double d_left = s.wheels.left - previous.left;
+    sums.wheel_step_sq += d_right * d_right + d_left * d_left;
+    previous = s.wheels;
+    if (!std::isfinite(position_sq) || !std::isfinite(s.error.theta)) sums.finite = false;
+    sums.max_position_sq = std::max(sums.max_position_sq, position_sq);
+    if (position_sq <= tube_sq) {
+      sums.entered_tube = true;
+    } else if (sums.entered_tube) {
+      sums.left_tube = true;
+    }
+  };
+  const ClosedLoop<double>& loop = *lane.loop;
+  const std::span<const double> params(lane.params,
+                                       static_cast<std::size_t>(loop.NumParameters()));
+  if (lane.perturbation != nullptr) {
+    loop.Run(params, *lane.perturbation, visit);
+  } else {
+    loop.Run(params, visit);
+  }
   return sums;
 }
 
@@ -579,6 +682,13 @@ void RunRolloutBatch(std::span<const BatchLane> lanes, std::span<RolloutSums> su
   if (sums.size() != lanes.size()) {
     throw std::invalid_argument("RunRolloutBatch: " + std::to_string(lanes.size()) +
                                 " lanes but " + std::to_string(sums.size()) + " sums");
+  }
+  for (const BatchLane& lane : lanes) {
+    std::string error;
+    if (lane.perturbation != nullptr &&
+        !lane.perturbation->IsValid(lane.loop->timing().horizon, &error)) {
+      throw std::invalid_argument(error);  // as ClosedLoop::Run's, before any lane runs
+    }
   }
   HWY_DYNAMIC_DISPATCH(RunBatchImpl)(lanes.data(), lanes.size(), sums.data());
 }

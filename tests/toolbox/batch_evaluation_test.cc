@@ -3,6 +3,7 @@
 // every controller option the kernel covers, cases of different paths and horizons sharing a
 // chunk, and every batch size around the SIMD width.
 
+#include <algorithm>
 #include <bit>
 #include <iostream>
 #include <cmath>
@@ -44,6 +45,11 @@ void ExpectSameSums(const RolloutSums& batch, const RolloutSums& single, const s
       << what << ": wheel_sq " << batch.wheel_sq << " vs " << single.wheel_sq;
   EXPECT_TRUE(SameBits(batch.wheel_step_sq, single.wheel_step_sq))
       << what << ": wheel_step_sq " << batch.wheel_step_sq << " vs " << single.wheel_step_sq;
+  EXPECT_TRUE(SameBits(batch.max_position_sq, single.max_position_sq))
+      << what << ": max_position_sq " << batch.max_position_sq << " vs " << single.max_position_sq;
+  EXPECT_EQ(batch.finite, single.finite) << what;
+  EXPECT_EQ(batch.entered_tube, single.entered_tube) << what;
+  EXPECT_EQ(batch.left_tube, single.left_tube) << what;
 }
 
 // Candidates of every kind: uniform in the box, far outside it (saturated nodes), the
@@ -86,8 +92,7 @@ void ExpectBatchMatchesSingle(const Loops& loops, const std::vector<std::vector<
   std::vector<RolloutSums> sums(lanes.size());
   models::RunRolloutBatch(lanes, sums);
   for (std::size_t i = 0; i < lanes.size(); ++i) {
-    ExpectSameSums(sums[i], models::RunRolloutSums(*lanes[i].loop, lanes[i].params),
-                   what + " lane " + std::to_string(i));
+    ExpectSameSums(sums[i], models::RunRolloutSums(lanes[i]), what + " lane " + std::to_string(i));
   }
 }
 
@@ -233,13 +238,145 @@ TEST(BatchRollout, SumsAreTheObjectivesSums) {
   CaseConfig c = PresetCase("paper-circle");
   const auto loop = BuildClosedLoop<double>(c);
   const auto w = testing::TestVector();
-  const RolloutSums sums = models::RunRolloutSums(*loop, w.data());
+  const RolloutSums sums = models::RunRolloutSums({loop.get(), w.data()});
   EXPECT_TRUE(SameBits(ObjectiveOfSums({}, c.timing.horizon, sums), TrackingCost<double>(*loop, w)));
   ObjectiveTerms terms;
   terms.control_effort_weight = 0.3;
   terms.wheel_rate_weight = 5.0;
   EXPECT_TRUE(SameBits(ObjectiveOfSums(terms, c.timing.horizon, sums),
                        TrackingObjective<double>(*loop, terms, w)));
+}
+
+// Perturbations of every kind (perturbation.h), each lane its own, with nominal lanes in the
+// same chunks: the robustness Monte Carlo's batches.
+struct PerturbedLane {
+  std::vector<double> pose_noise, wheel_noise;
+  models::LoopPerturbation perturbation;
+  bool nominal = false;
+};
+
+std::vector<PerturbedLane> Perturbations(int horizon, int count, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> gain(0.8, 1.2);
+  std::vector<PerturbedLane> out(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    PerturbedLane& lane = out[i];
+    const int kind = i % 6;  // nominal, gains, pose noise, wheel noise, all, all and large
+    lane.nominal = kind == 0;
+    if (kind == 1 || kind >= 4) lane.perturbation.wheel_speed_gain = {gain(rng), gain(rng)};
+    const double scale = kind == 5 ? 0.5 : 0.02;
+    if (kind == 2 || kind >= 4) {
+      lane.pose_noise.resize(3 * static_cast<std::size_t>(horizon));
+      for (double& v : lane.pose_noise) v = scale * normal(rng);
+    }
+    if (kind == 3 || kind >= 4) {
+      lane.wheel_noise.resize(2 * static_cast<std::size_t>(horizon));
+      for (double& v : lane.wheel_noise) v = scale * normal(rng);
+    }
+  }
+  for (PerturbedLane& lane : out) {  // spans once the vectors are in place
+    lane.perturbation.pose_noise = lane.pose_noise;
+    lane.perturbation.wheel_speed_noise = lane.wheel_noise;
+  }
+  return out;
+}
+
+TEST(BatchRollout, PerturbedRobotsBitIdenticalWithTheirTubes) {
+  // Every lane against ClosedLoop::Run's perturbed form alone, on both integrators, with the
+  // sums and the tube statistics, at every chunk size up to two vectors and one over.
+  const int width = models::BatchRolloutLanes();
+  for (const char* integrator : {"euler", "exact_zoh"}) {
+    for (const char* name : {"paper-circle", "paper-lemniscate"}) {
+      const auto loop = BuildClosedLoop<double>(WithStructure(PresetCase(name), integrator));
+      const auto candidates = Candidates(189, 6, 17);
+      const auto perturbations = Perturbations(loop->timing().horizon, 2 * width + 1, 23);
+      for (int size = 1; size <= 2 * width + 1; ++size) {
+        std::vector<BatchLane> lanes;
+        for (int l = 0; l < size; ++l) {
+          const PerturbedLane& p = perturbations[l];
+          // Tube radii from tight (often left) to loose (never left).
+          lanes.push_back({loop.get(), candidates[(l + size) % candidates.size()].data(),
+                           p.nominal ? nullptr : &p.perturbation, 0.02 * (1 + l % 4)});
+        }
+        std::vector<RolloutSums> sums(lanes.size());
+        models::RunRolloutBatch(lanes, sums);
+        for (int l = 0; l < size; ++l) {
+          ExpectSameSums(sums[l], models::RunRolloutSums(lanes[l]),
+                         std::string(name) + "/" + integrator + " size " +
+                             std::to_string(size) + " lane " + std::to_string(l));
+        }
+      }
+    }
+  }
+}
+
+TEST(BatchRollout, PerturbedRobotsOnEveryInstructionSetAndEveryPath) {
+  // Cases of different paths and horizons, perturbed, on every instruction set this machine
+  // runs: the robustness Monte Carlo over a suite.
+  SuiteConfig suite = *GeneralDesign().suite;
+  suite.counts = {{"circle", 2}, {"figure_eight", 2}, {"weave", 1}, {"curve", 2}, {"straight", 1}};
+  suite.horizon_s = {20.0, 45.0};
+  Loops loops;
+  int longest = 0;
+  for (const CaseConfig& c : GenerateSuite(suite)) {
+    loops.push_back(BuildClosedLoop<double>(c));
+    longest = std::max(longest, c.timing.horizon);
+  }
+  // Two random candidates, a feedforward-only one (zero weights) and one whose outputs are NaN.
+  auto candidates = Candidates(loops.front()->NumParameters(), 2, 29);
+  candidates.resize(3);
+  candidates[2].assign(candidates[0].size(), 0.0);
+  candidates.push_back(std::vector<double>(candidates[0].size(), std::nan("")));
+  std::vector<std::vector<PerturbedLane>> perturbations;
+  for (const auto& loop : loops) {
+    perturbations.push_back(Perturbations(loop->timing().horizon, candidates.size(), 31));
+  }
+  std::vector<BatchLane> lanes;
+  for (std::size_t c = 0; c < loops.size(); ++c) {
+    for (std::size_t w = 0; w < candidates.size(); ++w) {
+      const PerturbedLane& p = perturbations[c][w];
+      lanes.push_back({loops[c].get(), candidates[w].data(),
+                       p.nominal ? nullptr : &p.perturbation, 0.2 + 0.4 * (c % 2)});
+    }
+  }
+  std::vector<RolloutSums> expected;
+  for (const BatchLane& lane : lanes) expected.push_back(models::RunRolloutSums(lane));
+  bool some_left = false, some_kept = false, some_diverged = false;
+  for (const RolloutSums& e : expected) {
+    some_left |= e.left_tube;
+    some_kept |= e.entered_tube && !e.left_tube;
+    some_diverged |= !e.finite;
+  }
+  EXPECT_TRUE(some_left && some_kept && some_diverged)
+      << "the lanes cover every outcome: left " << some_left << " kept " << some_kept
+      << " diverged " << some_diverged;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    std::vector<RolloutSums> sums(lanes.size());
+    models::RunRolloutBatch(lanes, sums);
+    for (std::size_t i = 0; i < lanes.size(); ++i) {
+      ExpectSameSums(sums[i], expected[i], models::BatchRolloutIsa() + " lane " + std::to_string(i));
+    }
+  }
+  hwy::SetSupportedTargetsForTest(0);
+}
+
+TEST(BatchRollout, RejectsPerturbationsThatDoNotFitTheHorizon) {
+  const auto loop = BuildClosedLoop<double>(PresetCase("paper-circle"));
+  const auto w = testing::TestVector();
+  const std::vector<double> short_noise(3 * (loop->timing().horizon - 1), 0.0);
+  models::LoopPerturbation bad;
+  bad.pose_noise = short_noise;
+  std::vector<BatchLane> lanes(8, BatchLane{loop.get(), w.data()});
+  lanes[5].perturbation = &bad;
+  std::vector<RolloutSums> sums(lanes.size());
+  try {
+    models::RunRolloutBatch(lanes, sums);
+    ADD_FAILURE() << "a pose noise one step short was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pose_noise"), std::string::npos) << e.what();
+  }
 }
 
 TEST(BatchRollout, RejectsMismatchedSizes) {

@@ -3,6 +3,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,7 @@
 #include "common/temp_path.h"
 
 #include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/robustness/perturbation_sampler.h"
@@ -133,6 +135,25 @@ TEST(PerturbationSampler, BoxMullerDeviatesAreStandardNormal) {
   EXPECT_NEAR(sd, 2.0, 0.05);
 }
 
+TEST(PerturbationSampler, FillNormalIsBoxMullerPairAfterPair) {
+  // The blocked fill (sin and cos in SIMD lanes) against StandardNormalPair's libm calls, bit
+  // for bit: odd and even sizes, within one block of pairs and over several.
+  for (const std::size_t size : {1u, 2u, 7u, 128u, 129u, 1001u}) {
+    solvers::Rng filled_rng(99), paired_rng(99);
+    std::vector<double> filled(size);
+    FillNormal(filled_rng, 0.3, filled);
+    for (std::size_t i = 0; i < size; i += 2) {
+      double z0 = 0, z1 = 0;
+      StandardNormalPair(paired_rng, &z0, &z1);
+      EXPECT_TRUE(SameBits(filled[i], z0 * 0.3)) << size << " " << i;
+      if (i + 1 < size) {
+        EXPECT_TRUE(SameBits(filled[i + 1], z1 * 0.3)) << size << " " << i + 1;
+      }
+    }
+    EXPECT_EQ(filled_rng(), paired_rng()) << "the same draws: " << size;
+  }
+}
+
 TEST(Robustness, SameSeedSameBitsWhateverTheThreadCount) {
   RobustnessOptions o;
   o.samples = 12;
@@ -153,6 +174,59 @@ TEST(Robustness, SameSeedSameBitsWhateverTheThreadCount) {
   o.seed = 2;
   const RobustnessResult other = EvaluateRobustness(KanayamaCases(), kGains, o);
   EXPECT_NE(other.paths[0].runs[0].J, one.paths[0].runs[0].J);
+}
+
+TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
+  // The general design's network (feedforward twist, wheel-speed limit) with small weights
+  // runs in the batch kernel's lanes; each run is recomputed here alone, from the sampler and
+  // ClosedLoop::Run's perturbed form: the same J, largest position error and tube verdict,
+  // bit for bit, with every perturbation on.
+  std::vector<CaseConfig> cases = {PresetCase("paper-circle"), PresetCase("paper-lemniscate")};
+  for (CaseConfig& c : cases) c.controller = GeneralDesign().suite->base.controller;
+  std::vector<double> w(BuildClosedLoop<double>(cases[0])->NumParameters());
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = 0.05 * std::sin(0.37 * i + 0.1);
+  RobustnessOptions o;
+  o.samples = 37;  // not a multiple of any vector width: some blocks are partly filled
+  o.jobs = 2;
+  const RobustnessResult r = EvaluateRobustness(cases, w, o);
+  int left = 0;
+  for (std::size_t p = 0; p < cases.size(); ++p) {
+    const CaseConfig& c = cases[p];
+    const int horizon = c.timing.horizon;
+    for (int i = 0; i < o.samples; ++i) {
+      const std::uint64_t seed = SampleSeed(o.seed, i);
+      const RealRobotSample real = DrawRealRobot(o, seed, c.robot, c.initial_pose);
+      std::vector<double> pose_noise(3 * horizon), wheel_noise(2 * horizon);
+      const models::LoopPerturbation perturbation =
+          DrawNoise(o, seed, horizon, real, pose_noise, wheel_noise);
+      const models::ClosedLoop<double> loop(real.robot, MakeController<double>(c),
+                                            models::MakeIntegrator<double>(c.integrator),
+                                            SampleCaseReference(c), real.initial_pose, c.timing,
+                                            c.actuators);
+      double sum_sq = 0, max_sq = 0;
+      bool entered = false, out = false;
+      loop.Run(std::span<const double>(w), perturbation, [&](const models::StepRecord<double>& s) {
+        const double position_sq = s.error.x * s.error.x + s.error.y * s.error.y;
+        sum_sq += position_sq + s.error.theta * s.error.theta;
+        max_sq = std::max(max_sq, position_sq);
+        if (position_sq <= o.tube_radius_m * o.tube_radius_m) {
+          entered = true;
+        } else if (entered) {
+          out = true;
+        }
+      });
+      const RunOutcome& run = r.paths[p].runs[i];
+      const std::string what = c.name + " sample " + std::to_string(i);
+      EXPECT_TRUE(SameBits(run.J, sum_sq * (0.5 / horizon))) << what;
+      EXPECT_TRUE(SameBits(run.max_position_error, std::sqrt(max_sq))) << what;
+      EXPECT_EQ(run.left_tube, out || !entered) << what;
+      EXPECT_FALSE(run.diverged) << what;
+      left += run.left_tube;
+    }
+  }
+  // The tube is tight enough that some runs leave it and others keep it.
+  EXPECT_GT(left, 0);
+  EXPECT_LT(left, 2 * o.samples);
 }
 
 TEST(Robustness, ZeroPerturbationGivesTheNominalJBitForBit) {

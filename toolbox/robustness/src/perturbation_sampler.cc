@@ -1,8 +1,11 @@
 #include "kinetune/toolbox/robustness/perturbation_sampler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+
+#include "kinetune/models/libm_sincos.h"
 
 namespace kinetune::toolbox {
 
@@ -33,16 +36,26 @@ void StandardNormalPair(solvers::Rng& rng, double* z0, double* z1) {
 }
 
 void FillNormal(solvers::Rng& rng, double sigma, std::span<double> out) {
-  std::size_t i = 0;
-  for (; i + 1 < out.size(); i += 2) {
-    StandardNormalPair(rng, &out[i], &out[i + 1]);
-    out[i] *= sigma;
-    out[i + 1] *= sigma;
-  }
-  if (i < out.size()) {
-    double spare = 0;
-    StandardNormalPair(rng, &out[i], &spare);
-    out[i] *= sigma;
+  // StandardNormalPair's draws and arithmetic, pair after pair, with the cosines and sines of a
+  // block of pairs computed together by SinCosAsLibm (libm's bits, in SIMD lanes): libm's
+  // sin and cos were most of a robustness run's sampling.
+  constexpr std::size_t kBlock = 64;  // pairs
+  double radius[kBlock], angle[kBlock], sin[kBlock], cos[kBlock];
+  const std::size_t pairs = (out.size() + 1) / 2;
+  for (std::size_t begin = 0; begin < pairs; begin += kBlock) {
+    const std::size_t count = std::min(kBlock, pairs - begin);
+    for (std::size_t i = 0; i < count; ++i) {
+      const double u1 = 1.0 - solvers::Uniform01(rng);  // (0, 1]: log(u1) is finite
+      const double u2 = solvers::Uniform01(rng);
+      radius[i] = std::sqrt(-2.0 * std::log(u1));
+      angle[i] = 2.0 * std::numbers::pi * u2;
+    }
+    models::SinCosAsLibm(std::span(angle, count), std::span(sin, count), std::span(cos, count));
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t at = 2 * (begin + i);
+      out[at] = radius[i] * cos[i] * sigma;
+      if (at + 1 < out.size()) out[at + 1] = radius[i] * sin[i] * sigma;
+    }
   }
 }
 

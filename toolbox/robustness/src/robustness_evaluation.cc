@@ -8,9 +8,12 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <span>
 #include <ostream>
 #include <thread>
 
+#include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/toolbox/io/config_error.h"
@@ -29,40 +32,39 @@ struct PathModel {
   std::shared_ptr<const std::vector<models::ReferenceSample>> reference;
 };
 
-// One run: J summed in TrackingCost's order, so an unperturbed run gives its bits.
-RunOutcome RunOnce(const PathModel& path, std::span<const double> weights,
-                   const RobustnessOptions& options, int sample, std::span<double> pose_noise,
-                   std::span<double> wheel_noise) {
+// One run's real robot, noise and loop, drawn from (seed, sample) alone. The buffers are
+// sized once for the longest path, so that preparing a run allocates nothing.
+struct RunSlot {
+  explicit RunSlot(int max_horizon)
+      : pose_noise(3 * static_cast<std::size_t>(max_horizon)),
+        wheel_noise(2 * static_cast<std::size_t>(max_horizon)) {}
+  std::vector<double> pose_noise;
+  std::vector<double> wheel_noise;
+  models::LoopPerturbation perturbation;
+  std::optional<models::ClosedLoop<double>> loop;
+};
+
+// Fills `slot` for sample `sample` of `path` and returns the batch lane that runs it.
+models::BatchLane PrepareRun(const PathModel& path, std::span<const double> weights,
+                             const RobustnessOptions& options, int sample, RunSlot* slot) {
   const CaseConfig& config = *path.config;
   const std::uint64_t seed = SampleSeed(options.seed, sample);
   const RealRobotSample real = DrawRealRobot(options, seed, config.robot, config.initial_pose);
-  const models::LoopPerturbation perturbation =
-      DrawNoise(options, seed, config.timing.horizon, real, pose_noise, wheel_noise);
-  const models::ClosedLoop<double> loop(real.robot, path.controller, path.integrator,
-                                        path.reference, real.initial_pose, config.timing,
-                                        config.actuators);
-  double sum_sq = 0.0;
-  double max_sq = 0.0;
-  bool finite = true;
-  // A start outside the tube (and the swing out of a start heading away) is the case's, not a
-  // failure: a run leaves the tube when, once inside it, it gets out again, or never gets in.
-  const double tube_sq = options.tube_radius_m * options.tube_radius_m;
-  bool entered = false;
-  bool left = false;
-  loop.Run(weights, perturbation, [&](const models::StepRecord<double>& s) {
-    sum_sq += s.error.x * s.error.x + s.error.y * s.error.y + s.error.theta * s.error.theta;
-    const double position_sq = s.error.x * s.error.x + s.error.y * s.error.y;
-    if (!std::isfinite(position_sq) || !std::isfinite(s.error.theta)) finite = false;
-    max_sq = std::max(max_sq, position_sq);
-    if (position_sq <= tube_sq) {
-      entered = true;
-    } else if (entered) {
-      left = true;
-    }
-  });
+  slot->perturbation =
+      DrawNoise(options, seed, config.timing.horizon, real, slot->pose_noise, slot->wheel_noise);
+  slot->loop.emplace(real.robot, path.controller, path.integrator, path.reference,
+                     real.initial_pose, config.timing, config.actuators);
+  return {&*slot->loop, weights.data(), &slot->perturbation, options.tube_radius_m};
+}
+
+// A run's outcome from its sums: J summed in TrackingCost's order, so an unperturbed run gives
+// its bits. A start outside the tube (and the swing out of a start heading away) is the
+// case's, not a failure: a run leaves the tube when, once inside it, it gets out again, or
+// never gets in.
+RunOutcome OutcomeOf(const models::RolloutSums& sums, int horizon) {
   RunOutcome out;
-  out.J = sum_sq * (0.5 / config.timing.horizon);
-  if (!finite || !std::isfinite(out.J)) {
+  out.J = sums.error_sq * (0.5 / horizon);
+  if (!sums.finite || !std::isfinite(out.J)) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     out.J = kInf;
     out.max_position_error = kInf;
@@ -70,8 +72,8 @@ RunOutcome RunOnce(const PathModel& path, std::span<const double> weights,
     out.left_tube = true;
     return out;
   }
-  out.max_position_error = std::sqrt(max_sq);
-  out.left_tube = left || !entered;
+  out.max_position_error = std::sqrt(sums.max_position_sq);
+  out.left_tube = sums.left_tube || !sums.entered_tube;
   return out;
 }
 
@@ -111,11 +113,12 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
   unperturbed.pose_noise_position_m = unperturbed.pose_noise_heading_rad = 0;
   unperturbed.wheel_speed_noise_mps = 0;
   {
-    std::vector<double> pose_noise(3 * static_cast<std::size_t>(max_horizon));
-    std::vector<double> wheel_noise(2 * static_cast<std::size_t>(max_horizon));
+    RunSlot slot(max_horizon);
     for (std::size_t i = 0; i < cases.size(); ++i) {
       models[i].config = &result.paths[i].config;
-      result.paths[i].nominal = RunOnce(models[i], weights, unperturbed, 0, pose_noise, wheel_noise);
+      const models::BatchLane lane = PrepareRun(models[i], weights, unperturbed, 0, &slot);
+      result.paths[i].nominal =
+          OutcomeOf(models::RunRolloutSums(lane), result.paths[i].config.timing.horizon);
     }
   }
 
@@ -129,18 +132,28 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
   std::exception_ptr failure;
   const int report_every = std::max(1, total / 100);
   auto last_report = start;
+  // Runs go to threads in blocks that fill the batch kernel's widest chunk (two SIMD vectors
+  // of lanes): the Monte Carlo's runs are independent rollouts, the case the lanes are for.
+  const int block = 2 * models::BatchRolloutLanes();
   const auto worker = [&] {
     try {
-      // Per-thread noise buffers, sized once for the longest path: the runs allocate nothing.
-      std::vector<double> pose_noise(3 * static_cast<std::size_t>(max_horizon));
-      std::vector<double> wheel_noise(2 * static_cast<std::size_t>(max_horizon));
-      for (int i = next++; i < total; i = next++) {
-        const int path = i / samples;
-        const int sample = i % samples;
-        result.paths[path].runs[sample] =
-            RunOnce(models[path], weights, options, sample, pose_noise, wheel_noise);
-        const int finished = ++done;
-        if (progress != nullptr && finished % report_every == 0) {
+      std::vector<RunSlot> slots(static_cast<std::size_t>(block), RunSlot(max_horizon));
+      std::vector<models::BatchLane> lanes(static_cast<std::size_t>(block));
+      std::vector<models::RolloutSums> sums(static_cast<std::size_t>(block));
+      for (int begin = next.fetch_add(block); begin < total; begin = next.fetch_add(block)) {
+        const int count = std::min(block, total - begin);
+        for (int r = 0; r < count; ++r) {
+          const int i = begin + r;
+          lanes[r] = PrepareRun(models[i / samples], weights, options, i % samples, &slots[r]);
+        }
+        models::RunRolloutBatch(std::span(lanes.data(), count), std::span(sums.data(), count));
+        for (int r = 0; r < count; ++r) {
+          const int i = begin + r;
+          PathRobustness& path = result.paths[i / samples];
+          path.runs[i % samples] = OutcomeOf(sums[r], path.config.timing.horizon);
+        }
+        const int finished = done += count;
+        if (progress != nullptr && finished / report_every != (finished - count) / report_every) {
           // A line a second at most: short evaluations stay quiet.
           std::lock_guard<std::mutex> lock(progress_mutex);
           const auto now = std::chrono::steady_clock::now();

@@ -10,8 +10,10 @@
 //
 // Lanes run together when their loops have the same controller structure and integrator
 // (BatchRolloutCompatible); each lane may have its own reference, horizon, initial pose, time
-// step, robot and actuators. Loops the kernel does not cover (BatchRolloutSupports) run one by
-// one through ClosedLoop::Run, with the same results.
+// step, robot and actuators, and may run on a perturbed real robot (perturbation.h: measured-
+// pose noise, wheel-speed gains and noise) as ClosedLoop::Run's perturbed form does, for the
+// Monte Carlo of robustness evaluation. Loops the kernel does not cover (BatchRolloutSupports)
+// run one by one through ClosedLoop::Run, with the same results.
 
 #include <span>
 #include <string>
@@ -22,18 +24,31 @@ namespace kinetune::models {
 
 /// What an objective needs of one rollout, summed over k in ClosedLoop order as
 /// TrackingObjective sums them: the global errors e[k] and the applied wheel speeds u[k]
-/// (u[-1] = 0).
+/// (u[-1] = 0; on a perturbed robot, the speeds its wheels made). Then what robustness
+/// evaluation watches: the largest position error and whether the run keeps to a tube of the
+/// lane's radius around the reference.
 struct RolloutSums {
   double error_sq = 0;       ///< sum ex^2 + ey^2 + eth^2
   double wheel_sq = 0;       ///< sum VR^2 + VL^2
   double wheel_step_sq = 0;  ///< sum (VR[k] - VR[k-1])^2 + (VL[k] - VL[k-1])^2
+  /// max over k of ex^2 + ey^2, as std::max(max, step) keeps it (a NaN step leaves it).
+  double max_position_sq = 0;
+  bool finite = true;         ///< every ex^2 + ey^2 and eth finite
+  bool entered_tube = false;  ///< some step has ex^2 + ey^2 <= tube_radius_m^2
+  bool left_tube = false;     ///< a step after the first such step does not
 };
 
 /// One rollout of a batch: a loop and the controller parameters it runs with (its
-/// NumParameters() entries; the caller keeps both alive during the call).
+/// NumParameters() entries), optionally on a perturbed robot. The caller keeps all of it
+/// alive during the call.
 struct BatchLane {
   const ClosedLoop<double>* loop = nullptr;
   const double* params = nullptr;
+  /// Null: the nominal loop. Otherwise ClosedLoop::Run(params, *perturbation, ...)'s rollout;
+  /// RunRolloutBatch throws std::invalid_argument, as Run does, if it does not fit the horizon.
+  const LoopPerturbation* perturbation = nullptr;
+  /// The tube of RolloutSums::entered_tube and left_tube.
+  double tube_radius_m = 0;
 };
 
 /// True when `loop` runs in SIMD lanes: an MLP controller (any inputs, hidden size, output
@@ -50,9 +65,9 @@ bool BatchRolloutCompatible(const ClosedLoop<double>& a, const ClosedLoop<double
 /// allocation-free once the calling thread's scratch has grown. `sums` has lanes.size() entries.
 void RunRolloutBatch(std::span<const BatchLane> lanes, std::span<RolloutSums> sums);
 
-/// The same sums for one loop through ClosedLoop::Run: the oracle the batch is tested against
+/// The same sums for one lane through ClosedLoop::Run: the oracle the batch is tested against
 /// and its fallback.
-RolloutSums RunRolloutSums(const ClosedLoop<double>& loop, const double* params);
+RolloutSums RunRolloutSums(const BatchLane& lane);
 
 /// Doubles per SIMD vector of the instruction set the batch runs on here.
 int BatchRolloutLanes();

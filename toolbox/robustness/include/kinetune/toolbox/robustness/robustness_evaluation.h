@@ -2,9 +2,11 @@
 // Monte Carlo robustness of a designed controller: every path (case) is run `samples` times
 // on a real robot that differs from the design's model (robustness_options.h,
 // perturbation_sampler.h). The controller keeps the case's nominal robot (its twist-to-wheel
-// conversion, its limits); the kinematics use the sample's. Runs go to threads in any order,
-// but every run depends on (path, sample index, seed) alone and lands in its own slot: the
-// numbers are the same bits whatever the thread count.
+// conversion, its limits); the kinematics use the sample's. Runs go to threads in blocks, in
+// any order, and a block's runs go side by side in SIMD lanes (models/batch_rollout.h, each
+// lane with the bits of its run alone), but every run depends on (path, sample index, seed)
+// alone and lands in its own slot: the numbers are the same bits whatever the thread count
+// and the machine's vector width.
 
 #include <iosfwd>
 #include <string>
