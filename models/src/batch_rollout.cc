@@ -198,6 +198,13 @@ HWY_INLINE V Wrap(D d, V a) {
   return hn::IfThenElse(keep, a, wrapped);
 }
 
+// ToRobotFrame, lane by lane: the global error (ex, ey) seen from a heading with cos c, sin s.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE void RobotFrame(V c, V s, V ex, V ey, V* mx, V* my) {
+  *mx = hn::Add(hn::Mul(c, ex), hn::Mul(s, ey));
+  *my = hn::Sub(hn::Mul(c, ey), hn::Mul(s, ex));
+}
+
 // A chunk holds up to kV vectors of lanes; kVectorsMax bounds kV.
 constexpr int kVectorsMax = 2;
 constexpr int kChunkLanes = kVectorsMax * kMaxLanes;
@@ -406,7 +413,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     // horizon), where the masks keep the nominal values anyway.
     if (any_pose_noise || any_wheel_noise) {
       for (size_t l = 0; l < total; ++l) {
-        const bool in_horizon = k < p.last_step[l] + 1 && l < count;
+        const bool in_horizon = l < count && k <= p.last_step[l];
         const double* pose = in_horizon ? p.pose_noise[l] : nullptr;
         const double* wheel = in_horizon ? p.wheel_noise[l] : nullptr;
         for (int i = 0; i < 3; ++i) noise[i][l] = pose != nullptr ? pose[3 * k + i] : 0.0;
@@ -423,8 +430,8 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v], live[v]);
     for (int v = 0; v < kV; ++v) {
       // em[k] (ToRobotFrame).
-      V mx = hn::Add(hn::Mul(c[v], ex[v]), hn::Mul(s[v], ey[v]));
-      V my = hn::Sub(hn::Mul(c[v], ey[v]), hn::Mul(s[v], ex[v]));
+      V mx, my;
+      RobotFrame<D>(c[v], s[v], ex[v], ey[v], &mx, &my);
       V mth = eth[v];
       if (any_pose_noise) {
         // The error of the measured pose, in the measured frame, where a lane has noise.
@@ -433,10 +440,11 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         const V nx = hn::Sub(rx[v], hn::Add(qx[v], hn::Load(d, noise[0] + o)));
         const V ny = hn::Sub(ry[v], hn::Add(qy[v], hn::Load(d, noise[1] + o)));
         const V nth = Wrap(d, hn::Sub(rth[v], measured_th));
-        V ms, mc;
+        V ms, mc, nmx, nmy;
         SinCosAsLibm(d, measured_th, trig_table, &ms, &mc, live[v]);
-        mx = hn::IfThenElse(pose_noisy[v], hn::Add(hn::Mul(mc, nx), hn::Mul(ms, ny)), mx);
-        my = hn::IfThenElse(pose_noisy[v], hn::Sub(hn::Mul(mc, ny), hn::Mul(ms, nx)), my);
+        RobotFrame<D>(mc, ms, nx, ny, &nmx, &nmy);
+        mx = hn::IfThenElse(pose_noisy[v], nmx, mx);
+        my = hn::IfThenElse(pose_noisy[v], nmy, my);
         mth = hn::IfThenElse(pose_noisy[v], nth, mth);
       }
       if (k == 0) {

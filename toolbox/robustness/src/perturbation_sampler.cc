@@ -24,13 +24,19 @@ double Symmetric(solvers::Rng& rng, double half_width) {
   return solvers::Uniform(rng, -half_width, half_width);
 }
 
+// Box-Muller's polar form of one pair of deviates: (r cos(angle), r sin(angle)).
+void DrawPolar(solvers::Rng& rng, double* radius, double* angle) {
+  const double u1 = 1.0 - solvers::Uniform01(rng);  // (0, 1]: log(u1) is finite
+  const double u2 = solvers::Uniform01(rng);
+  *radius = std::sqrt(-2.0 * std::log(u1));
+  *angle = 2.0 * std::numbers::pi * u2;
+}
+
 }  // namespace
 
 void StandardNormalPair(solvers::Rng& rng, double* z0, double* z1) {
-  const double u1 = 1.0 - solvers::Uniform01(rng);  // (0, 1]: log(u1) is finite
-  const double u2 = solvers::Uniform01(rng);
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double angle = 2.0 * std::numbers::pi * u2;
+  double r = 0, angle = 0;
+  DrawPolar(rng, &r, &angle);
   *z0 = r * std::cos(angle);
   *z1 = r * std::sin(angle);
 }
@@ -44,12 +50,7 @@ void FillNormal(solvers::Rng& rng, double sigma, std::span<double> out) {
   const std::size_t pairs = (out.size() + 1) / 2;
   for (std::size_t begin = 0; begin < pairs; begin += kBlock) {
     const std::size_t count = std::min(kBlock, pairs - begin);
-    for (std::size_t i = 0; i < count; ++i) {
-      const double u1 = 1.0 - solvers::Uniform01(rng);  // (0, 1]: log(u1) is finite
-      const double u2 = solvers::Uniform01(rng);
-      radius[i] = std::sqrt(-2.0 * std::log(u1));
-      angle[i] = 2.0 * std::numbers::pi * u2;
-    }
+    for (std::size_t i = 0; i < count; ++i) DrawPolar(rng, &radius[i], &angle[i]);
     models::SinCosAsLibm(std::span(angle, count), std::span(sin, count), std::span(cos, count));
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t at = 2 * (begin + i);
