@@ -15,6 +15,10 @@ endif()
 # Cost of J's gradient and of the residual Jacobian vs one rollout (issue 4). Run: build/bench/gradient_bench
 add_executable(gradient_bench gradient_bench.cc)
 target_link_libraries(gradient_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)
+if(TARGET kinetune::solvers_ceres)
+  # The general design's config (its training suite is a case of the table) names Ceres.
+  target_link_libraries(gradient_bench PRIVATE kinetune::solvers_ceres)
+endif()
 
 # The exported controller's step (issue 17) beside the toolbox's forward pass, on the same
 # inputs: the C export (double) compiled here as C, and the C++ header export (float). Both are

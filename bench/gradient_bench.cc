@@ -8,12 +8,20 @@
 //   jets<K>        the gradient and Jacobian by ceres::Jet<double, K> through the templated
 //                  rollout, ceil(189 / K) passes (the alternative the hand-written passes were
 //                  chosen over)
+//   by_case        (the general design's suite only) the reverse pass case by case, every
+//                  forward sweep computed alone: what `gradient` was before the sweeps ran in
+//                  SIMD lanes (issue 16), its baseline in the same run; res_by_case the same
+//                  for the residuals
+// `general_suite` is the built-in design general's training suite (its cases and structure):
+// there Evaluate and the gradient run the cases' rollouts side by side in SIMD lanes.
 // After the runs a table gives each cost as a multiple of the rollout's (CPU time).
 //   build/bench/gradient_bench [--benchmark_filter=...]
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -26,6 +34,8 @@
 #include "../tests/gradients/jet_rollout.h"
 #endif
 #include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/general_design.h"
+#include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace {
@@ -41,14 +51,25 @@ kinetune::toolbox::CaseConfig Config(const std::string& preset, const std::strin
   return c;
 }
 
+// A paper preset's case, or "general-suite": the general design's training suite.
+TrackingProblem MakeProblem(const std::string& preset, const std::string& integrator) {
+  if (preset != "general-suite") return TrackingProblem(Config(preset, integrator));
+  std::vector<kinetune::toolbox::TrackingCase> cases;
+  for (auto c : kinetune::toolbox::GenerateSuite(*kinetune::toolbox::GeneralDesign().suite)) {
+    c.integrator = integrator;
+    cases.push_back(kinetune::toolbox::MakeTrackingCase(c));
+  }
+  return TrackingProblem(cases);
+}
+
 void BM_Rollout(benchmark::State& state, const std::string& preset, const std::string& integrator) {
-  const TrackingProblem problem(Config(preset, integrator));
+  const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   for (auto _ : state) benchmark::DoNotOptimize(problem.Evaluate(w));
 }
 
 void BM_Gradient(benchmark::State& state, const std::string& preset, const std::string& integrator) {
-  const TrackingProblem problem(Config(preset, integrator));
+  const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> g(w.size());
   for (auto _ : state) {
@@ -57,9 +78,47 @@ void BM_Gradient(benchmark::State& state, const std::string& preset, const std::
   }
 }
 
+void BM_GradientByCase(benchmark::State& state, const std::string& preset,
+                       const std::string& integrator) {
+  const TrackingProblem problem = MakeProblem(preset, integrator);
+  std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
+  for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);
+  const auto w = TestVector(problem.Dimension());
+  std::vector<double> g(w.size());
+  kinetune::toolbox::DerivativeWorkspace workspace;
+  const double scale = 1.0 / static_cast<double>(derivatives.size());
+  for (auto _ : state) {
+    std::fill(g.begin(), g.end(), 0.0);
+    double j = 0;
+    for (const auto& d : derivatives) j += d.CostAndGradient(w, scale, g, &workspace);
+    benchmark::DoNotOptimize(j);
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_ResidualsByCase(benchmark::State& state, const std::string& preset,
+                        const std::string& integrator) {
+  const TrackingProblem problem = MakeProblem(preset, integrator);
+  std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
+  for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);
+  const auto w = TestVector(problem.Dimension());
+  std::vector<double> r(problem.NumResiduals());
+  kinetune::toolbox::DerivativeWorkspace workspace;
+  for (auto _ : state) {
+    std::size_t row = 0;
+    for (const auto& d : derivatives) {
+      kinetune::toolbox::RolloutDerivatives::ForwardOutputs out;
+      out.residuals = std::span<double>(r).subspan(row, d.NumResiduals());
+      benchmark::DoNotOptimize(d.Forward(w, out, &workspace));
+      row += d.NumResiduals();
+    }
+    benchmark::ClobberMemory();
+  }
+}
+
 void BM_Residuals(benchmark::State& state, const std::string& preset,
                   const std::string& integrator) {
-  const TrackingProblem problem(Config(preset, integrator));
+  const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> r(problem.NumResiduals());
   for (auto _ : state) {
@@ -69,7 +128,7 @@ void BM_Residuals(benchmark::State& state, const std::string& preset,
 }
 
 void BM_Jacobian(benchmark::State& state, const std::string& preset, const std::string& integrator) {
-  const TrackingProblem problem(Config(preset, integrator));
+  const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> r(problem.NumResiduals());
   std::vector<double> jac(r.size() * w.size());
@@ -113,6 +172,14 @@ KINETUNE_GRADIENT_BENCHES(circle_euler, "paper-circle", "euler")
 KINETUNE_GRADIENT_BENCHES(lemniscate_euler, "paper-lemniscate", "euler")
 KINETUNE_GRADIENT_BENCHES(circle_exact_zoh, "paper-circle", "exact_zoh")
 KINETUNE_GRADIENT_BENCHES(lemniscate_exact_zoh, "paper-lemniscate", "exact_zoh")
+BENCHMARK_CAPTURE(BM_Rollout, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Gradient, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_GradientByCase, general_suite, "general-suite", "euler")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ResidualsByCase, general_suite, "general-suite", "euler")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Residuals, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Jacobian, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
 
 // Collects CPU times per (kind, case) for the ratio table.
 class RatioReporter final : public benchmark::ConsoleReporter {
@@ -133,16 +200,17 @@ class RatioReporter final : public benchmark::ConsoleReporter {
   void Finalize() override {
     ConsoleReporter::Finalize();
     std::printf("\nCPU time as a multiple of one rollout (Evaluate):\n");
-    std::printf("%-22s %10s %9s %9s %9s %9s %9s\n", "case", "rollout_us", "gradient", "residuals",
-                "jacobian", "jets<8>", "jets<16>");
+    std::printf("%-22s %10s %9s %9s %9s %11s %9s %9s %9s\n", "case", "rollout_us", "gradient",
+                "by_case", "residuals", "res_by_case", "jacobian", "jets<8>", "jets<16>");
     for (const auto& [which, kinds] : cpu_ns_) {
       auto at = [&](const char* k) {
         auto it = kinds.find(k);
         return it == kinds.end() ? NAN : it->second;
       };
       const double base = at("Rollout");
-      std::printf("%-22s %10.2f %9.2f %9.2f %9.2f %9.1f %9.1f\n", which.c_str(), base / 1e3,
-                  at("Gradient") / base, at("Residuals") / base, at("Jacobian") / base,
+      std::printf("%-22s %10.2f %9.2f %9.2f %9.2f %11.2f %9.2f %9.1f %9.1f\n", which.c_str(),
+                  base / 1e3, at("Gradient") / base, at("GradientByCase") / base,
+                  at("Residuals") / base, at("ResidualsByCase") / base, at("Jacobian") / base,
                   at("Jets8") / base, at("Jets16") / base);
     }
   }

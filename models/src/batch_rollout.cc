@@ -27,7 +27,7 @@
 namespace kinetune::models::batch_internal {
 
 // A chunk has at most this many lanes (x86's widest vectors hold 8 doubles).
-constexpr int kMaxLanes = 16;
+constexpr int kMaxLanes = kBatchRolloutMaxLanes;
 
 enum class Stepper { kEuler, kExactZoh };
 
@@ -51,6 +51,14 @@ bool StepperOf(const ClosedLoop<double>& loop, Stepper* stepper) {
 // The calling thread's interleaved weights: entry (index * lanes + lane) is entry `index` of
 // lane's prepared workspace (PrepareMlpWorkspace). Grown once.
 double* ThreadWeights(std::size_t size) {
+  thread_local std::vector<double> buffer;
+  if (buffer.size() < size) buffer.resize(size);
+  return buffer.data();
+}
+
+// The calling thread's hidden values of a traced chunk's step: entry ((v * h + j) * lanes +
+// lane) is node j's F(z_j) in vector v. Grown once.
+double* ThreadHidden(std::size_t size) {
   thread_local std::vector<double> buffer;
   if (buffer.size() < size) buffer.resize(size);
   return buffer.data();
@@ -88,10 +96,10 @@ using DQuad = hn::CappedTag<double, 4>;
 // chains in flight): every node sums its products in input order; each output sums four
 // interleaved partial sums, node j into sum j % 4, padded nodes included. w[v] is vector v's
 // interleaved workspace, x[v * kMaxInputs + i] its input i; kInputs, kHidden > 0 fix the sizes
-// at compile time.
+// at compile time. `hidden`, if not null, receives vector v's F(z_j) at (v * h + j) * Lanes(d).
 template <int kInputs, int kHidden, int kV, class D, class V = hn::Vec<D>>
 HWY_INLINE void Forward(D d, const double* const* w, const V* x, int run_inputs, int run_hidden,
-                        Activation activation, V* out0, V* out1) {
+                        Activation activation, double* hidden, V* out0, V* out1) {
   constexpr int kStride = MlpStructure::kMaxInputs;
   const int m = kInputs > 0 ? kInputs : run_inputs;
   const int h = kHidden > 0 ? kHidden : run_hidden;
@@ -113,6 +121,7 @@ HWY_INLINE void Forward(D d, const double* const* w, const V* x, int run_inputs,
   };
   const auto add_node = [&](int v, int j, V z, int sum) HWY_ATTR __attribute__((always_inline)) {
     const V hj = Activate(d, activation, hn::Sub(z, hn::LoadU(d, w[v] + b1 + j * n)));
+    if (hidden != nullptr) hn::StoreU(hj, d, hidden + (static_cast<size_t>(v) * h + j) * n);
     acc0[v][sum] = hn::Add(acc0[v][sum], hn::Mul(hn::LoadU(d, w[v] + w0 + j * n), hj));
     acc1[v][sum] = hn::Add(acc1[v][sum], hn::Mul(hn::LoadU(d, w[v] + w1 + j * n), hj));
   };
@@ -225,6 +234,7 @@ struct LaneValues {
   alignas(64) double tube_sq[kChunkLanes];
   const double* pose_noise[kChunkLanes];   // 3 per step, or null
   const double* wheel_noise[kChunkLanes];  // 2 per step, or null
+  double* trace[kChunkLanes];               // the lane's trace, or null
   const ReferenceSample* reference[kChunkLanes];
   int lead[kChunkLanes];
   int last_step[kChunkLanes];  // the last k a lane reads the reference at
@@ -255,6 +265,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   bool perturbed = false;        // some lane's wheels are the real robot's
   bool any_pose_noise = false;   // some lane's controller sees a noisy pose
   bool any_wheel_noise = false;
+  bool any_trace = false;
   int steps = 0;
   for (size_t l = 0; l < total; ++l) {
     const BatchLane& lane = lanes[l < count ? l : 0];
@@ -284,6 +295,8 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     perturbed = perturbed || perturbation != nullptr;
     any_pose_noise = any_pose_noise || p.pose_noise[l] != nullptr;
     any_wheel_noise = any_wheel_noise || p.wheel_noise[l] != nullptr;
+    p.trace[l] = l < count ? lane.trace : nullptr;
+    any_trace = any_trace || p.trace[l] != nullptr;
     p.reference[l] = loop.reference().data();
     p.lead[l] = timing.reference_lead;
     p.last_step[l] = timing.horizon - 1;
@@ -313,6 +326,9 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   const ControllerOutput output = structure.output;
   const V limit = hn::Set(d, structure.wheel_speed_limit_mps);
   const V half = hn::Set(d, 0.5);
+  const int trace_stride = kTraceNetwork + 2 + h;
+  double* hidden = any_trace ? batch_internal::ThreadHidden(static_cast<size_t>(kV) * h * n)
+                             : nullptr;
 
   V dt[kV], axle[kV], half_axle[kV], max_speed[kV], max_step[kV], horizon[kV];
   V gain_r[kV], gain_l[kV], tube_sq[kV];
@@ -461,7 +477,26 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       em_y[v] = my;
       em_th[v] = mth;
     }
-    Forward<kInputs, kHidden, kV>(d, workspace, x, m, h, structure.activation, o0, o1);
+    Forward<kInputs, kHidden, kV>(d, workspace, x, m, h, structure.activation, hidden, o0, o1);
+    if (any_trace) {
+      for (int v = 0; v < kV; ++v) {
+        const size_t o = v * n;
+        hn::Store(c[v], d, a[0] + o);
+        hn::Store(s[v], d, a[1] + o);
+        hn::Store(o0[v], d, a[2] + o);
+        hn::Store(o1[v], d, a[3] + o);
+      }
+      for (size_t l = 0; l < count; ++l) {
+        if (p.trace[l] == nullptr || k > p.last_step[l]) continue;
+        double* record = p.trace[l] + static_cast<size_t>(k) * trace_stride;
+        record[kTraceCos] = a[0][l];
+        record[kTraceSin] = a[1][l];
+        record[kTraceNetwork] = a[2][l];
+        record[kTraceNetwork + 1] = a[3][l];
+        const double* node = hidden + (l / n) * static_cast<size_t>(h) * n + l % n;
+        for (int j = 0; j < h; ++j) record[kTraceNetwork + 2 + j] = node[static_cast<size_t>(j) * n];
+      }
+    }
     for (int v = 0; v < kV; ++v) {
       const auto active = hn::Lt(hn::Set(d, static_cast<double>(k)), horizon[v]);
       // The output stage (ApplyOutputStage).
@@ -568,7 +603,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   // A mask's true lanes are all ones: a NaN, never equal to 0.
   for (size_t l = 0; l < count; ++l) {
     sums[l] = {out[0][l], out[1][l], out[2][l], out[3][l],
-               out[4][l] != 0.0, out[5][l] != 0.0, out[6][l] != 0.0};
+               out[4][l] != 0.0, out[5][l] != 0.0, out[6][l] != 0.0, p.trace[l] != nullptr};
   }
 }
 
@@ -697,8 +732,17 @@ void RunRolloutBatch(std::span<const BatchLane> lanes, std::span<RolloutSums> su
         !lane.perturbation->IsValid(lane.loop->timing().horizon, &error)) {
       throw std::invalid_argument(error);  // as ClosedLoop::Run's, before any lane runs
     }
+    if (lane.perturbation != nullptr && lane.trace != nullptr) {
+      throw std::invalid_argument("RunRolloutBatch: a perturbed lane cannot keep a trace (the "
+                                  "derivative passes replay nominal rollouts only)");
+    }
   }
   HWY_DYNAMIC_DISPATCH(RunBatchImpl)(lanes.data(), lanes.size(), sums.data());
+}
+
+int BatchTraceStride(const ClosedLoop<double>& loop) {
+  if (!BatchRolloutSupports(loop)) return 0;
+  return kTraceNetwork + 2 + batch_internal::MlpOf(loop)->structure().hidden_size;
 }
 
 int BatchRolloutLanes() { return HWY_DYNAMIC_DISPATCH(LanesImpl)(); }

@@ -22,14 +22,19 @@ enum TapeField : int {
   kFixed
 };
 
-// Activation value -> its slope F'(z), from F itself.
-double ActivationSlope(Activation activation, double f) {
+// slope[j] = F'(z_j) from F(z_j) itself, j < h.
+void ActivationSlopes(Activation activation, const double* f, int h, double* slope) {
   switch (activation) {
-    case Activation::kBipolarSigmoid: return 0.5 * (1.0 - f) * (1.0 + f);
-    case Activation::kTanh: return (1.0 - f) * (1.0 + f);
-    case Activation::kLogistic: return f * (1.0 - f);
+    case Activation::kBipolarSigmoid:
+      for (int j = 0; j < h; ++j) slope[j] = 0.5 * (1.0 - f[j]) * (1.0 + f[j]);
+      break;
+    case Activation::kTanh:
+      for (int j = 0; j < h; ++j) slope[j] = (1.0 - f[j]) * (1.0 + f[j]);
+      break;
+    case Activation::kLogistic:
+      for (int j = 0; j < h; ++j) slope[j] = f[j] * (1.0 - f[j]);
+      break;
   }
-  return 0.0;
 }
 
 }  // namespace
@@ -43,15 +48,33 @@ MlpDerivatives::MlpDerivatives(MlpStructure structure, DiffDriveParams robot)
 
 int MlpDerivatives::TapeSize() const { return kFixed + inputs_ + 2 * padded_hidden_; }
 
+void MlpDerivatives::RecordInputs(const ControllerSignals& s, double* t) const {
+  double* x = t + kFixed;
+  for (int i = 0; i < inputs_; ++i) x[i] = s[static_cast<int>(structure_.inputs[i])];
+}
+
+WheelSpeeds<double> MlpDerivatives::Finish(const ControllerSignals& s, double out0, double out1,
+                                           double* t) const {
+  const double* f = t + kFixed + inputs_;
+  double* slope = t + kFixed + inputs_ + padded_hidden_;
+  ActivationSlopes(structure_.activation, f, hidden_, slope);
+  std::fill(slope + hidden_, slope + padded_hidden_, 0.0);
+  t[kOut0] = out0;
+  t[kOut1] = out1;
+  const Twist<double> reference{s[static_cast<int>(ControllerSignal::kReferenceSpeed)],
+                                s[static_cast<int>(ControllerSignal::kReferenceTurnRate)]};
+  return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps, reference,
+                          out0, out1, t + kMaskRight);
+}
+
 WheelSpeeds<double> MlpDerivatives::Forward(std::span<const double> w, const ControllerSignals& s,
                                             double* t) const {
   const int m = inputs_;
   const int h = hidden_;
   const int hp = padded_hidden_;
-  double* x = t + kFixed;
-  double* f = x + m;       // hidden values F(z_j), padded
-  double* slope = f + hp;  // F'(z_j)
-  for (int i = 0; i < m; ++i) x[i] = s[static_cast<int>(structure_.inputs[i])];
+  RecordInputs(s, t);
+  const double* x = t + kFixed;
+  double* f = t + kFixed + m;  // hidden values F(z_j), padded
   const double* v = w.data();  // V, h x m row-major
   const double* b1 = v + h * m;
   const double* w0 = b1 + h;
@@ -71,9 +94,6 @@ WheelSpeeds<double> MlpDerivatives::Forward(std::span<const double> w, const Con
       for (int j = 0; j < hp; ++j) f[j] = std::tanh(f[j]);
       break;
   }
-  for (int j = 0; j < hp; ++j) {
-    slope[j] = j < h ? ActivationSlope(structure_.activation, f[j]) : 0.0;
-  }
   double acc0[kLanes] = {0, 0, 0, 0};
   double acc1[kLanes] = {0, 0, 0, 0};
   for (int j = 0; j < hp; j += kLanes) {
@@ -84,14 +104,20 @@ WheelSpeeds<double> MlpDerivatives::Forward(std::span<const double> w, const Con
       acc1[l] += wb * f[j + l];
     }
   }
-  const double out0 = ((acc0[0] + acc0[1]) + (acc0[2] + acc0[3])) - b2[0];
-  const double out1 = ((acc1[0] + acc1[1]) + (acc1[2] + acc1[3])) - b2[1];
-  t[kOut0] = out0;
-  t[kOut1] = out1;
-  const Twist<double> reference{s[static_cast<int>(ControllerSignal::kReferenceSpeed)],
-                                s[static_cast<int>(ControllerSignal::kReferenceTurnRate)]};
-  return ApplyOutputStage(structure_.output, robot_, structure_.wheel_speed_limit_mps, reference,
-                          out0, out1, t + kMaskRight);
+  return Finish(s, ((acc0[0] + acc0[1]) + (acc0[2] + acc0[3])) - b2[0],
+                ((acc1[0] + acc1[1]) + (acc1[2] + acc1[3])) - b2[1], t);
+}
+
+WheelSpeeds<double> MlpDerivatives::Replay(std::span<const double> /*w*/,
+                                           const ControllerSignals& s, const double* recorded,
+                                           double* t) const {
+  RecordInputs(s, t);
+  double* f = t + kFixed + inputs_;
+  // The padding nodes' values are never read (their slopes are 0 and Reverse and Tangent stop
+  // at h): 0 in place of Forward's F(0).
+  std::copy(recorded + 2, recorded + 2 + hidden_, f);
+  std::fill(f + hidden_, f + padded_hidden_, 0.0);
+  return Finish(s, recorded[0], recorded[1], t);
 }
 
 void MlpDerivatives::Reverse(std::span<const double> w, const double* t,

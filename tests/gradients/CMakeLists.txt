@@ -2,6 +2,7 @@
 # gradient-based solvers (issue 4). The Jet cross-check needs Ceres' headers; the solver tests
 # need the adapters that were built.
 set(gradient_test_sources
+  batched_forward_sweep_test.cc
   budget_binds_test.cc
   derivative_allocation_test.cc
   local_solver_conformance_test.cc

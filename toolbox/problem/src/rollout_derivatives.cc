@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/tracking_error.h"
 
@@ -109,6 +110,7 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   preview_ = loop_->controller().PreviewSteps();
   dt_s_ = loop_->timing().dt_s;
   axle_length_m_ = loop_->robot().axle_length_m;
+  trace_stride_ = models::BatchTraceStride(*loop_);
 
   // The passes reproduce the rollout's bits only if the controller's Forward computes what its
   // Compute does: check on a probe input.
@@ -141,6 +143,10 @@ int RolloutDerivatives::NumResiduals() const {
          (terms_.wheel_rate_weight > 0 ? 2 * horizon_ : 0);
 }
 
+std::size_t RolloutDerivatives::TraceSize() const {
+  return static_cast<std::size_t>(horizon_) * trace_stride_;
+}
+
 int RolloutDerivatives::TapeBlock() const {
   return kLoopFixed + controller_tape_ + integrator_tape_;
 }
@@ -150,7 +156,7 @@ models::StepPoint RolloutDerivatives::PointOf(const double* t, int /*k*/) const 
 }
 
 void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_derivatives,
-                              double* state, double* t) const {
+                              double* state, double* t, const double* recorded) const {
   const std::vector<models::ReferenceSample>& reference = loop_->reference();
   const models::ReferenceSample& r = reference[k + lead_];
   const models::Twist<double> ahead =
@@ -159,7 +165,10 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   const models::Pose<double> q{state[0], state[1], state[2]};
   // The operations of ClosedLoop::RunSteps, in its order.
   const models::Pose<double> e = models::GlobalError(r.pose, q);
-  const models::HeadingTrig<double> trig = models::TrigOf(q.theta);
+  const models::HeadingTrig<double> trig =
+      recorded != nullptr
+          ? models::HeadingTrig<double>{recorded[models::kTraceCos], recorded[models::kTraceSin]}
+          : models::TrigOf(q.theta);
   const models::Pose<double> em = models::ToRobotFrame(e, trig.cos, trig.sin);
   if (k == 0) {
     state[3] = em.x;
@@ -181,7 +190,9 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
                                              state[5], state[6], state[7], r.twist.v,
                                              r.twist.omega, ahead.v,  ahead.omega};
   const models::WheelSpeeds<double> command =
-      controller_->Forward(params, signals, t + kLoopFixed);
+      recorded != nullptr
+          ? controller_->Replay(params, signals, recorded + models::kTraceNetwork, t + kLoopFixed)
+          : controller_->Forward(params, signals, t + kLoopFixed);
   models::ActuatorState<double> actuator{{state[kStatePendingRight], state[kStatePendingLeft]},
                                          {state[kStateAppliedRight], state[kStateAppliedLeft]}};
   models::ActuatorSlopes slopes;
@@ -218,11 +229,16 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
 
 double RolloutDerivatives::CostAndGradient(std::span<const double> params, double scale,
                                            std::span<double> gradient,
-                                           DerivativeWorkspace* workspace) const {
+                                           DerivativeWorkspace* workspace,
+                                           const double* trace) const {
   if (static_cast<int>(params.size()) != num_parameters_ ||
       static_cast<int>(gradient.size()) != num_parameters_) {
     throw std::invalid_argument("RolloutDerivatives::CostAndGradient: params and gradient must "
                                 "have " + std::to_string(num_parameters_) + " entries");
+  }
+  if (trace != nullptr && trace_stride_ == 0) {
+    throw std::invalid_argument("RolloutDerivatives::CostAndGradient: a trace for a loop that "
+                                "does not run in SIMD lanes");
   }
   const int n = horizon_;
   const int block = TapeBlock();
@@ -237,7 +253,8 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
   double sum_du2 = 0.0;
   for (int k = 0; k < n; ++k) {
     double* t = tape + static_cast<std::size_t>(k) * block;
-    Step(params, k, /*with_derivatives=*/true, state, t);
+    Step(params, k, /*with_derivatives=*/true, state, t,
+         trace != nullptr ? trace + static_cast<std::size_t>(k) * trace_stride_ : nullptr);
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];  // as TrackingCost
     if (terms) {  // as TrackingObjective
       sum_u2 += t[kRight] * t[kRight] + t[kLeft] * t[kLeft];
@@ -392,7 +409,8 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   bool finite = true;
   double sum_sq = 0.0;  // J's sum: finite residuals whose squares overflow are not finite
   for (int k = 0; k < n; ++k) {
-    Step(params, k, sensitivities, state, t);
+    Step(params, k, sensitivities, state, t,
+         out.trace != nullptr ? out.trace + static_cast<std::size_t>(k) * trace_stride_ : nullptr);
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];
     const double d_right = t[kRight] - t[kPreviousRight];
     const double d_left = t[kLeft] - t[kPreviousLeft];

@@ -154,6 +154,43 @@ double TrackingProblem::Evaluate(std::span<const double> x) const {
   return std::isfinite(j) ? j : std::numeric_limits<double>::infinity();
 }
 
+template <class Visit>
+bool TrackingProblem::ForEachCase(std::span<const double> x, Visit visit) const {
+  if (!cases_in_lanes_) {
+    for (std::size_t i = 0; i < cases_.size(); ++i) {
+      if (!visit(i, nullptr)) return false;
+    }
+    return true;
+  }
+  // A block's rollouts side by side, each keeping its trace in the calling thread's buffer
+  // (grown once), then its visits in case order.
+  thread_local std::vector<models::BatchLane> lanes;
+  thread_local std::vector<models::RolloutSums> sums;
+  thread_local std::vector<double> buffer;
+  const std::size_t block = 2 * static_cast<std::size_t>(models::BatchRolloutLanes());
+  for (std::size_t begin = 0; begin < cases_.size(); begin += block) {
+    const std::size_t end = std::min(cases_.size(), begin + block);
+    std::size_t size = 0;
+    for (std::size_t i = begin; i < end; ++i) size += derivatives_[i]->TraceSize();
+    if (buffer.size() < size) buffer.resize(size);
+    lanes.clear();
+    std::size_t offset = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      models::BatchLane lane{cases_[i].loop.get(), x.data()};
+      if (derivatives_[i]->TraceSize() > 0) lane.trace = buffer.data() + offset;
+      offset += derivatives_[i]->TraceSize();
+      lanes.push_back(lane);
+    }
+    sums.resize(lanes.size());
+    models::RunRolloutBatch(lanes, sums);
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t l = i - begin;
+      if (!visit(i, sums[l].traced ? lanes[l].trace : nullptr)) return false;
+    }
+  }
+  return true;
+}
+
 double TrackingProblem::CombineCases(const models::RolloutSums* sums, std::size_t stride) const {
   double j = 0;
   for (std::size_t i = 0; i < cases_.size(); ++i) {
@@ -213,10 +250,11 @@ double TrackingProblem::EvaluateWithGradient(std::span<const double> x,
   DerivativeWorkspace& workspace = ThreadWorkspace();
   // The same sum, in the same order, as Evaluate: the value is bit-identical.
   double j = 0;
-  for (std::size_t i = 0; i < cases_.size(); ++i) {
+  ForEachCase(x, [&](std::size_t i, const double* trace) {
     j += cases_[i].weight * derivatives_[i]->CostAndGradient(
-                                x, cases_[i].weight / total_weight_, gradient, &workspace);
-  }
+                                x, cases_[i].weight / total_weight_, gradient, &workspace, trace);
+    return true;
+  });
   j /= total_weight_;
   if (!std::isfinite(j) || !AllFinite(gradient)) {
     std::fill(gradient.begin(), gradient.end(), 0.0);
@@ -247,17 +285,18 @@ bool TrackingProblem::EvaluateResiduals(std::span<const double> x, std::span<dou
   if (!AllFinite(x)) return fail();
   DerivativeWorkspace& workspace = ThreadWorkspace();
   std::size_t row = 0;
-  for (std::size_t i = 0; i < cases_.size(); ++i) {
+  const bool finite = ForEachCase(x, [&](std::size_t i, const double* trace) {
     const RolloutDerivatives& d = *derivatives_[i];
     const std::size_t rows = static_cast<std::size_t>(d.NumResiduals());
     RolloutDerivatives::ForwardOutputs out;
     out.residual_scale = std::sqrt(cases_[i].weight / total_weight_);
     out.residuals = residuals.subspan(row, rows);
     if (!jacobian.empty()) out.residual_jacobian = jacobian.subspan(row * n, rows * n);
-    if (!d.Forward(x, out, &workspace)) return fail();
+    out.trace = trace;
     row += rows;
-  }
-  return true;
+    return d.Forward(x, out, &workspace);
+  });
+  return finite || fail();
 }
 
 solvers::ConstraintBounds TrackingProblem::GetConstraintBounds() const {
@@ -294,7 +333,8 @@ bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<d
   const bool speeds = options_.wheel_speed_constraint_mps > 0;
   const bool accelerations = options_.wheel_acceleration_constraint_mps2 > 0;
   std::size_t row = 0;
-  for (const auto& d : derivatives_) {
+  return ForEachCase(x, [&](std::size_t c, const double* trace) {
+    const RolloutDerivatives* d = derivatives_[c].get();
     const std::size_t rows = static_cast<std::size_t>(d->NumWheelSpeeds());
     // The commanded wheel speeds go to their constraint rows, or (accelerations only) to the
     // calling thread's scratch, which grows once.
@@ -315,8 +355,9 @@ bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<d
     RolloutDerivatives::ForwardOutputs out;
     out.wheels = wheels;
     out.wheel_jacobian = wheel_jacobian;
+    out.trace = trace;
     if (!d->Forward(x, out, &workspace)) return false;
-    if (!accelerations) continue;
+    if (!accelerations) return true;
     // (c[k] - c[k-1]) / dt, c[-1] = 0, and its rows.
     const double inv_dt = 1.0 / d->loop().timing().dt_s;
     for (std::size_t i = 0; i < rows; ++i) {
@@ -333,8 +374,8 @@ bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<d
       }
     }
     row += rows;
-  }
-  return true;
+    return true;
+  });
 }
 
 }  // namespace kinetune::toolbox

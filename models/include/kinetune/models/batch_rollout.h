@@ -14,6 +14,11 @@
 // pose noise, wheel-speed gains and noise) as ClosedLoop::Run's perturbed form does, for the
 // Monte Carlo of robustness evaluation. Loops the kernel does not cover (BatchRolloutSupports)
 // run one by one through ClosedLoop::Run, with the same results.
+//
+// A nominal lane may also keep a trace of what its rollout computed that a derivative pass
+// would compute again (the heading's sin and cos, the network's hidden values and outputs):
+// the forward sweep of a gradient then runs in the lanes, and the pass replays the trace
+// (toolbox/problem/rollout_derivatives.h).
 
 #include <span>
 #include <string>
@@ -36,6 +41,16 @@ struct RolloutSums {
   bool finite = true;         ///< every ex^2 + ey^2 and eth finite
   bool entered_tube = false;  ///< some step has ex^2 + ey^2 <= tube_radius_m^2
   bool left_tube = false;     ///< a step after the first such step does not
+  bool traced = false;        ///< the lane ran in SIMD lanes and its trace was written
+};
+
+/// Step k's record in a lane's trace (BatchLane::trace), BatchTraceStride(loop) doubles: libm's
+/// cos and sin of the heading theta[k], then what the MLP's derivatives replay
+/// (MlpDerivatives::Replay): the network's two raw outputs and its h hidden values F(z_j).
+enum BatchTraceField : int {
+  kTraceCos,
+  kTraceSin,
+  kTraceNetwork,  ///< raw outputs o0, o1, then F(z_0), ..., F(z_{h-1})
 };
 
 /// One rollout of a batch: a loop and the controller parameters it runs with (its
@@ -49,7 +64,16 @@ struct BatchLane {
   const LoopPerturbation* perturbation = nullptr;
   /// The tube of RolloutSums::entered_tube and left_tube.
   double tube_radius_m = 0;
+  /// Null: none. Otherwise horizon x BatchTraceStride(*loop) doubles, step k's record at
+  /// trace + k x stride, written when the lane runs in SIMD lanes (RolloutSums::traced; a lane
+  /// that runs alone, through ClosedLoop::Run, leaves it untouched). Nominal lanes only:
+  /// RunRolloutBatch throws std::invalid_argument for a perturbed lane with a trace.
+  double* trace = nullptr;
 };
+
+/// Doubles per step of a lane's trace: 4 + the network's hidden size (0 when
+/// !BatchRolloutSupports(loop)).
+int BatchTraceStride(const ClosedLoop<double>& loop);
 
 /// True when `loop` runs in SIMD lanes: an MLP controller (any inputs, hidden size, output
 /// mode, limit; bipolar-sigmoid, logistic or tanh), the euler or exact_zoh integrator.
@@ -71,6 +95,8 @@ RolloutSums RunRolloutSums(const BatchLane& lane);
 
 /// Doubles per SIMD vector of the instruction set the batch runs on here.
 int BatchRolloutLanes();
+/// BatchRolloutLanes() never exceeds it.
+inline constexpr int kBatchRolloutMaxLanes = 16;
 /// That instruction set: "avx512", "avx2", "sse4", "ssse3", "emu128" or "scalar".
 std::string BatchRolloutIsa();
 

@@ -18,6 +18,7 @@
 
 #include <array>
 #include <span>
+#include <stdexcept>
 
 #include "kinetune/models/controller.h"
 
@@ -47,6 +48,15 @@ class ControllerDerivatives {
   /// what Reverse and Tangent need.
   virtual WheelSpeeds<double> Forward(std::span<const double> w, const ControllerSignals& s,
                                       double* tape) const = 0;
+
+  /// Forward's wheel speeds and tape from what a batched rollout computed of this step
+  /// (models/batch_rollout.h's trace, from its kTraceNetwork field), bit for bit, without
+  /// computing it again. Only the controllers the batch runs have one.
+  virtual WheelSpeeds<double> Replay(std::span<const double> /*w*/,
+                                     const ControllerSignals& /*s*/, const double* /*recorded*/,
+                                     double* /*tape*/) const {
+    throw std::logic_error("this controller's derivatives cannot replay a batched rollout");
+  }
 
   /// Adds (du/dw)^T u_bar to w_bar (NumParameters() entries) and (du/ds)^T u_bar to
   /// s_bar[0..kNumStateSignals), at the point `tape` recorded.

@@ -19,12 +19,21 @@ class MlpDerivatives final : public ControllerDerivatives {
   int TapeSize() const override;
   WheelSpeeds<double> Forward(std::span<const double> w, const ControllerSignals& s,
                               double* tape) const override;
+  /// `recorded`: the raw outputs o0, o1, then the hidden values F(z_j), j < h.
+  WheelSpeeds<double> Replay(std::span<const double> w, const ControllerSignals& s,
+                             const double* recorded, double* tape) const override;
   void Reverse(std::span<const double> w, const double* tape, const WheelSpeeds<double>& u_bar,
                std::span<double> w_bar, double* s_bar) const override;
   void Tangent(std::span<const double> w, const double* tape, const double* const* s_rows,
                double* right_row, double* left_row) const override;
 
  private:
+  // The tape's inputs x from the step's signals.
+  void RecordInputs(const ControllerSignals& s, double* tape) const;
+  // The slopes from the tape's hidden values, the outputs, then the output stage.
+  WheelSpeeds<double> Finish(const ControllerSignals& s, double out0, double out1,
+                             double* tape) const;
+
   MlpStructure structure_;
   DiffDriveParams robot_;
   int inputs_ = 0;         // m

@@ -32,6 +32,11 @@
 // heading wrap of eq. 21 is a constant shift, derivative 1 everywhere (the function jumps by
 // 2 pi where the error crosses +-pi; there the one-sided derivative is taken).
 //
+// Either pass may replay the trace of the same rollout run in SIMD lanes
+// (models::RunRolloutBatch with BatchLane::trace): the heading's sin and cos and the network's
+// values are then read, not computed again, the rest of the step is computed as without it,
+// and the results are the same bits.
+//
 // A non-finite value anywhere (a diverging rollout, a failed CVODE sample) makes J NaN, which
 // TrackingProblem reports as +infinity.
 
@@ -92,9 +97,14 @@ class RolloutDerivatives {
   /// The objective at params (J, eq. 38, plus the terms), exactly as TrackingObjective
   /// computes it, and gradient += scale * d(objective)/dparams (the reverse pass). params and
   /// gradient have NumParameters() entries. Returns the objective as computed: a non-finite
-  /// value leaves the gradient's contents unspecified.
+  /// value leaves the gradient's contents unspecified. `trace`: null, or the trace of this
+  /// loop's nominal rollout at params (RolloutSums::traced), whose forward sweep is then replayed.
   double CostAndGradient(std::span<const double> params, double scale, std::span<double> gradient,
-                         DerivativeWorkspace* workspace) const;
+                         DerivativeWorkspace* workspace, const double* trace = nullptr) const;
+
+  /// Doubles of the trace the passes replay (Horizon() x models::BatchTraceStride), 0 when the
+  /// loop does not run in SIMD lanes.
+  std::size_t TraceSize() const;
 
   /// What the forward pass writes; empty spans are not computed.
   struct ForwardOutputs {
@@ -103,6 +113,7 @@ class RolloutDerivatives {
     std::span<double> residual_jacobian;  ///< NumResiduals() x NumParameters(), row-major
     std::span<double> wheels;             ///< NumWheelSpeeds(): commanded VR[0], VL[0], VR[1], ...
     std::span<double> wheel_jacobian;     ///< NumWheelSpeeds() x NumParameters(), row-major
+    const double* trace = nullptr;        ///< as CostAndGradient's
   };
   /// Runs the loop once, filling what `out` asks for (the forward sensitivity pass when a
   /// Jacobian is requested). Returns false when a computed value is not finite.
@@ -115,9 +126,9 @@ class RolloutDerivatives {
   // One control step k: `state` (kStateSize doubles) holds q[k], em[k-1], c[k-1] and the
   // actuators' state (pending command, u[k-1]) and becomes q[k+1], em[k], c[k], (pending',
   // u[k]); the step's values go to the tape `t` (the integrator's derivatives too when
-  // `with_derivatives`).
+  // `with_derivatives`). `recorded`: null, or step k's record of a trace, replayed.
   void Step(std::span<const double> params, int k, bool with_derivatives, double* state,
-            double* t) const;
+            double* t, const double* recorded) const;
   // The point step k's integrator derivatives are taken at, from its tape.
   models::StepPoint PointOf(const double* t, int k) const;
 
@@ -132,6 +143,7 @@ class RolloutDerivatives {
   int horizon_ = 0;
   int lead_ = 1;
   int preview_ = 0;  // the controller's PreviewSteps()
+  int trace_stride_ = 0;  // models::BatchTraceStride of the loop
   double dt_s_ = 0.5;
   double axle_length_m_ = 0.36;
 };

@@ -85,6 +85,9 @@ class TrackingProblem final : public solvers::Problem {
   const std::string& GradientUnsupportedReason() const { return unsupported_reason_; }
   /// The objective, bit-identical to Evaluate(x), and its exact gradient (reverse pass, about 2-3
   /// rollouts per case; with cvode one sensitivity solve per sample, see bench/cvode_bench).
+  /// Cases that share a structure run their forward sweeps side by side in SIMD lanes, blocks
+  /// of 2 x lanes at a time, and each reverse pass replays its case's trace: the same bits
+  /// (so do the residuals' and the constraints' passes).
   /// Thread-safe; allocation-free once the calling thread's workspace (and, with cvode, the
   /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
   /// is not finite, returns +infinity with the gradient zeroed. Throws std::invalid_argument on
@@ -120,6 +123,11 @@ class TrackingProblem final : public solvers::Problem {
   // The weighted mean of the cases' objectives from their rollouts' sums (case-major:
   // sums[i * stride + c] is case i of candidate c), in Evaluate's order.
   double CombineCases(const models::RolloutSums* sums, std::size_t stride) const;
+  // visit(i, trace) for every case i in order while it returns true; false if one did not.
+  // With cases in lanes, a block of 2 x lanes cases first runs at x side by side in SIMD
+  // lanes, each keeping the trace its derivative passes replay (null where a case ran alone).
+  template <class Visit>
+  bool ForEachCase(std::span<const double> x, Visit visit) const;
 
   std::vector<TrackingCase> cases_;
   TrackingProblemOptions options_;
