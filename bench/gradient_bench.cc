@@ -172,14 +172,18 @@ KINETUNE_GRADIENT_BENCHES(circle_euler, "paper-circle", "euler")
 KINETUNE_GRADIENT_BENCHES(lemniscate_euler, "paper-lemniscate", "euler")
 KINETUNE_GRADIENT_BENCHES(circle_exact_zoh, "paper-circle", "exact_zoh")
 KINETUNE_GRADIENT_BENCHES(lemniscate_exact_zoh, "paper-lemniscate", "exact_zoh")
-BENCHMARK_CAPTURE(BM_Rollout, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Gradient, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Rollout, general_suite, "general-suite", "euler")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Gradient, general_suite, "general-suite", "euler")
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_GradientByCase, general_suite, "general-suite", "euler")
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_ResidualsByCase, general_suite, "general-suite", "euler")
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Residuals, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Jacobian, general_suite, "general-suite", "euler")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Residuals, general_suite, "general-suite", "euler")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Jacobian, general_suite, "general-suite", "euler")
+    ->Unit(benchmark::kMicrosecond);
 
 // Collects CPU times per (kind, case) for the ratio table.
 class RatioReporter final : public benchmark::ConsoleReporter {

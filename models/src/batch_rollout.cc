@@ -494,7 +494,8 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         record[kTraceNetwork] = a[2][l];
         record[kTraceNetwork + 1] = a[3][l];
         const double* node = hidden + (l / n) * static_cast<size_t>(h) * n + l % n;
-        for (int j = 0; j < h; ++j) record[kTraceNetwork + 2 + j] = node[static_cast<size_t>(j) * n];
+        double* f = record + kTraceNetwork + 2;
+        for (int j = 0; j < h; ++j) f[j] = node[static_cast<size_t>(j) * n];
       }
     }
     for (int v = 0; v < kV; ++v) {

@@ -154,38 +154,40 @@ double TrackingProblem::Evaluate(std::span<const double> x) const {
   return std::isfinite(j) ? j : std::numeric_limits<double>::infinity();
 }
 
-template <class Visit>
-bool TrackingProblem::ForEachCase(std::span<const double> x, Visit visit) const {
-  if (!cases_in_lanes_) {
-    for (std::size_t i = 0; i < cases_.size(); ++i) {
-      if (!visit(i, nullptr)) return false;
-    }
-    return true;
-  }
-  // A block's rollouts side by side, each keeping its trace in the calling thread's buffer
-  // (grown once), then its visits in case order.
+void TrackingProblem::TraceBlock(std::span<const double> x, std::size_t begin,
+                                 std::size_t end, const double** traces) const {
+  // The traces live in the calling thread's buffer, grown once.
   thread_local std::vector<models::BatchLane> lanes;
   thread_local std::vector<models::RolloutSums> sums;
   thread_local std::vector<double> buffer;
-  const std::size_t block = 2 * static_cast<std::size_t>(models::BatchRolloutLanes());
+  std::size_t size = 0;
+  for (std::size_t i = begin; i < end; ++i) size += derivatives_[i]->TraceSize();
+  if (buffer.size() < size) buffer.resize(size);
+  lanes.clear();
+  std::size_t offset = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    models::BatchLane lane{cases_[i].loop.get(), x.data()};
+    if (derivatives_[i]->TraceSize() > 0) lane.trace = buffer.data() + offset;
+    offset += derivatives_[i]->TraceSize();
+    lanes.push_back(lane);
+  }
+  sums.resize(lanes.size());
+  models::RunRolloutBatch(lanes, sums);
+  for (std::size_t l = 0; l < lanes.size(); ++l) {
+    traces[l] = sums[l].traced ? lanes[l].trace : nullptr;
+  }
+}
+
+template <class Visit>
+bool TrackingProblem::ForEachCase(std::span<const double> x, Visit visit) const {
+  const std::size_t block =
+      cases_in_lanes_ ? 2 * static_cast<std::size_t>(models::BatchRolloutLanes()) : 1;
+  const double* traces[2 * models::kBatchRolloutMaxLanes] = {};
   for (std::size_t begin = 0; begin < cases_.size(); begin += block) {
     const std::size_t end = std::min(cases_.size(), begin + block);
-    std::size_t size = 0;
-    for (std::size_t i = begin; i < end; ++i) size += derivatives_[i]->TraceSize();
-    if (buffer.size() < size) buffer.resize(size);
-    lanes.clear();
-    std::size_t offset = 0;
+    if (cases_in_lanes_) TraceBlock(x, begin, end, traces);
     for (std::size_t i = begin; i < end; ++i) {
-      models::BatchLane lane{cases_[i].loop.get(), x.data()};
-      if (derivatives_[i]->TraceSize() > 0) lane.trace = buffer.data() + offset;
-      offset += derivatives_[i]->TraceSize();
-      lanes.push_back(lane);
-    }
-    sums.resize(lanes.size());
-    models::RunRolloutBatch(lanes, sums);
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::size_t l = i - begin;
-      if (!visit(i, sums[l].traced ? lanes[l].trace : nullptr)) return false;
+      if (!visit(i, traces[i - begin])) return false;
     }
   }
   return true;

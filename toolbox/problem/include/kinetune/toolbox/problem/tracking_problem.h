@@ -128,6 +128,10 @@ class TrackingProblem final : public solvers::Problem {
   // lanes, each keeping the trace its derivative passes replay (null where a case ran alone).
   template <class Visit>
   bool ForEachCase(std::span<const double> x, Visit visit) const;
+  // Cases [begin, end) at x side by side in SIMD lanes: traces[i - begin] is case i's trace,
+  // in the calling thread's buffer until its next call, or null where the case ran alone.
+  void TraceBlock(std::span<const double> x, std::size_t begin, std::size_t end,
+                  const double** traces) const;
 
   std::vector<TrackingCase> cases_;
   TrackingProblemOptions options_;
