@@ -78,11 +78,17 @@ void BM_Gradient(benchmark::State& state, const std::string& preset, const std::
   }
 }
 
+// Each case's derivative passes on their own, as TrackingProblem ran them before issue 16.
+std::vector<kinetune::toolbox::RolloutDerivatives> CaseDerivatives(const TrackingProblem& problem) {
+  std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
+  for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);
+  return derivatives;
+}
+
 void BM_GradientByCase(benchmark::State& state, const std::string& preset,
                        const std::string& integrator) {
   const TrackingProblem problem = MakeProblem(preset, integrator);
-  std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
-  for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);
+  const auto derivatives = CaseDerivatives(problem);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> g(w.size());
   kinetune::toolbox::DerivativeWorkspace workspace;
@@ -99,8 +105,7 @@ void BM_GradientByCase(benchmark::State& state, const std::string& preset,
 void BM_ResidualsByCase(benchmark::State& state, const std::string& preset,
                         const std::string& integrator) {
   const TrackingProblem problem = MakeProblem(preset, integrator);
-  std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
-  for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);
+  const auto derivatives = CaseDerivatives(problem);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> r(problem.NumResiduals());
   kinetune::toolbox::DerivativeWorkspace workspace;

@@ -24,6 +24,7 @@
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
+#include "common/controller_variants.h"
 
 namespace kinetune::toolbox {
 namespace {
@@ -130,69 +131,24 @@ void ExpectReplayMatches(const std::vector<Loop>& loops,
 }
 
 TEST(BatchedForwardSweep, EveryControllerOptionActuatorAndTermReplaysTheSameBits) {
-  struct Variant {
-    std::string name;
-    void (*apply)(CaseConfig*);
-  };
-  const std::vector<Variant> variants = {
-      {"the paper's network", [](CaseConfig*) {}},
-      {"feedforward twist, v_ref and w_ref, hidden 10, limit, objective terms",
-       [](CaseConfig* c) {
-         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceSpeed);
-         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceTurnRate);
-         c->controller.mlp.hidden_size = 10;
-         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
-         c->controller.mlp.wheel_speed_limit_mps = 0.3;
-         c->objective_terms.control_effort_weight = 0.2;
-         c->objective_terms.wheel_rate_weight = 3.0;
-       }},
-      {"the twist ahead (preview 3), lead 0",
-       [](CaseConfig* c) {
-         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
-                                     models::MlpInput::kErrorTheta,
-                                     models::MlpInput::kReferenceTurnRateAhead,
-                                     models::MlpInput::kReferenceSpeed,
-                                     models::MlpInput::kReferenceSpeedAhead};
-         c->controller.mlp.preview_steps = 3;
-         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
-         c->timing.reference_lead = 0;
-       }},
-      {"twist output, logistic, 3 inputs (padded hidden nodes)",
-       [](CaseConfig* c) {
-         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
-                                     models::MlpInput::kErrorTheta};
-         c->controller.mlp.hidden_size = 7;
-         c->controller.mlp.activation = models::Activation::kLogistic;
-         c->controller.mlp.output = models::MlpOutput::kTwist;
-       }},
-      {"tanh, hidden 1", [](CaseConfig* c) {
-         c->controller.mlp.activation = models::Activation::kTanh;
-         c->controller.mlp.hidden_size = 1;
-       }},
-      {"actuators: speed and acceleration limits, rate term",
-       [](CaseConfig* c) {
-         c->actuators.max_wheel_speed_mps = 0.4;
-         c->actuators.max_wheel_acceleration_mps2 = 0.3;
-         c->objective_terms.wheel_rate_weight = 1.0;
-       }},
-      {"actuators: delay and speed limit",
-       [](CaseConfig* c) {
-         c->actuators.delay_steps = 1;
-         c->actuators.max_wheel_speed_mps = 0.25;
-       }},
-  };
-  for (const Variant& v : variants) {
+  std::vector<testing::ControllerVariant> variants = testing::BatchedControllerVariants();
+  variants.insert(variants.begin(), {"the paper's network", [](CaseConfig*) {}});
+  for (std::size_t v = 0; v < variants.size(); ++v) {
     for (const char* integrator : {"euler", "exact_zoh"}) {
       std::vector<Loop> loops;
       for (const char* name : {"paper-circle", "paper-lemniscate"}) {
         CaseConfig c = PresetCase(name);
         c.integrator = integrator;
-        v.apply(&c);
+        variants[v].apply(&c);
+        if (v % 2 == 1) {  // the objective's terms on every other variant
+          c.objective_terms.control_effort_weight = 0.2;
+          c.objective_terms.wheel_rate_weight = 3.0;
+        }
         loops.push_back(MakeLoop(c));
       }
       // 7 candidates x 2 loops: a full chunk and a partial one on every width.
       ExpectReplayMatches(loops, Candidates(loops[0].loop->NumParameters(), 5, 17),
-                          v.name + "/" + integrator);
+                          variants[v].name + "/" + integrator);
     }
   }
 }

@@ -24,6 +24,7 @@
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
+#include "common/controller_variants.h"
 #include "test_vectors.h"
 
 namespace kinetune::toolbox {
@@ -142,57 +143,7 @@ TEST(BatchRollout, EveryInstructionSetGivesTheSameBits) {
 }
 
 TEST(BatchRollout, EveryControllerOptionBitIdentical) {
-  struct Variant {
-    std::string name;
-    void (*apply)(CaseConfig*);
-  };
-  const std::vector<Variant> variants = {
-      {"feedforward_twist, v_ref and w_ref, hidden 10, limit",
-       [](CaseConfig* c) {
-         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceSpeed);
-         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceTurnRate);
-         c->controller.mlp.hidden_size = 10;
-         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
-         c->controller.mlp.wheel_speed_limit_mps = 0.3;
-       }},
-      {"the twist ahead (preview 3, the last sample over the final steps), lead 0",
-       [](CaseConfig* c) {
-         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
-                                     models::MlpInput::kErrorTheta,
-                                     models::MlpInput::kReferenceTurnRateAhead,
-                                     models::MlpInput::kReferenceSpeed,
-                                     models::MlpInput::kReferenceSpeedAhead};
-         c->controller.mlp.preview_steps = 3;
-         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
-         c->controller.mlp.wheel_speed_limit_mps = 0.5;
-         c->timing.reference_lead = 0;
-       }},
-      {"twist output, logistic, 3 inputs",
-       [](CaseConfig* c) {
-         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
-                                     models::MlpInput::kErrorTheta};
-         c->controller.mlp.hidden_size = 7;
-         c->controller.mlp.activation = models::Activation::kLogistic;
-         c->controller.mlp.output = models::MlpOutput::kTwist;
-       }},
-      {"tanh, hidden 1",
-       [](CaseConfig* c) {
-         c->controller.mlp.activation = models::Activation::kTanh;
-         c->controller.mlp.hidden_size = 1;
-       }},
-      {"actuators: speed and acceleration limits",
-       [](CaseConfig* c) {
-         c->actuators.max_wheel_speed_mps = 0.4;
-         c->actuators.max_wheel_acceleration_mps2 = 0.3;
-       }},
-      {"actuators: delay and speed limit, lead 0",
-       [](CaseConfig* c) {
-         c->actuators.delay_steps = 1;
-         c->actuators.max_wheel_speed_mps = 0.25;
-         c->timing.reference_lead = 0;
-       }},
-  };
-  for (const Variant& v : variants) {
+  for (const testing::ControllerVariant& v : testing::BatchedControllerVariants()) {
     for (const char* integrator : {"euler", "exact_zoh"}) {
       CaseConfig c = WithStructure(PresetCase("paper-lemniscate"), integrator);
       v.apply(&c);

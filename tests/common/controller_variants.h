@@ -1,0 +1,66 @@
+#pragma once
+// The controller options and actuators the batched rollout covers, each a change to a preset
+// case: the tests that compare a batched path with the one-by-one one run every variant.
+
+#include <string>
+#include <vector>
+
+#include "kinetune/toolbox/config/case_config.h"
+
+namespace kinetune::toolbox::testing {
+
+struct ControllerVariant {
+  std::string name;
+  void (*apply)(CaseConfig*);
+};
+
+inline std::vector<ControllerVariant> BatchedControllerVariants() {
+  return {
+      {"feedforward_twist, v_ref and w_ref, hidden 10, limit",
+       [](CaseConfig* c) {
+         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceSpeed);
+         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceTurnRate);
+         c->controller.mlp.hidden_size = 10;
+         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
+         c->controller.mlp.wheel_speed_limit_mps = 0.3;
+       }},
+      {"the twist ahead (preview 3, the last sample over the final steps), lead 0",
+       [](CaseConfig* c) {
+         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
+                                     models::MlpInput::kErrorTheta,
+                                     models::MlpInput::kReferenceTurnRateAhead,
+                                     models::MlpInput::kReferenceSpeed,
+                                     models::MlpInput::kReferenceSpeedAhead};
+         c->controller.mlp.preview_steps = 3;
+         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
+         c->controller.mlp.wheel_speed_limit_mps = 0.5;
+         c->timing.reference_lead = 0;
+       }},
+      {"twist output, logistic, 3 inputs",
+       [](CaseConfig* c) {
+         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
+                                     models::MlpInput::kErrorTheta};
+         c->controller.mlp.hidden_size = 7;
+         c->controller.mlp.activation = models::Activation::kLogistic;
+         c->controller.mlp.output = models::MlpOutput::kTwist;
+       }},
+      {"tanh, hidden 1",
+       [](CaseConfig* c) {
+         c->controller.mlp.activation = models::Activation::kTanh;
+         c->controller.mlp.hidden_size = 1;
+       }},
+      {"actuators: speed and acceleration limits",
+       [](CaseConfig* c) {
+         c->actuators.max_wheel_speed_mps = 0.4;
+         c->actuators.max_wheel_acceleration_mps2 = 0.3;
+       }},
+      {"actuators: delay and speed limit, lead 0",
+       [](CaseConfig* c) {
+         c->actuators.delay_steps = 1;
+         c->actuators.max_wheel_speed_mps = 0.25;
+         c->timing.reference_lead = 0;
+       }},
+  };
+}
+
+}  // namespace kinetune::toolbox::testing
