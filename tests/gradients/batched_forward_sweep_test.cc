@@ -25,6 +25,7 @@
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 #include "common/controller_variants.h"
+#include "common/same_bits.h"
 
 namespace kinetune::toolbox {
 namespace {
@@ -32,10 +33,7 @@ namespace {
 using models::BatchLane;
 using models::RolloutSums;
 
-bool SameBits(double a, double b) {
-  if (std::isnan(a) && std::isnan(b)) return true;
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
+using testing::SameBits;
 
 // Uniform in three scales (the largest saturates nodes), zero, and weights that overflow.
 std::vector<std::vector<double>> Candidates(int dimension, int random_count, unsigned seed) {

@@ -25,6 +25,7 @@
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 #include "common/controller_variants.h"
+#include "common/same_bits.h"
 #include "test_vectors.h"
 
 namespace kinetune::toolbox {
@@ -33,11 +34,7 @@ namespace {
 using models::BatchLane;
 using models::RolloutSums;
 
-// Equal bits (any two NaNs count as equal: the problem maps both to +inf).
-bool SameBits(double a, double b) {
-  if (std::isnan(a) && std::isnan(b)) return true;
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
+using testing::SameBits;
 
 void ExpectSameSums(const RolloutSums& batch, const RolloutSums& single, const std::string& what) {
   EXPECT_TRUE(SameBits(batch.error_sq, single.error_sq))
