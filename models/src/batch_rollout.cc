@@ -628,7 +628,7 @@ void RunBatchImpl(const BatchLane* lanes, size_t count, RolloutSums* sums) {
   while (begin < count) {
     const ClosedLoop<double>& first = *lanes[begin].loop;
     if (!BatchRolloutSupports(first)) {
-      sums[begin] = RunRolloutSums(lanes[begin]);
+      if (!lanes[begin].trace_only) sums[begin] = RunRolloutSums(lanes[begin]);
       ++begin;
       continue;
     }
@@ -641,7 +641,9 @@ void RunBatchImpl(const BatchLane* lanes, size_t count, RolloutSums* sums) {
     if (chunk <= 2) {
       // One or two lanes in a vector are no faster than single rollouts (measured with
       // bench/rollout_bench): libm's sin and cos per lane cost the same either way.
-      for (size_t l = begin; l < end; ++l) sums[l] = RunRolloutSums(lanes[l]);
+      for (size_t l = begin; l < end; ++l) {
+        if (!lanes[l].trace_only) sums[l] = RunRolloutSums(lanes[l]);
+      }
     } else if (chunk <= hn::Lanes(DQuad())) {
       RunChunkOf<1>(DQuad(), lanes + begin, chunk, sums + begin);
     } else if (chunk <= width) {

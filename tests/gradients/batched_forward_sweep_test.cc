@@ -194,6 +194,32 @@ TEST(BatchedForwardSweep, TraceIsWrittenOnlyWithinTheHorizonAndOnlyInLanes) {
       EXPECT_EQ(traces[i][size], -7.0);
     }
   }
+  // Lanes that run for their traces only are not run where they would run alone: their sums
+  // stay as the caller left them. In a chunk they run as any other.
+  for (const std::size_t count : {std::size_t{1}, std::size_t{2}, std::size_t{3}}) {
+    std::vector<std::vector<double>> traces(count, std::vector<double>(size));
+    std::vector<BatchLane> lanes;
+    for (auto& t : traces) lanes.push_back({loop.loop.get(), w.data(), nullptr, 0, t.data(), true});
+    RolloutSums untouched;
+    untouched.error_sq = -1.0;
+    std::vector<RolloutSums> sums(count, untouched);
+    models::RunRolloutBatch(lanes, sums);
+    const RolloutSums alone = models::RunRolloutSums({loop.loop.get(), w.data()});
+    for (std::size_t i = 0; i < count; ++i) {
+      EXPECT_EQ(sums[i].traced, count > 2);
+      EXPECT_EQ(sums[i].error_sq, count > 2 ? alone.error_sq : -1.0);
+    }
+  }
+  CaseConfig kanayama = PresetCase("paper-circle");
+  kanayama.controller.type = "kanayama";
+  const auto law = BuildClosedLoop<double>(kanayama);
+  const std::vector<double> law_gains = {1.0, 4.0, 2.0};
+  std::vector<RolloutSums> law_sums(1);
+  law_sums[0].error_sq = -1.0;
+  const std::vector<BatchLane> law_lane = {{law.get(), law_gains.data(), nullptr, 0, nullptr, true}};
+  models::RunRolloutBatch(law_lane, law_sums);
+  EXPECT_EQ(law_sums[0].error_sq, -1.0) << "a loop the batch does not cover runs alone";
+
   // A perturbed lane with a trace is refused before any lane runs.
   models::LoopPerturbation gains;
   gains.wheel_speed_gain = {1.1, 0.9};

@@ -166,12 +166,14 @@ void TrackingProblem::TraceBlock(std::span<const double> x, std::size_t begin,
   lanes.clear();
   std::size_t offset = 0;
   for (std::size_t i = begin; i < end; ++i) {
+    // A case that would run alone keeps no trace: its pass computes its own rollout.
     models::BatchLane lane{cases_[i].loop.get(), x.data()};
+    lane.trace_only = true;
     if (derivatives_[i]->TraceSize() > 0) lane.trace = buffer.data() + offset;
     offset += derivatives_[i]->TraceSize();
     lanes.push_back(lane);
   }
-  sums.resize(lanes.size());
+  sums.assign(lanes.size(), models::RolloutSums{});
   models::RunRolloutBatch(lanes, sums);
   for (std::size_t l = 0; l < lanes.size(); ++l) {
     traces[l] = sums[l].traced ? lanes[l].trace : nullptr;

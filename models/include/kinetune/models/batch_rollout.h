@@ -69,6 +69,9 @@ struct BatchLane {
   /// that runs alone, through ClosedLoop::Run, leaves it untouched). Nominal lanes only:
   /// RunRolloutBatch throws std::invalid_argument for a perturbed lane with a trace.
   double* trace = nullptr;
+  /// The lane runs for its trace only: where it would run alone (ClosedLoop::Run, which keeps
+  /// no trace) it does not run at all, and its sums are left as they were (traced false).
+  bool trace_only = false;
 };
 
 /// Doubles per step of a lane's trace: 4 + the network's hidden size (0 when
