@@ -56,6 +56,9 @@ double* ThreadWeights(std::size_t size) {
   return buffer.data();
 }
 
+// Doubles per step of a trace (batch_rollout.h's BatchTraceField) for h hidden nodes.
+constexpr int TraceStride(int hidden) { return kTraceNetwork + 2 + hidden; }
+
 // The calling thread's hidden values of a traced chunk's step: entry ((v * h + j) * lanes +
 // lane) is node j's F(z_j) in vector v. Grown once.
 double* ThreadHidden(std::size_t size) {
@@ -326,7 +329,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   const ControllerOutput output = structure.output;
   const V limit = hn::Set(d, structure.wheel_speed_limit_mps);
   const V half = hn::Set(d, 0.5);
-  const int trace_stride = kTraceNetwork + 2 + h;
+  const int trace_stride = batch_internal::TraceStride(h);
   double* hidden = any_trace ? batch_internal::ThreadHidden(static_cast<size_t>(kV) * h * n)
                              : nullptr;
 
@@ -745,7 +748,7 @@ void RunRolloutBatch(std::span<const BatchLane> lanes, std::span<RolloutSums> su
 
 int BatchTraceStride(const ClosedLoop<double>& loop) {
   if (!BatchRolloutSupports(loop)) return 0;
-  return kTraceNetwork + 2 + batch_internal::MlpOf(loop)->structure().hidden_size;
+  return batch_internal::TraceStride(batch_internal::MlpOf(loop)->structure().hidden_size);
 }
 
 int BatchRolloutLanes() { return HWY_DYNAMIC_DISPATCH(LanesImpl)(); }

@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -24,6 +23,7 @@
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
+#include "common/candidates.h"
 #include "common/controller_variants.h"
 #include "common/same_bits.h"
 
@@ -35,24 +35,7 @@ using models::RolloutSums;
 
 using testing::SameBits;
 
-// Uniform in three scales (the largest saturates nodes), zero, and weights that overflow.
-std::vector<std::vector<double>> Candidates(int dimension, int random_count, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<std::vector<double>> out;
-  for (int c = 0; c < random_count; ++c) {
-    std::vector<double> w(dimension);
-    const double scale = c % 3 == 0 ? 1.0 : c % 3 == 1 ? 0.2 : 6.0;
-    for (double& v : w) v = scale * unit(rng);
-    out.push_back(w);
-  }
-  out.push_back(std::vector<double>(dimension, 0.0));
-  std::vector<double> overflow(dimension, 0.0);
-  overflow[dimension - 2] = 1e300;
-  overflow[dimension - 1] = -1e300;
-  out.push_back(overflow);
-  return out;
-}
+using testing::Candidates;
 
 struct Loop {
   std::shared_ptr<const models::ClosedLoop<double>> loop;
@@ -144,7 +127,7 @@ TEST(BatchedForwardSweep, EveryControllerOptionActuatorAndTermReplaysTheSameBits
         }
         loops.push_back(MakeLoop(c));
       }
-      // 7 candidates x 2 loops: a full chunk and a partial one on every width.
+      // 9 or 10 candidates x 2 loops: full chunks, and a partial one or lanes alone.
       ExpectReplayMatches(loops, Candidates(loops[0].loop->NumParameters(), 5, 17),
                           variants[v].name + "/" + integrator);
     }

@@ -24,6 +24,7 @@
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
+#include "common/candidates.h"
 #include "common/controller_variants.h"
 #include "common/same_bits.h"
 #include "test_vectors.h"
@@ -50,30 +51,7 @@ void ExpectSameSums(const RolloutSums& batch, const RolloutSums& single, const s
   EXPECT_EQ(batch.left_tube, single.left_tube) << what;
 }
 
-// Candidates of every kind: uniform in the box, far outside it (saturated nodes), the
-// reference test vector (a smooth, tracking controller), zero, tiny, and weights that make
-// the rollout overflow.
-std::vector<std::vector<double>> Candidates(int dimension, int random_count, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<std::vector<double>> out;
-  for (int c = 0; c < random_count; ++c) {
-    std::vector<double> w(dimension);
-    const double scale = c % 3 == 0 ? 1.0 : c % 3 == 1 ? 0.2 : 6.0;
-    for (double& v : w) v = scale * unit(rng);
-    out.push_back(w);
-  }
-  if (dimension == 189) out.push_back(testing::TestVector());
-  out.push_back(std::vector<double>(dimension, 0.0));
-  out.push_back(std::vector<double>(dimension, 1e-300));
-  std::vector<double> overflow(dimension, 0.0);
-  overflow[dimension - 2] = 1e300;
-  overflow[dimension - 1] = -1e300;
-  out.push_back(overflow);
-  std::vector<double> huge(dimension, 1e200);
-  out.push_back(huge);
-  return out;
-}
+using testing::Candidates;
 
 using Loops = std::vector<std::shared_ptr<const models::ClosedLoop<double>>>;
 

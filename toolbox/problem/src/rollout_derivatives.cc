@@ -143,6 +143,10 @@ int RolloutDerivatives::NumResiduals() const {
          (terms_.wheel_rate_weight > 0 ? 2 * horizon_ : 0);
 }
 
+const double* RolloutDerivatives::RecordOf(const double* trace, int k) const {
+  return trace != nullptr ? trace + static_cast<std::size_t>(k) * trace_stride_ : nullptr;
+}
+
 std::size_t RolloutDerivatives::TraceSize() const {
   return static_cast<std::size_t>(horizon_) * trace_stride_;
 }
@@ -253,8 +257,7 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
   double sum_du2 = 0.0;
   for (int k = 0; k < n; ++k) {
     double* t = tape + static_cast<std::size_t>(k) * block;
-    Step(params, k, /*with_derivatives=*/true, state, t,
-         trace != nullptr ? trace + static_cast<std::size_t>(k) * trace_stride_ : nullptr);
+    Step(params, k, /*with_derivatives=*/true, state, t, RecordOf(trace, k));
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];  // as TrackingCost
     if (terms) {  // as TrackingObjective
       sum_u2 += t[kRight] * t[kRight] + t[kLeft] * t[kLeft];
@@ -409,8 +412,7 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   bool finite = true;
   double sum_sq = 0.0;  // J's sum: finite residuals whose squares overflow are not finite
   for (int k = 0; k < n; ++k) {
-    Step(params, k, sensitivities, state, t,
-         out.trace != nullptr ? out.trace + static_cast<std::size_t>(k) * trace_stride_ : nullptr);
+    Step(params, k, sensitivities, state, t, RecordOf(out.trace, k));
     sum_sq += t[kEx] * t[kEx] + t[kEy] * t[kEy] + t[kEth] * t[kEth];
     const double d_right = t[kRight] - t[kPreviousRight];
     const double d_left = t[kLeft] - t[kPreviousLeft];

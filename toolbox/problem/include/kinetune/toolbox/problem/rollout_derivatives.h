@@ -129,6 +129,8 @@ class RolloutDerivatives {
   // `with_derivatives`). `recorded`: null, or step k's record of a trace, replayed.
   void Step(std::span<const double> params, int k, bool with_derivatives, double* state,
             double* t, const double* recorded) const;
+  // Step k's record of `trace` (null: none).
+  const double* RecordOf(const double* trace, int k) const;
   // The point step k's integrator derivatives are taken at, from its tape.
   models::StepPoint PointOf(const double* t, int k) const;
 
