@@ -16,7 +16,7 @@
 
 #include "kinetune/models/batch_rollout.h"
 #include "kinetune/toolbox/config/case_builder.h"
-#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+#include "kinetune/toolbox/problem/perturbation_sampler.h"
 #include "kinetune/toolbox/robustness/robustness_evaluation.h"
 
 namespace {

@@ -35,13 +35,13 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/io/version.
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinetune/toolbox/io)
 
 kinetune_toolbox_room(config
-  SOURCES case_builder.cc case_config.cc design_config.cc study_config.cc suite_config.cc
-    trajectory_config.cc general_design.cc
+  SOURCES case_builder.cc case_config.cc design_config.cc perturbation_sizes.cc study_config.cc
+    suite_config.cc trajectory_config.cc general_design.cc
   DEPENDS kinetune::toolbox_io kinetune::models kinetune::solvers)
 
 kinetune_toolbox_room(problem
-  SOURCES open_loop_bound.cc rollout_derivatives.cc rollout_speed.cc tracking_metrics.cc
-    tracking_problem.cc
+  SOURCES case_perturbation.cc open_loop_bound.cc perturbation_sampler.cc rollout_derivatives.cc
+    rollout_speed.cc tracking_metrics.cc tracking_problem.cc
   DEPENDS kinetune::toolbox_config)
 
 kinetune_toolbox_room(design
@@ -68,7 +68,7 @@ endif()
 # robustness: Monte Carlo evaluation of a designed controller on a perturbed real robot
 # (`kinetune robustness`); its statistics are the study room's order statistics.
 kinetune_toolbox_room(robustness
-  SOURCES perturbation_sampler.cc robustness_evaluation.cc robustness_options.cc
+  SOURCES robustness_evaluation.cc robustness_options.cc
           robustness_output.cc robustness_statistics.cc
   DEPENDS kinetune::toolbox_study)
 

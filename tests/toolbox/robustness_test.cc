@@ -26,7 +26,7 @@
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
-#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+#include "kinetune/toolbox/problem/perturbation_sampler.h"
 #include "kinetune/toolbox/robustness/robustness_evaluation.h"
 #include "kinetune/toolbox/robustness/robustness_statistics.h"
 

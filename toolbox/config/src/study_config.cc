@@ -102,6 +102,7 @@ StudyConfig ParseStudyConfig(const nlohmann::json& json, const std::string& sour
       CaseConfig entry_case = generated.front();
       entry_case.name = suite.name;
       s.suites[suite.name] = std::move(generated);
+      s.suite_perturbations[suite.name] = suite.perturbations;
       s.cases.push_back(std::move(entry_case));
     } else {
       s.cases.push_back(ResolveCaseValue(cases[i], source, field, base_dir));

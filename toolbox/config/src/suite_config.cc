@@ -37,6 +37,15 @@ SuiteRange ReadRange(JsonReader& in, const std::string& key, SuiteRange fallback
   return r;
 }
 
+// "seed": a whole number a double holds exactly (JSON numbers are doubles).
+std::uint64_t ReadSeed(JsonReader& in) {
+  const double seed = in.Number("seed", 1.0);
+  if (!(seed >= 0) || seed > 0x1p53 || std::floor(seed) != seed) {
+    in.Fail("seed", "a whole number in [0, 2^53]");
+  }
+  return static_cast<std::uint64_t>(seed);
+}
+
 double LogUniform(Rng& rng, double lo, double hi) {
   return std::exp(Uniform(rng, std::log(lo), std::log(hi)));
 }
@@ -181,11 +190,7 @@ SuiteConfig ParseSuiteConfig(const nlohmann::json& json, const std::string& sour
   SuiteConfig s;
   s.name = in.String("name", s.name);
   if (s.name.empty()) in.Fail("name", "a non-empty string");
-  const double seed = in.Number("seed", 1.0);
-  if (!(seed >= 0) || seed > 0x1p53 || std::floor(seed) != seed) {
-    in.Fail("seed", "a whole number in [0, 2^53]");
-  }
-  s.seed = static_cast<std::uint64_t>(seed);
+  s.seed = ReadSeed(in);
   if (in.Has("counts")) {
     JsonReader counts = in.Object("counts");
     s.counts.clear();
@@ -228,8 +233,24 @@ SuiteConfig ParseSuiteConfig(const nlohmann::json& json, const std::string& sour
   if (s.case_weights != "uniform" && s.case_weights != "kanayama") {
     in.Fail("case_weights", "\"uniform\" or \"kanayama\"");
   }
+  if (in.Has("perturbations")) {
+    JsonReader p = in.Object("perturbations");
+    s.perturbations.samples = p.Integer("samples");
+    if (s.perturbations.samples < 1 || s.perturbations.samples > 1000) {
+      p.Fail("samples", "an integer between 1 and 1000 (perturbed copies of every case)");
+    }
+    s.perturbations.seed = ReadSeed(p);
+    s.perturbations.sizes = ReadPerturbationSizes(p);
+    p.RejectUnknownKeys();
+  }
   in.RejectUnknownKeys();
   return s;
+}
+
+nlohmann::json SuitePerturbations::ToJson() const {
+  nlohmann::json j = {{"samples", samples}, {"seed", seed}};
+  sizes.WriteJson(&j);
+  return j;
 }
 
 SuiteConfig LoadSuiteConfig(const std::string& path) {
@@ -256,6 +277,7 @@ nlohmann::json SuiteConfig::ToJson() const {
           {"offset", {{"position_m", position_offset_m}, {"heading_rad", heading_offset_rad}}},
           {"case", base.ToJson()}};
   if (case_weights != "uniform") j["case_weights"] = case_weights;
+  if (perturbations.Any()) j["perturbations"] = perturbations.ToJson();
   return j;
 }
 

@@ -147,8 +147,14 @@ void ApplySuiteCaseWeights(DesignConfig* config) {
 
 TrackingProblem MakeDesignProblem(const DesignConfig& config) {
   std::vector<TrackingCase> cases;
-  for (const WeightedCase& c : config.cases) {
-    cases.push_back(MakeTrackingCase(c.config, c.weight));
+  const SuitePerturbations none;
+  const SuitePerturbations& perturbations = config.suite ? config.suite->perturbations : none;
+  for (std::size_t i = 0; i < config.cases.size(); ++i) {
+    const WeightedCase& c = config.cases[i];
+    for (TrackingCase& copy :
+         MakePerturbedTrackingCases(c.config, c.weight, perturbations, static_cast<int>(i))) {
+      cases.push_back(std::move(copy));
+    }
   }
   try {
     return TrackingProblem(std::move(cases));
@@ -192,8 +198,14 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
 
   const std::vector<double>& x = result.summary.best_x;
   result.objective = problem.Evaluate(x);
+  // Each case's results on its nominal robot (a robust design's objective is over the cases'
+  // perturbed copies; its J, like every design's, is that of the cases as configured).
+  std::vector<TrackingCase> nominal;
+  if (config.suite && config.suite->perturbations.Any()) {
+    for (const WeightedCase& c : config.cases) nominal.push_back(MakeTrackingCase(c.config, c.weight));
+  }
   double weighted_j = 0, total_weight = 0;  // Evaluate's sum and order: the same bits
-  for (const TrackingCase& c : problem.cases()) {
+  for (const TrackingCase& c : nominal.empty() ? problem.cases() : nominal) {
     DesignCaseResult r;
     r.name = c.name;
     r.weight = c.weight;

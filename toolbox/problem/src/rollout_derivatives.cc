@@ -26,18 +26,22 @@ enum TapeField : int {
   kEmx,   // robot-frame error em[k]
   kEmy,
   kEmth,
-  kRight,  // applied wheel speeds u[k] (after the actuators)
-  kLeft,
+  kRight,  // the wheel speeds the robot makes, u[k] after the actuators (u~[k] = g u[k] + n[k]
+  kLeft,   // on a perturbed robot)
   kSpeed,  // twist (V, Omega) of u[k]
   kTurnRate,
   kCommandRight,  // commanded wheel speeds c[k] (the controller's output)
   kCommandLeft,
-  kPreviousRight,  // u[k-1]
+  kPreviousRight,  // u[k-1] (u~[k-1] on a perturbed robot)
   kPreviousLeft,
   kDriveSlopeRight,  // the actuators' slopes (models::ActuatorSlopes)
   kDriveSlopeLeft,
   kHoldSlopeRight,
   kHoldSlopeLeft,
+  kMeasuredCos,  // cos and sin of the measured heading, the measured pose's global error:
+  kMeasuredSin,  // what the controller's error em[k] is computed from (the true pose's
+  kMeasuredEx,   // values when the pose is not noisy)
+  kMeasuredEy,
   kLoopFixed
 };
 
@@ -53,8 +57,10 @@ enum StateField : int {
   kStateCommandLeft,
   kStatePendingRight,  // the actuators' pending command
   kStatePendingLeft,
-  kStateAppliedRight,  // u[k-1]
+  kStateAppliedRight,  // u[k-1], the actuators' output
   kStateAppliedLeft,
+  kStateRealRight,  // u~[k-1], what the wheels made of it (u[k-1] on the nominal robot)
+  kStateRealLeft,
   kStateSize
 };
 
@@ -88,9 +94,18 @@ std::string RolloutDerivatives::Unsupported(const models::ClosedLoop<double>& lo
 }
 
 RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop,
-                                       ObjectiveTerms terms)
-    : loop_(std::move(loop)), terms_(terms) {
+                                       ObjectiveTerms terms,
+                                       std::shared_ptr<const CasePerturbation> perturbation)
+    : loop_(std::move(loop)), terms_(terms), perturbation_(std::move(perturbation)) {
   if (!loop_) throw std::invalid_argument("RolloutDerivatives: no loop");
+  if (perturbation_) {
+    std::string why;
+    if (!perturbation_->loop.IsValid(loop_->timing().horizon, &why)) {
+      throw std::invalid_argument("RolloutDerivatives: " + why);
+    }
+    pose_noise_ = !perturbation_->loop.pose_noise.empty();
+    wheel_gain_ = perturbation_->loop.wheel_speed_gain;
+  }
   for (double w : {terms_.control_effort_weight, terms_.wheel_rate_weight}) {
     if (!(w >= 0) || !std::isfinite(w)) {
       throw std::invalid_argument("RolloutDerivatives: objective term weights must be finite "
@@ -110,7 +125,8 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   preview_ = loop_->controller().PreviewSteps();
   dt_s_ = loop_->timing().dt_s;
   axle_length_m_ = loop_->robot().axle_length_m;
-  trace_stride_ = models::BatchTraceStride(*loop_);
+  // Traces are of nominal rollouts: a perturbed loop computes its own.
+  trace_stride_ = perturbation_ ? 0 : models::BatchTraceStride(*loop_);
 
   // The passes reproduce the rollout's bits only if the controller's Forward computes what its
   // Compute does: check on a probe input.
@@ -143,6 +159,14 @@ int RolloutDerivatives::NumResiduals() const {
          (terms_.wheel_rate_weight > 0 ? 2 * horizon_ : 0);
 }
 
+void RolloutDerivatives::CheckTrace(const double* trace, const char* method) const {
+  if (trace != nullptr && trace_stride_ == 0) {
+    throw std::invalid_argument(std::string("RolloutDerivatives::") + method +
+                                ": a trace for a loop that does not run in SIMD lanes or is "
+                                "perturbed");
+  }
+}
+
 const double* RolloutDerivatives::RecordOf(const double* trace, int k) const {
   return trace != nullptr ? trace + static_cast<std::size_t>(k) * trace_stride_ : nullptr;
 }
@@ -173,7 +197,17 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
       recorded != nullptr
           ? models::HeadingTrig<double>{recorded[models::kTraceCos], recorded[models::kTraceSin]}
           : models::TrigOf(q.theta);
-  const models::Pose<double> em = models::ToRobotFrame(e, trig.cos, trig.sin);
+  // The controller's error: of the measured pose, in the measured frame (ClosedLoop::RunSteps'
+  // operations); the true pose's without pose noise.
+  models::Pose<double> seen = e;
+  models::HeadingTrig<double> seen_trig = trig;
+  if (pose_noise_) {
+    const double* n = perturbation_->loop.pose_noise.data() + 3 * static_cast<std::size_t>(k);
+    const models::Pose<double> measured{q.x + n[0], q.y + n[1], q.theta + n[2]};
+    seen_trig = models::TrigOf(measured.theta);
+    seen = models::GlobalError(r.pose, measured);
+  }
+  const models::Pose<double> em = models::ToRobotFrame(seen, seen_trig.cos, seen_trig.sin);
   if (k == 0) {
     state[3] = em.x;
     state[4] = em.y;
@@ -190,6 +224,10 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   t[kEmx] = em.x;
   t[kEmy] = em.y;
   t[kEmth] = em.theta;
+  t[kMeasuredCos] = seen_trig.cos;
+  t[kMeasuredSin] = seen_trig.sin;
+  t[kMeasuredEx] = seen.x;
+  t[kMeasuredEy] = seen.y;
   const models::ControllerSignals signals = {em.x,     em.y,     em.theta, state[3],  state[4],
                                              state[5], state[6], state[7], r.twist.v,
                                              r.twist.omega, ahead.v,  ahead.omega};
@@ -204,15 +242,25 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
       models::ApplyActuators(actuators_, dt_s_, command, &actuator, &slopes);
   t[kCommandRight] = command.right;
   t[kCommandLeft] = command.left;
-  t[kPreviousRight] = state[kStateAppliedRight];
-  t[kPreviousLeft] = state[kStateAppliedLeft];
+  t[kPreviousRight] = state[kStateRealRight];
+  t[kPreviousLeft] = state[kStateRealLeft];
   t[kDriveSlopeRight] = slopes.drive[0];
   t[kDriveSlopeLeft] = slopes.drive[1];
   t[kHoldSlopeRight] = slopes.previous[0];
   t[kHoldSlopeLeft] = slopes.previous[1];
-  t[kRight] = wheels.right;
-  t[kLeft] = wheels.left;
-  const models::Twist<double> twist = models::ToTwist(wheels, loop_->robot());
+  models::WheelSpeeds<double> real = wheels;
+  if (perturbation_) {  // ClosedLoop::RunSteps' operations
+    real.right = wheels.right * wheel_gain_[0];
+    real.left = wheels.left * wheel_gain_[1];
+    const std::span<const double> noise = perturbation_->loop.wheel_speed_noise;
+    if (!noise.empty()) {
+      real.right = real.right + noise[2 * static_cast<std::size_t>(k)];
+      real.left = real.left + noise[2 * static_cast<std::size_t>(k) + 1];
+    }
+  }
+  t[kRight] = real.right;
+  t[kLeft] = real.left;
+  const models::Twist<double> twist = models::ToTwist(real, loop_->robot());
   t[kSpeed] = twist.v;
   t[kTurnRate] = twist.omega;
   const models::Pose<double> next = integrator_->Forward(
@@ -229,6 +277,8 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   state[kStatePendingLeft] = actuator.pending.left;
   state[kStateAppliedRight] = wheels.right;
   state[kStateAppliedLeft] = wheels.left;
+  state[kStateRealRight] = real.right;
+  state[kStateRealLeft] = real.left;
 }
 
 double RolloutDerivatives::CostAndGradient(std::span<const double> params, double scale,
@@ -240,10 +290,7 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     throw std::invalid_argument("RolloutDerivatives::CostAndGradient: params and gradient must "
                                 "have " + std::to_string(num_parameters_) + " entries");
   }
-  if (trace != nullptr && trace_stride_ == 0) {
-    throw std::invalid_argument("RolloutDerivatives::CostAndGradient: a trace for a loop that "
-                                "does not run in SIMD lanes");
-  }
+  CheckTrace(trace, "CostAndGradient");
   const int n = horizon_;
   const int block = TapeBlock();
   double* tape = workspace->Get(static_cast<std::size_t>(block) * n);
@@ -303,16 +350,33 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     // command's use at step k+1; then the controller.
     const double carried[2] = {transparent ? prev_wheel_bar[0] + applied_bar[0] : applied_bar[0],
                                transparent ? prev_wheel_bar[1] + applied_bar[1] : applied_bar[1]};
-    models::WheelSpeeds<double> u_bar{carried[0] + 0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
-                                      carried[1] + 0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
+    models::WheelSpeeds<double> u_bar;
     double previous_u_bar[2] = {0.0, 0.0};  // the rate term's share of u[k-1]'s adjoint
-    if (terms) {
-      const double d_right = t[kRight] - t[kPreviousRight];
-      const double d_left = t[kLeft] - t[kPreviousLeft];
-      u_bar.right += effort_seed * t[kRight] + rate_seed * d_right;
-      u_bar.left += effort_seed * t[kLeft] + rate_seed * d_left;
-      previous_u_bar[0] = -rate_seed * d_right;
-      previous_u_bar[1] = -rate_seed * d_left;
+    if (!perturbation_) {
+      u_bar = {carried[0] + 0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
+               carried[1] + 0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
+      if (terms) {
+        const double d_right = t[kRight] - t[kPreviousRight];
+        const double d_left = t[kLeft] - t[kPreviousLeft];
+        u_bar.right += effort_seed * t[kRight] + rate_seed * d_right;
+        u_bar.left += effort_seed * t[kLeft] + rate_seed * d_left;
+        previous_u_bar[0] = -rate_seed * d_right;
+        previous_u_bar[1] = -rate_seed * d_left;
+      }
+    } else {
+      // The twist and the terms read u~ = g u + n: their adjoint reaches u scaled by g.
+      double real_bar[2] = {0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
+                            0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
+      if (terms) {
+        const double d_right = t[kRight] - t[kPreviousRight];
+        const double d_left = t[kLeft] - t[kPreviousLeft];
+        real_bar[0] += effort_seed * t[kRight] + rate_seed * d_right;
+        real_bar[1] += effort_seed * t[kLeft] + rate_seed * d_left;
+        previous_u_bar[0] = -rate_seed * d_right * wheel_gain_[0];
+        previous_u_bar[1] = -rate_seed * d_left * wheel_gain_[1];
+      }
+      u_bar = {carried[0] + wheel_gain_[0] * real_bar[0],
+               carried[1] + wheel_gain_[1] * real_bar[1]};
     }
     models::WheelSpeeds<double> wheel_bar = u_bar;
     if (transparent) {
@@ -333,22 +397,34 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     controller_->Reverse(params, t + kLoopFixed, wheel_bar, gradient, signal_bar);
     const double em_bar[3] = {prev_em_bar[0] + signal_bar[0], prev_em_bar[1] + signal_bar[1],
                               prev_em_bar[2] + signal_bar[2]};
-    // em = Rot(theta) e.
-    const double ex = t[kEx];
-    const double ey = t[kEy];
-    double ex_bar = c * em_bar[0] - s * em_bar[1];
-    double ey_bar = s * em_bar[0] + c * em_bar[1];
+    // em = Rot(theta_m) e_m, of the measured pose m = q + n (m = q without pose noise, and then
+    // the measured heading's cos and sin are theta[k]'s own).
+    const double mc = t[kMeasuredCos];
+    const double ms = t[kMeasuredSin];
+    const double mex = t[kMeasuredEx];
+    const double mey = t[kMeasuredEy];
+    double ex_bar = mc * em_bar[0] - ms * em_bar[1];
+    double ey_bar = ms * em_bar[0] + mc * em_bar[1];
     double eth_bar = em_bar[2];
-    c_bar += ex * em_bar[0] + ey * em_bar[1];
-    s_bar += ey * em_bar[0] - ex * em_bar[1];
+    double mc_bar = 0.0;
+    double ms_bar = 0.0;
+    if (pose_noise_) {
+      mc_bar = mex * em_bar[0] + mey * em_bar[1];
+      ms_bar = mey * em_bar[0] - mex * em_bar[1];
+    } else {
+      c_bar += mex * em_bar[0] + mey * em_bar[1];
+      s_bar += mey * em_bar[0] - mex * em_bar[1];
+    }
     // The objective's own term.
-    ex_bar += seed * ex;
-    ey_bar += seed * ey;
+    ex_bar += seed * t[kEx];
+    ey_bar += seed * t[kEy];
     eth_bar += seed * t[kEth];
-    // e = r - q (wrap: slope 1), cos and sin of theta[k].
+    // e = r - q and e_m = r - m (wrap: slope 1; dm/dq = I), cos and sin of theta[k] (and of
+    // the measured heading).
     q_bar[0] = q_bar[0] - ex_bar;
     q_bar[1] = q_bar[1] - ey_bar;
     q_bar[2] = q_bar[2] - eth_bar - s * c_bar + c * s_bar;
+    if (pose_noise_) q_bar[2] += -ms * mc_bar + mc * ms_bar;
     for (int i = 0; i < 3; ++i) prev_em_bar[i] = signal_bar[3 + i];
     prev_wheel_bar[0] = signal_bar[6];
     prev_wheel_bar[1] = signal_bar[7];
@@ -378,10 +454,11 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   check(out.wheels, static_cast<std::size_t>(2) * n, "wheels");
   check(out.wheel_jacobian, static_cast<std::size_t>(2) * n * p, "wheel_jacobian");
   const bool sensitivities = !out.residual_jacobian.empty() || !out.wheel_jacobian.empty();
+  CheckTrace(out.trace, "Forward");
 
   // Workspace: one tape block, then (with sensitivities) the rows of dS/dw.
   const int block = TapeBlock();
-  constexpr int kRows = 21;
+  constexpr int kRows = 25;
   double* t = workspace->Get(block + (sensitivities ? static_cast<std::size_t>(kRows) * p : 0));
   double* rows = t + block;
   double* sq[3] = {rows, rows + p, rows + 2 * p};                 // dq[k]/dw
@@ -393,6 +470,8 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   double* spending[2] = {rows + 15 * p, rows + 16 * p};           // the pending command's
   double* sapplied[2] = {rows + 17 * p, rows + 18 * p};           // du[k-1]/dw
   double* su[2] = {rows + 19 * p, rows + 20 * p};                 // du[k]/dw
+  double* sreal[2] = {rows + 21 * p, rows + 22 * p};              // du~[k]/dw (perturbed)
+  double* sreal_previous[2] = {rows + 23 * p, rows + 24 * p};     // du~[k-1]/dw (perturbed)
   if (sensitivities) std::fill(rows, rows + static_cast<std::size_t>(kRows) * p, 0.0);
 
   const double residual_factor = out.residual_scale / std::sqrt(2.0 * n);
@@ -437,8 +516,9 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
                                      t[kCommandRight] + t[kCommandLeft]);
     if (!sensitivities) continue;
 
-    const double c = t[kCos];
-    const double s = t[kSin];
+    // The measured heading's cos and sin (theta[k]'s own without pose noise).
+    const double c = t[kMeasuredCos];
+    const double s = t[kMeasuredSin];
     // Residual rows: de[k]/dw = -dq[k]/dw (the wrap has slope 1).
     if (!out.residual_jacobian.empty()) {
       for (int a = 0; a < 3; ++a) {
@@ -447,7 +527,7 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
         for (int j = 0; j < p; ++j) row[j] = -residual_factor * src[j];
       }
     }
-    // em = Rot(theta) (r - q):
+    // em = Rot(theta_m) (r - m), m = q + n:
     //   d emx = -c dx - s dy + emy dtheta,  d emy = s dx - c dy - emx dtheta,  d ethm = -dtheta.
     {
       const double emx = t[kEmx];
@@ -482,6 +562,17 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
       models::ActuatorTangent(actuators_, SlopesOf(t), p, sout, spending, sapplied, su);
       u_rows = su;
       previous_u_rows = sapplied;
+    }
+    if (perturbation_) {
+      // What the real wheels make of u: du~ = g du (the noise does not depend on w).
+      for (int a = 0; a < 2; ++a) {
+        for (int j = 0; j < p; ++j) {
+          sreal[a][j] = wheel_gain_[a] * u_rows[a][j];
+          sreal_previous[a][j] = wheel_gain_[a] * previous_u_rows[a][j];
+        }
+      }
+      u_rows = sreal;
+      previous_u_rows = sreal_previous;
     }
     if (!out.residual_jacobian.empty()) {
       for (int a = 0; a < 2; ++a) {

@@ -24,6 +24,10 @@ bool AllFinite(std::span<const double> x) {
   return std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); });
 }
 
+const models::LoopPerturbation* PerturbationOf(const TrackingCase& c) {
+  return c.perturbation ? &c.perturbation->loop : nullptr;
+}
+
 }  // namespace
 
 TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options)
@@ -43,6 +47,10 @@ TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProble
                                   "' weight must be a finite number > 0");
     }
     total_weight_ += c.weight;
+    std::string why;
+    if (c.perturbation && !c.perturbation->loop.IsValid(c.loop->timing().horizon, &why)) {
+      throw std::invalid_argument("TrackingProblem: case '" + c.name + "': " + why);
+    }
   }
   if (!(options_.wheel_speed_constraint_mps >= 0) ||
       !std::isfinite(options_.wheel_speed_constraint_mps)) {
@@ -67,7 +75,8 @@ TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProble
   derivatives_supported_ = true;
   for (const auto& c : cases_) {
     try {
-      derivatives_.push_back(std::make_shared<const RolloutDerivatives>(c.loop, c.terms));
+      derivatives_.push_back(
+          std::make_shared<const RolloutDerivatives>(c.loop, c.terms, c.perturbation));
     } catch (const std::invalid_argument& e) {
       // Not an error of the problem: it still evaluates, only without derivatives.
       derivatives_supported_ = false;
@@ -107,6 +116,20 @@ TrackingCase MakeTrackingCase(const CaseConfig& config, double weight) {
                       config.objective_terms);
 }
 
+std::vector<TrackingCase> MakePerturbedTrackingCases(const CaseConfig& config, double weight,
+                                                     const SuitePerturbations& perturbations,
+                                                     int case_index) {
+  if (!perturbations.Any()) return {MakeTrackingCase(config, weight)};
+  std::vector<TrackingCase> copies;
+  const auto reference = SampleCaseReference(config);
+  for (int s = 0; s < perturbations.samples; ++s) {
+    PerturbedLoop p = MakePerturbedLoop(config, perturbations, case_index, s, reference);
+    copies.emplace_back(config.name + "/" + std::to_string(s), std::move(p.loop), weight,
+                        config.objective_terms, std::move(p.perturbation));
+  }
+  return copies;
+}
+
 TrackingProblem::TrackingProblem(const CaseConfig& config, TrackingProblemOptions options)
     : TrackingProblem(std::vector<TrackingCase>{MakeTrackingCase(config)}, options) {}
 
@@ -141,12 +164,20 @@ double TrackingProblem::Evaluate(std::span<const double> x) const {
     thread_local std::vector<models::BatchLane> lanes;
     thread_local std::vector<models::RolloutSums> sums;
     lanes.clear();
-    for (const auto& c : cases_) lanes.push_back({c.loop.get(), x.data()});
+    for (const auto& c : cases_) lanes.push_back({c.loop.get(), x.data(), PerturbationOf(c)});
     sums.resize(lanes.size());
     models::RunRolloutBatch(lanes, sums);
     j = CombineCases(sums.data(), 1);
   } else {
-    for (const auto& c : cases_) j += c.weight * TrackingObjective(*c.loop, c.terms, x);
+    for (const auto& c : cases_) {
+      // A perturbed case through the batch's single-rollout path: TrackingObjective's bits.
+      const double objective =
+          c.perturbation ? ObjectiveOfSums(c.terms, c.loop->timing().horizon,
+                                           models::RunRolloutSums(
+                                               {c.loop.get(), x.data(), PerturbationOf(c)}))
+                         : TrackingObjective(*c.loop, c.terms, x);
+      j += c.weight * objective;
+    }
     j /= total_weight_;
   }
   // NaN weights and overflowing rollouts both end here: +inf keeps every solver's ordering
@@ -160,23 +191,28 @@ void TrackingProblem::TraceBlock(std::span<const double> x, std::size_t begin,
   thread_local std::vector<models::BatchLane> lanes;
   thread_local std::vector<models::RolloutSums> sums;
   thread_local std::vector<double> buffer;
+  std::size_t case_of[2 * models::kBatchRolloutMaxLanes];  // lane -> case in the block
   std::size_t size = 0;
   for (std::size_t i = begin; i < end; ++i) size += derivatives_[i]->TraceSize();
   if (buffer.size() < size) buffer.resize(size);
   lanes.clear();
   std::size_t offset = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    // A case that would run alone keeps no trace: its pass computes its own rollout.
+    // A case that would run alone keeps no trace: its pass computes its own rollout. So does
+    // a perturbed case (traces are of nominal rollouts): it is left out of the lanes.
+    traces[i - begin] = nullptr;
+    if (cases_[i].perturbation) continue;
     models::BatchLane lane{cases_[i].loop.get(), x.data()};
     lane.trace_only = true;
     if (derivatives_[i]->TraceSize() > 0) lane.trace = buffer.data() + offset;
     offset += derivatives_[i]->TraceSize();
     lanes.push_back(lane);
+    case_of[lanes.size() - 1] = i - begin;
   }
   sums.assign(lanes.size(), models::RolloutSums{});
   models::RunRolloutBatch(lanes, sums);
   for (std::size_t l = 0; l < lanes.size(); ++l) {
-    traces[l] = sums[l].traced ? lanes[l].trace : nullptr;
+    if (sums[l].traced) traces[case_of[l]] = lanes[l].trace;
   }
 }
 
@@ -227,7 +263,7 @@ void TrackingProblem::EvaluateBatch(std::span<const double* const> candidates,
   // Case-major, so that the candidates of one case fill a chunk and share its reference.
   lanes.clear();
   for (const auto& c : cases_) {
-    for (std::size_t f : finite) lanes.push_back({c.loop.get(), candidates[f]});
+    for (std::size_t f : finite) lanes.push_back({c.loop.get(), candidates[f], PerturbationOf(c)});
   }
   sums.resize(lanes.size());
   models::RunRolloutBatch(lanes, sums);

@@ -18,7 +18,7 @@
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
-#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+#include "kinetune/toolbox/problem/perturbation_sampler.h"
 
 namespace kinetune::toolbox {
 

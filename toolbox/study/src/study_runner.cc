@@ -74,9 +74,16 @@ StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& r
           problem = std::make_shared<const TrackingProblem>(c);
         } else {
           std::vector<TrackingCase> cases;
-          for (CaseConfig member : suite->second) {
+          const auto found = study.suite_perturbations.find(c.name);
+          const SuitePerturbations perturbations =
+              found == study.suite_perturbations.end() ? SuitePerturbations{} : found->second;
+          for (std::size_t i = 0; i < suite->second.size(); ++i) {
+            CaseConfig member = suite->second[i];
             member.integrator = run.integrator;
-            cases.push_back(MakeTrackingCase(member));
+            for (TrackingCase& copy : MakePerturbedTrackingCases(member, 1.0, perturbations,
+                                                                 static_cast<int>(i))) {
+              cases.push_back(std::move(copy));
+            }
           }
           problem = std::make_shared<const TrackingProblem>(std::move(cases));
         }

@@ -37,6 +37,7 @@
 
 #include "kinetune/solvers/option_table.h"
 #include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/config/suite_config.h"
 
 namespace kinetune::toolbox {
 
@@ -57,6 +58,8 @@ struct StudyConfig {
   /// generated cases (as a design over the suite): here by its name, which its entry of `cases`
   /// carries (with the first generated case's integrator).
   std::map<std::string, std::vector<CaseConfig>> suites;
+  /// A suite's perturbations (robust design's copies of its cases), by the suite's name.
+  std::map<std::string, SuitePerturbations> suite_perturbations;
   std::vector<std::string> integrators;  ///< empty: each case's own
   std::vector<StudySolver> solvers;
   std::map<std::string, double> targets;  ///< by case name; paper cases default to the paper

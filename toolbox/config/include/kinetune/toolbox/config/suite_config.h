@@ -13,7 +13,9 @@
 //     "offset": {"position_m": 0.5, "heading_rad": 1.0},  // initial pose off the path
 //     "case": "paper-circle",          // what every case is otherwise: robot, dt, integrator,
 //                                      // controller, objective (preset, file or object)
-//     "case_weights": "uniform"        // or "kanayama": see SuiteConfig::case_weights
+//     "case_weights": "uniform",       // or "kanayama": see SuiteConfig::case_weights
+//     "perturbations": {"samples": 4, "seed": 1, "axle_length_error": 0.05, ...}
+//                                      // robust design: see SuitePerturbations
 //   }
 //
 // The same config and seed give the same cases, bit for bit, on every machine (the draws use
@@ -28,12 +30,29 @@
 #include <nlohmann/json.hpp>
 
 #include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/config/perturbation_sizes.h"
 
 namespace kinetune::toolbox {
 
 struct SuiteRange {
   double lo = 0.0;
   double hi = 0.0;
+};
+
+/// Robust design: a design over the suite minimises its mean objective over `samples` perturbed
+/// copies of every case, each a real robot drawn within `sizes` (perturbation_sizes.h: start,
+/// axle length, wheel radii, pose and wheel-speed noise) as a robustness evaluation draws them
+/// (toolbox/problem/case_perturbation.h). The copies of case i are drawn from `seed` and i
+/// alone: the same suite and seed give the same real robots on every machine and thread count.
+/// The suite's own cases (GenerateSuite, show-suite) stay nominal.
+struct SuitePerturbations {
+  int samples = 0;  ///< copies per case; 0: the cases as they are (no perturbation)
+  std::uint64_t seed = 1;
+  PerturbationSizes sizes;
+
+  bool Any() const { return samples > 0; }
+  /// {"samples", "seed", the sizes' fields}: the form the "perturbations" field reads.
+  nlohmann::json ToJson() const;
 };
 
 struct SuiteConfig {
@@ -56,6 +75,7 @@ struct SuiteConfig {
   /// minimises its J relative to a per-path-tuned law's rather than being led by the cases
   /// with the largest J.
   std::string case_weights = "uniform";
+  SuitePerturbations perturbations;  ///< none unless "perturbations" is given
 
   /// The config as JSON, in the form ParseSuiteConfig reads (base written inline).
   nlohmann::json ToJson() const;

@@ -32,6 +32,13 @@
 // heading wrap of eq. 21 is a constant shift, derivative 1 everywhere (the function jumps by
 // 2 pi where the error crosses +-pi; there the one-sided derivative is taken).
 //
+// A perturbed copy of a case (case_perturbation.h: robust design) is differentiated as it runs
+// (ClosedLoop::Run with a models::LoopPerturbation): the controller sees the error of the
+// measured pose m[k] = q[k] + n_q[k] in m[k]'s frame (dm/dq = I: the chain through em takes
+// m's heading and error), and the real wheels make u~[k] = g u[k] + n_u[k] of the actuators'
+// u[k], which the robot's (real) kinematics and the objective's terms read (du~ = g du).
+// Without a perturbation both passes compute exactly what they computed before.
+//
 // Either pass may replay the trace of the same rollout run in SIMD lanes
 // (models::RunRolloutBatch with BatchLane::trace): the heading's sin and cos and the network's
 // values are then read, not computed again, the rest of the step is computed as without it,
@@ -40,6 +47,7 @@
 // A non-finite value anywhere (a diverging rollout, a failed CVODE sample) makes J NaN, which
 // TrackingProblem reports as +infinity.
 
+#include <array>
 #include <memory>
 #include <span>
 #include <string>
@@ -49,6 +57,7 @@
 #include "kinetune/models/controller_derivatives.h"
 #include "kinetune/models/integrator_derivatives.h"
 #include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/problem/case_perturbation.h"
 
 namespace kinetune::toolbox {
 
@@ -78,9 +87,11 @@ class RolloutDerivatives {
   /// the controller does not compute what this class computes for it (checked on a probe input,
   /// e.g. a controller built with another robot than the loop's).
   /// `terms`: what the objective adds to J (none: the objective is J). Throws
-  /// std::invalid_argument for a negative or non-finite weight.
+  /// std::invalid_argument for a negative or non-finite weight. `perturbation`: null, or the
+  /// real robot the loop runs on (sized for its horizon, else std::invalid_argument).
   explicit RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<double>> loop,
-                              ObjectiveTerms terms = {});
+                              ObjectiveTerms terms = {},
+                              std::shared_ptr<const CasePerturbation> perturbation = nullptr);
 
   int NumParameters() const { return num_parameters_; }
   int Horizon() const { return horizon_; }
@@ -98,12 +109,13 @@ class RolloutDerivatives {
   /// computes it, and gradient += scale * d(objective)/dparams (the reverse pass). params and
   /// gradient have NumParameters() entries. Returns the objective as computed: a non-finite
   /// value leaves the gradient's contents unspecified. `trace`: null, or the trace of this
-  /// loop's nominal rollout at params (RolloutSums::traced), whose forward sweep is then replayed.
+  /// loop's nominal rollout at params (RolloutSums::traced), whose forward sweep is then replayed
+  /// (a perturbed loop has no trace: std::invalid_argument).
   double CostAndGradient(std::span<const double> params, double scale, std::span<double> gradient,
                          DerivativeWorkspace* workspace, const double* trace = nullptr) const;
 
   /// Doubles of the trace the passes replay (Horizon() x models::BatchTraceStride), 0 when the
-  /// loop does not run in SIMD lanes.
+  /// loop does not run in SIMD lanes or is perturbed.
   std::size_t TraceSize() const;
 
   /// What the forward pass writes; empty spans are not computed.
@@ -134,8 +146,14 @@ class RolloutDerivatives {
   // The point step k's integrator derivatives are taken at, from its tape.
   models::StepPoint PointOf(const double* t, int k) const;
 
+  // A trace for a loop that has none: std::invalid_argument naming `method`.
+  void CheckTrace(const double* trace, const char* method) const;
+
   std::shared_ptr<const models::ClosedLoop<double>> loop_;
   ObjectiveTerms terms_;
+  std::shared_ptr<const CasePerturbation> perturbation_;  // null: the nominal robot
+  bool pose_noise_ = false;  // the controller sees a noisy pose
+  std::array<double, 2> wheel_gain_{1.0, 1.0};  // u~ = g u + n: the perturbation's g
   models::ActuatorParams actuators_;
   const models::ControllerDerivatives* controller_ = nullptr;  // owned by the loop's controller
   const models::IntegratorDerivatives* integrator_ = nullptr;  // owned by the loop's integrator

@@ -21,26 +21,40 @@
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/solvers/problem.h"
 #include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/config/suite_config.h"
+#include "kinetune/toolbox/problem/case_perturbation.h"
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 
 namespace kinetune::toolbox {
 
 struct TrackingCase {
   TrackingCase(std::string case_name, std::shared_ptr<const models::ClosedLoop<double>> case_loop,
-               double case_weight = 1.0, ObjectiveTerms case_terms = {})
+               double case_weight = 1.0, ObjectiveTerms case_terms = {},
+               std::shared_ptr<const CasePerturbation> case_perturbation = nullptr)
       : name(std::move(case_name)),
         loop(std::move(case_loop)),
         weight(case_weight),
-        terms(case_terms) {}
+        terms(case_terms),
+        perturbation(std::move(case_perturbation)) {}
 
   std::string name;
   std::shared_ptr<const models::ClosedLoop<double>> loop;
   double weight = 1.0;
   ObjectiveTerms terms;  ///< what this case's objective adds to its J
+  /// Null: the nominal loop. Otherwise the case runs on a perturbed real robot
+  /// (case_perturbation.h): its objective is that of loop->Run(x, perturbation->loop, ...).
+  std::shared_ptr<const CasePerturbation> perturbation;
 };
 
 /// The case of `config` (its loop and objective terms) with weight `weight`.
 TrackingCase MakeTrackingCase(const CaseConfig& config, double weight = 1.0);
+
+/// Robust design's copies of the suite's case `case_index` (perturbations.Any()):
+/// perturbations.samples perturbed copies (MakePerturbedLoop), each of weight `weight`, named
+/// "<case>/<sample>". Without perturbations, the case itself.
+std::vector<TrackingCase> MakePerturbedTrackingCases(const CaseConfig& config, double weight,
+                                                     const SuitePerturbations& perturbations,
+                                                     int case_index);
 
 struct TrackingProblemOptions {
   /// > 0: the problem carries the constraints |VR[k]|, |VL[k]| <= this (m/s) on the commanded
@@ -55,7 +69,8 @@ struct TrackingProblemOptions {
 class TrackingProblem final : public solvers::Problem {
  public:
   /// All cases must share one controller dimension; weights finite and > 0; the constraint
-  /// limit finite and >= 0. Throws std::invalid_argument otherwise.
+  /// limit finite and >= 0; a perturbation sized for its case's horizon. Throws
+  /// std::invalid_argument otherwise.
   explicit TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options = {});
   /// One case, built from its config.
   explicit TrackingProblem(const CaseConfig& config, TrackingProblemOptions options = {});

@@ -1,4 +1,4 @@
-#include "kinetune/toolbox/robustness/perturbation_sampler.h"
+#include "kinetune/toolbox/problem/perturbation_sampler.h"
 
 #include <algorithm>
 #include <cmath>
@@ -64,17 +64,17 @@ std::uint64_t SampleSeed(std::uint64_t seed, int index) {
   return solvers::MixSeed(solvers::MixSeed(seed) + static_cast<std::uint64_t>(index));
 }
 
-RealRobotSample DrawRealRobot(const RobustnessOptions& options, std::uint64_t sample_seed,
+RealRobotSample DrawRealRobot(const PerturbationSizes& sizes, std::uint64_t sample_seed,
                               const models::DiffDriveParams& robot,
                               const models::Pose<double>& start) {
   solvers::Rng rng = StreamOf(sample_seed, kRobotStream);
   // Always the same six draws in the same order, so a zero size leaves the others' values.
-  const double axle = Symmetric(rng, options.axle_length_error);
-  const double right = Symmetric(rng, options.wheel_radius_error);
-  const double left = Symmetric(rng, options.wheel_radius_error);
-  const double dx = Symmetric(rng, options.position_offset_m);
-  const double dy = Symmetric(rng, options.position_offset_m);
-  const double dtheta = Symmetric(rng, options.heading_offset_rad);
+  const double axle = Symmetric(rng, sizes.axle_length_error);
+  const double right = Symmetric(rng, sizes.wheel_radius_error);
+  const double left = Symmetric(rng, sizes.wheel_radius_error);
+  const double dx = Symmetric(rng, sizes.position_offset_m);
+  const double dy = Symmetric(rng, sizes.position_offset_m);
+  const double dtheta = Symmetric(rng, sizes.heading_offset_rad);
   RealRobotSample real;
   real.robot = robot;
   real.robot.axle_length_m = robot.axle_length_m * (1.0 + axle);
@@ -85,7 +85,7 @@ RealRobotSample DrawRealRobot(const RobustnessOptions& options, std::uint64_t sa
   return real;
 }
 
-models::LoopPerturbation DrawNoise(const RobustnessOptions& options, std::uint64_t sample_seed,
+models::LoopPerturbation DrawNoise(const PerturbationSizes& sizes, std::uint64_t sample_seed,
                                    int horizon, const RealRobotSample& real,
                                    std::span<double> pose_noise,
                                    std::span<double> wheel_noise) {
@@ -95,21 +95,21 @@ models::LoopPerturbation DrawNoise(const RobustnessOptions& options, std::uint64
   }
   models::LoopPerturbation p;
   p.wheel_speed_gain = real.wheel_speed_gain;
-  if (options.pose_noise_position_m > 0 || options.pose_noise_heading_rad > 0) {
+  if (sizes.pose_noise_position_m > 0 || sizes.pose_noise_heading_rad > 0) {
     solvers::Rng rng = StreamOf(sample_seed, kPoseNoiseStream);
     const std::span<double> used = pose_noise.first(3 * steps);
     FillNormal(rng, 1.0, used);
     for (std::size_t k = 0; k < steps; ++k) {
-      used[3 * k] *= options.pose_noise_position_m;
-      used[3 * k + 1] *= options.pose_noise_position_m;
-      used[3 * k + 2] *= options.pose_noise_heading_rad;
+      used[3 * k] *= sizes.pose_noise_position_m;
+      used[3 * k + 1] *= sizes.pose_noise_position_m;
+      used[3 * k + 2] *= sizes.pose_noise_heading_rad;
     }
     p.pose_noise = used;
   }
-  if (options.wheel_speed_noise_mps > 0) {
+  if (sizes.wheel_speed_noise_mps > 0) {
     solvers::Rng rng = StreamOf(sample_seed, kWheelNoiseStream);
     const std::span<double> used = wheel_noise.first(2 * steps);
-    FillNormal(rng, options.wheel_speed_noise_mps, used);
+    FillNormal(rng, sizes.wheel_speed_noise_mps, used);
     p.wheel_speed_noise = used;
   }
   return p;

@@ -1,9 +1,10 @@
 #pragma once
-// One Monte Carlo sample of a robustness evaluation: the real robot (axle length, wheel
-// radii), its start and its noise sequences, drawn from the evaluation's seed and the sample
-// index alone. Sample i is therefore the same real robot on every path, whatever the thread
-// that runs it. Three independent streams (robot, pose noise, wheel noise) keep one kind of
-// perturbation unchanged when another's size is changed or set to zero.
+// One sample of a perturbed real robot (robustness evaluation's Monte Carlo, robust design's
+// perturbed cases): the real robot (axle length, wheel radii), its start and its noise
+// sequences, drawn from a seed and the sample index alone. Sample i of a robustness evaluation
+// is therefore the same real robot on every path, whatever the thread that runs it. Three
+// independent streams (robot, pose noise, wheel noise) keep one kind of perturbation unchanged
+// when another's size is changed or set to zero.
 
 #include <array>
 #include <cstdint>
@@ -13,7 +14,7 @@
 #include "kinetune/models/perturbation.h"
 #include "kinetune/models/pose.h"
 #include "kinetune/solvers/random.h"
-#include "kinetune/toolbox/robustness/robustness_options.h"
+#include "kinetune/toolbox/config/perturbation_sizes.h"
 
 namespace kinetune::toolbox {
 
@@ -34,14 +35,14 @@ struct RealRobotSample {
   std::array<double, 2> wheel_speed_gain; ///< real / nominal wheel radius, right and left
 };
 
-RealRobotSample DrawRealRobot(const RobustnessOptions& options, std::uint64_t sample_seed,
+RealRobotSample DrawRealRobot(const PerturbationSizes& sizes, std::uint64_t sample_seed,
                               const models::DiffDriveParams& robot,
                               const models::Pose<double>& start);
 
 /// Fills the noise buffers (3 and 2 numbers per step for `horizon` steps; they must hold
 /// that many) and returns the perturbation that reads them: empty spans where sigma is 0.
 /// Allocates nothing.
-models::LoopPerturbation DrawNoise(const RobustnessOptions& options, std::uint64_t sample_seed,
+models::LoopPerturbation DrawNoise(const PerturbationSizes& sizes, std::uint64_t sample_seed,
                                    int horizon, const RealRobotSample& real,
                                    std::span<double> pose_noise,
                                    std::span<double> wheel_noise);
