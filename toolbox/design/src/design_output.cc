@@ -18,6 +18,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// What the design minimised, for the report's result table.
+std::string ObjectiveLabel(const DesignConfig& config) {
+  if (config.suite && config.suite->perturbations.Any()) {
+    const SuitePerturbations& p = config.suite->perturbations;
+    return "robust design: the mean over " + std::to_string(p.samples) +
+           " perturbed copies of every case (seed " + std::to_string(p.seed) +
+           ") of J plus the cases' effort and wheel-rate terms; J above is the cases' own";
+  }
+  return "J plus the cases' effort and wheel-rate terms";
+}
+
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 nlohmann::json OptionJson(const solvers::OptionValue& value) {
@@ -185,10 +196,9 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
   md << "## Result\n\n| | this design |\n|---|---|\n"
      << (result.objective != result.J ? "| J (eq. 38, tracking error) | " : "| J (objective) | ")
      << Fixed(result.J) << " |\n"
-     << (result.objective != result.J
-             ? "| objective (J plus the cases' effort and wheel-rate terms) | " +
-                   Fixed(result.objective) + " |\n"
-             : std::string())
+     << (result.objective != result.J ? "| objective (" + ObjectiveLabel(result.config) + ") | " +
+                                            Fixed(result.objective) + " |\n"
+                                      : std::string())
      << "| J of the initial population's best | " << Fixed(s.initial_f) << " |\n"
      << "| solver | `" << s.solver << "` |\n"
      << "| seed | " << s.seed << " |\n"
