@@ -152,7 +152,8 @@ TEST(RobustDesign, EveryEvaluationPathGivesThePerturbedRolloutsObjective) {
   const std::vector<TrackingCase> cases = PerturbedCases(SmallSuite(GeneralCase(), 2));
   const TrackingProblem problem(cases);
   ASSERT_TRUE(problem.HasGradient()) << problem.GradientUnsupportedReason();
-  const std::vector<std::vector<double>> candidates = testing::Candidates(problem.Dimension(), 4, 7);
+  const std::vector<std::vector<double>> candidates =
+      testing::Candidates(problem.Dimension(), 4, 7);
   std::vector<const double*> pointers;
   for (const auto& w : candidates) pointers.push_back(w.data());
   std::vector<double> batch(candidates.size());
@@ -201,7 +202,9 @@ TEST(RobustDesign, ZeroSizesGiveTheNominalCase) {
     EXPECT_EQ(a, nominal.EvaluateWithGradient(w, h));
     if (!std::isfinite(a)) continue;
     // The perturbed adjoint sums the wheels' terms in another order: equal to rounding.
-    for (std::size_t j = 0; j < g.size(); ++j) EXPECT_NEAR(g[j], h[j], 1e-12 * (1 + std::abs(h[j])));
+    for (std::size_t j = 0; j < g.size(); ++j) {
+      EXPECT_NEAR(g[j], h[j], 1e-12 * (1 + std::abs(h[j])));
+    }
     const int m = nominal.NumResiduals();
     std::vector<double> r(m), s(m), jr(static_cast<std::size_t>(m) * w.size()),
         js(static_cast<std::size_t>(m) * w.size());
@@ -312,7 +315,8 @@ std::string SuiteError(const json& perturbations) {
 
 TEST(RobustDesign, SuitePerturbationsAreReadStrictlyAndRoundTrip) {
   const SuiteConfig s =
-      ParseSuiteConfig({{"perturbations", {{"samples", 4}, {"seed", 9}, {"axle_length_error", 0.1}}}},
+      ParseSuiteConfig({{"perturbations",
+                         {{"samples", 4}, {"seed", 9}, {"axle_length_error", 0.1}}}},
                        "suite.json", "suite", ".");
   EXPECT_EQ(s.perturbations.samples, 4);
   EXPECT_EQ(s.perturbations.seed, 9u);
@@ -320,7 +324,8 @@ TEST(RobustDesign, SuitePerturbationsAreReadStrictlyAndRoundTrip) {
   EXPECT_EQ(s.perturbations.sizes.wheel_speed_noise_mps, PerturbationSizes{}.wheel_speed_noise_mps);
   const SuiteConfig again = ParseSuiteConfig(s.ToJson(), "again.json", "suite", ".");
   EXPECT_EQ(again.perturbations.ToJson(), s.perturbations.ToJson());
-  EXPECT_FALSE(ParseSuiteConfig(json::object(), "s", "suite", ".").ToJson().contains("perturbations"));
+  EXPECT_FALSE(
+      ParseSuiteConfig(json::object(), "s", "suite", ".").ToJson().contains("perturbations"));
   EXPECT_EQ(SuiteError({{"seed", 1}}),
             "suite.json: suite.perturbations.samples = (missing); must be an integer (required)");
   EXPECT_NE(SuiteError({{"samples", 0}}).find("suite.perturbations.samples = 0; must be an "

@@ -202,7 +202,9 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
   // perturbed copies; its J, like every design's, is that of the cases as configured).
   std::vector<TrackingCase> nominal;
   if (config.suite && config.suite->perturbations.Any()) {
-    for (const WeightedCase& c : config.cases) nominal.push_back(MakeTrackingCase(c.config, c.weight));
+    for (const WeightedCase& c : config.cases) {
+      nominal.push_back(MakeTrackingCase(c.config, c.weight));
+    }
   }
   double weighted_j = 0, total_weight = 0;  // Evaluate's sum and order: the same bits
   for (const TrackingCase& c : nominal.empty() ? problem.cases() : nominal) {
