@@ -1,6 +1,7 @@
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -104,7 +105,6 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
       throw std::invalid_argument("RolloutDerivatives: " + why);
     }
     pose_noise_ = !perturbation_->loop.pose_noise.empty();
-    wheel_gain_ = perturbation_->loop.wheel_speed_gain;
   }
   for (double w : {terms_.control_effort_weight, terms_.wheel_rate_weight}) {
     if (!(w >= 0) || !std::isfinite(w)) {
@@ -202,8 +202,7 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   models::Pose<double> seen = e;
   models::HeadingTrig<double> seen_trig = trig;
   if (pose_noise_) {
-    const double* n = perturbation_->loop.pose_noise.data() + 3 * static_cast<std::size_t>(k);
-    const models::Pose<double> measured{q.x + n[0], q.y + n[1], q.theta + n[2]};
+    const models::Pose<double> measured = models::MeasuredPose(perturbation_->loop, k, q);
     seen_trig = models::TrigOf(measured.theta);
     seen = models::GlobalError(r.pose, measured);
   }
@@ -248,16 +247,8 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   t[kDriveSlopeLeft] = slopes.drive[1];
   t[kHoldSlopeRight] = slopes.previous[0];
   t[kHoldSlopeLeft] = slopes.previous[1];
-  models::WheelSpeeds<double> real = wheels;
-  if (perturbation_) {  // ClosedLoop::RunSteps' operations
-    real.right = wheels.right * wheel_gain_[0];
-    real.left = wheels.left * wheel_gain_[1];
-    const std::span<const double> noise = perturbation_->loop.wheel_speed_noise;
-    if (!noise.empty()) {
-      real.right = real.right + noise[2 * static_cast<std::size_t>(k)];
-      real.left = real.left + noise[2 * static_cast<std::size_t>(k) + 1];
-    }
-  }
+  const models::WheelSpeeds<double> real =
+      perturbation_ ? models::RealWheelSpeeds(perturbation_->loop, k, wheels) : wheels;
   t[kRight] = real.right;
   t[kLeft] = real.left;
   const models::Twist<double> twist = models::ToTwist(real, loop_->robot());
@@ -350,33 +341,38 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     // command's use at step k+1; then the controller.
     const double carried[2] = {transparent ? prev_wheel_bar[0] + applied_bar[0] : applied_bar[0],
                                transparent ? prev_wheel_bar[1] + applied_bar[1] : applied_bar[1]};
+    // The objective terms' shares of the adjoints of u~[k] (the wheels the robot makes) and of
+    // u~[k-1] (the rate term's).
+    double term_bar[2] = {0.0, 0.0};
+    double previous_u_bar[2] = {0.0, 0.0};
+    if (terms) {
+      const double d_right = t[kRight] - t[kPreviousRight];
+      const double d_left = t[kLeft] - t[kPreviousLeft];
+      term_bar[0] = effort_seed * t[kRight] + rate_seed * d_right;
+      term_bar[1] = effort_seed * t[kLeft] + rate_seed * d_left;
+      previous_u_bar[0] = -rate_seed * d_right;
+      previous_u_bar[1] = -rate_seed * d_left;
+    }
     models::WheelSpeeds<double> u_bar;
-    double previous_u_bar[2] = {0.0, 0.0};  // the rate term's share of u[k-1]'s adjoint
     if (!perturbation_) {
       u_bar = {carried[0] + 0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
                carried[1] + 0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
       if (terms) {
-        const double d_right = t[kRight] - t[kPreviousRight];
-        const double d_left = t[kLeft] - t[kPreviousLeft];
-        u_bar.right += effort_seed * t[kRight] + rate_seed * d_right;
-        u_bar.left += effort_seed * t[kLeft] + rate_seed * d_left;
-        previous_u_bar[0] = -rate_seed * d_right;
-        previous_u_bar[1] = -rate_seed * d_left;
+        u_bar.right += term_bar[0];
+        u_bar.left += term_bar[1];
       }
     } else {
       // The twist and the terms read u~ = g u + n: their adjoint reaches u scaled by g.
+      const std::array<double, 2>& g = perturbation_->loop.wheel_speed_gain;
       double real_bar[2] = {0.5 * twist_bar[0] + twist_bar[1] * inv_axle,
                             0.5 * twist_bar[0] - twist_bar[1] * inv_axle};
       if (terms) {
-        const double d_right = t[kRight] - t[kPreviousRight];
-        const double d_left = t[kLeft] - t[kPreviousLeft];
-        real_bar[0] += effort_seed * t[kRight] + rate_seed * d_right;
-        real_bar[1] += effort_seed * t[kLeft] + rate_seed * d_left;
-        previous_u_bar[0] = -rate_seed * d_right * wheel_gain_[0];
-        previous_u_bar[1] = -rate_seed * d_left * wheel_gain_[1];
+        real_bar[0] += term_bar[0];
+        real_bar[1] += term_bar[1];
+        previous_u_bar[0] *= g[0];
+        previous_u_bar[1] *= g[1];
       }
-      u_bar = {carried[0] + wheel_gain_[0] * real_bar[0],
-               carried[1] + wheel_gain_[1] * real_bar[1]};
+      u_bar = {carried[0] + g[0] * real_bar[0], carried[1] + g[1] * real_bar[1]};
     }
     models::WheelSpeeds<double> wheel_bar = u_bar;
     if (transparent) {
@@ -565,10 +561,11 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
     }
     if (perturbation_) {
       // What the real wheels make of u: du~ = g du (the noise does not depend on w).
+      const std::array<double, 2>& g = perturbation_->loop.wheel_speed_gain;
       for (int a = 0; a < 2; ++a) {
         for (int j = 0; j < p; ++j) {
-          sreal[a][j] = wheel_gain_[a] * u_rows[a][j];
-          sreal_previous[a][j] = wheel_gain_[a] * previous_u_rows[a][j];
+          sreal[a][j] = g[a] * u_rows[a][j];
+          sreal_previous[a][j] = g[a] * previous_u_rows[a][j];
         }
       }
       u_rows = sreal;

@@ -146,8 +146,7 @@ class ClosedLoop {
       const HeadingTrig<T> trig = TrigOf(q.theta);
       if (perturbation != nullptr && !perturbation->pose_noise.empty()) {
         // The controller sees the error of the measured pose, in the measured frame.
-        const double* n = perturbation->pose_noise.data() + 3 * k;
-        const Pose<T> measured{q.x + n[0], q.y + n[1], q.theta + n[2]};
+        const Pose<T> measured = MeasuredPose(*perturbation, k, q);
         const HeadingTrig<T> measured_trig = TrigOf(measured.theta);
         input.error = ToRobotFrame(GlobalError(r.pose, measured), measured_trig.cos,
                                    measured_trig.sin);
@@ -161,15 +160,7 @@ class ClosedLoop {
       const WheelSpeeds<T> command = controller_->Compute(params, workspace, input);
       WheelSpeeds<T> wheels =
           ApplyActuators(actuators_, timing_.dt_s, command, &actuator_state, nullptr);
-      if (perturbation != nullptr) {
-        wheels.right = wheels.right * perturbation->wheel_speed_gain[0];
-        wheels.left = wheels.left * perturbation->wheel_speed_gain[1];
-        if (!perturbation->wheel_speed_noise.empty()) {
-          const double* n = perturbation->wheel_speed_noise.data() + 2 * k;
-          wheels.right = wheels.right + n[0];
-          wheels.left = wheels.left + n[1];
-        }
-      }
+      if (perturbation != nullptr) wheels = RealWheelSpeeds(*perturbation, k, wheels);
       const Twist<T> twist = ToTwist(wheels, robot_);
       on_step(StepRecord<T>{k, q, r, error, input.error, wheels, twist, command});
       q = integrator_->Advance(q, trig, twist, timing_.dt_s);

@@ -21,6 +21,8 @@
 #include <span>
 #include <string>
 
+#include "kinetune/models/pose.h"
+
 namespace kinetune::models {
 
 struct LoopPerturbation {
@@ -48,5 +50,24 @@ struct LoopPerturbation {
     return why.empty();
   }
 };
+
+/// m[k] = q[k] + n_q[k]: the pose measured at step k (the perturbation has pose noise).
+template <typename T>
+Pose<T> MeasuredPose(const LoopPerturbation& p, int k, const Pose<T>& q) {
+  const double* n = p.pose_noise.data() + 3 * static_cast<std::size_t>(k);
+  return {q.x + n[0], q.y + n[1], q.theta + n[2]};
+}
+
+/// u~[k] = g u[k] + n_u[k]: what the real wheels make of the actuators' u at step k.
+template <typename T>
+WheelSpeeds<T> RealWheelSpeeds(const LoopPerturbation& p, int k, const WheelSpeeds<T>& u) {
+  WheelSpeeds<T> real{u.right * p.wheel_speed_gain[0], u.left * p.wheel_speed_gain[1]};
+  if (!p.wheel_speed_noise.empty()) {
+    const double* n = p.wheel_speed_noise.data() + 2 * static_cast<std::size_t>(k);
+    real.right = real.right + n[0];
+    real.left = real.left + n[1];
+  }
+  return real;
+}
 
 }  // namespace kinetune::models

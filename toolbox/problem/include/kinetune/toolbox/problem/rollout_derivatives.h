@@ -47,7 +47,6 @@
 // A non-finite value anywhere (a diverging rollout, a failed CVODE sample) makes J NaN, which
 // TrackingProblem reports as +infinity.
 
-#include <array>
 #include <memory>
 #include <span>
 #include <string>
@@ -153,7 +152,6 @@ class RolloutDerivatives {
   ObjectiveTerms terms_;
   std::shared_ptr<const CasePerturbation> perturbation_;  // null: the nominal robot
   bool pose_noise_ = false;  // the controller sees a noisy pose
-  std::array<double, 2> wheel_gain_{1.0, 1.0};  // u~ = g u + n: the perturbation's g
   models::ActuatorParams actuators_;
   const models::ControllerDerivatives* controller_ = nullptr;  // owned by the loop's controller
   const models::IntegratorDerivatives* integrator_ = nullptr;  // owned by the loop's integrator
