@@ -10,6 +10,7 @@ add_library(kinetune_models
   src/mlp_derivatives.cc
   src/mlp_forward.cc
   src/mlp_structure.cc
+  src/receding_horizon.cc
   src/reference_series.cc
   src/sampled_trajectory.cc
   src/twist_profile_trajectory.cc

@@ -673,6 +673,10 @@ HWY_EXPORT(IsaImpl);
 
 bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
   batch_internal::Stepper stepper;
+  if (loop.receding_horizon().Enabled()) {
+    if (why != nullptr) *why = "the loop's commands go through a receding horizon";
+    return false;
+  }
   if (batch_internal::MlpOf(loop) == nullptr) {
     if (why != nullptr) *why = "the controller '" + std::string(loop.controller().Name()) +
                                "' is not an MLP";

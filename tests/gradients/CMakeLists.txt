@@ -8,6 +8,7 @@ set(gradient_test_sources
   local_solver_conformance_test.cc
   open_loop_bound_test.cc
   practical_objective_test.cc
+  receding_horizon_test.cc
   robust_design_test.cc
   solver_composites_test.cc
   tracking_gradient_test.cc)

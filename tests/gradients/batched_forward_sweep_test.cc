@@ -138,6 +138,7 @@ TEST(BatchedForwardSweep, SuitesOfDifferentPathsAndHorizonsOnEveryInstructionSet
   // The general design's cases, each its own path, start and horizon: a chunk's lanes end at
   // different steps, and each trace holds its own horizon only.
   SuiteConfig suite = *GeneralDesign().suite;
+  suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 2}, {"figure_eight", 2}, {"weave", 1}, {"lane_change", 1},
                   {"curve", 2}, {"straight", 1}};
   suite.horizon_s = {20.0, 45.0};
@@ -219,6 +220,7 @@ TEST(BatchedForwardSweep, MultiCaseGradientIsTheCaseByCaseSum) {
   // it must give the bits of the case-by-case passes without traces, in case order, for more
   // cases than one block holds and for cases that cannot share a chunk (another integrator).
   SuiteConfig suite = *GeneralDesign().suite;
+  suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 8}, {"figure_eight", 8}, {"weave", 6}, {"curve", 10},
                   {"straight", 3}};
   suite.horizon_s = {15.0, 30.0};

@@ -54,6 +54,7 @@ SuiteConfig SmallSuite(const CaseConfig& base, int samples, std::uint64_t seed =
 // the reference twist, its command limited, a wheel-rate term.
 CaseConfig GeneralCase() {
   CaseConfig c = GeneralDesign().suite->base;
+  c.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   return c;
 }
 
@@ -349,7 +350,7 @@ TEST(RobustDesign, SuitePerturbationsAreReadStrictlyAndRoundTrip) {
 
 TEST(RobustDesign, ADesignOverAPerturbedSuiteIsReproducibleAndReportsNominalCases) {
   DesignConfig d = GeneralDesign();
-  SuiteConfig suite = SmallSuite(d.suite->base, 2);
+  SuiteConfig suite = SmallSuite(GeneralCase(), 2);
   d.suite = suite;
   d.cases.clear();
   for (const CaseConfig& c : GenerateSuite(suite)) d.cases.push_back({c, 1.0});

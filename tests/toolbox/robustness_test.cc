@@ -182,7 +182,10 @@ TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
   // ClosedLoop::Run's perturbed form: the same J, largest position error and tube verdict,
   // bit for bit, with every perturbation on.
   std::vector<CaseConfig> cases = {PresetCase("paper-circle"), PresetCase("paper-lemniscate")};
-  for (CaseConfig& c : cases) c.controller = GeneralDesign().suite->base.controller;
+  for (CaseConfig& c : cases) {
+    c.controller = GeneralDesign().suite->base.controller;
+    c.controller.receding_horizon = {};  // the network alone, in lanes
+  }
   std::vector<double> w(BuildClosedLoop<double>(cases[0])->NumParameters());
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = 0.05 * std::sin(0.37 * i + 0.1);
   RobustnessOptions o;

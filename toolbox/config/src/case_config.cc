@@ -79,6 +79,24 @@ void ReadController(JsonReader in, ControllerConfig& c, const std::string& sourc
   } else {
     in.Fail("type", "one of: mlp, linear, kanayama");
   }
+  if (in.Has("receding_horizon")) {
+    JsonReader rh = in.Object("receding_horizon");
+    models::RecedingHorizonParams& p = c.receding_horizon;
+    p.steps = rh.Integer("steps");
+    if (p.steps < 1 || p.steps > models::RecedingHorizonParams::kMaxSteps) {
+      rh.Fail("steps", "an integer in 1.." +
+                           std::to_string(models::RecedingHorizonParams::kMaxSteps));
+    }
+    p.rate_weight = rh.Number("rate_weight", 0.0);
+    if (!(p.rate_weight >= 0) || !std::isfinite(p.rate_weight)) {
+      rh.Fail("rate_weight", "a finite number >= 0");
+    }
+    p.max_iterations = rh.Integer("max_iterations", p.max_iterations);
+    if (p.max_iterations < 1 || p.max_iterations > 1000) {
+      rh.Fail("max_iterations", "an integer in 1..1000");
+    }
+    rh.RejectUnknownKeys();
+  }
   in.RejectUnknownKeys();
 }
 
@@ -182,6 +200,12 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
     objective.Fail("wheel_rate_weight", "a finite number >= 0 (0: no wheel-rate term)");
   }
   objective.RejectUnknownKeys();
+  if (c.controller.receding_horizon.Enabled() &&
+      (c.actuators.delay_steps != 0 || c.actuators.max_wheel_acceleration_mps2 != 0)) {
+    // Its model of the robot has neither (receding_horizon.h).
+    throw ConfigError(source + ": controller.receding_horizon needs robot.actuation_delay_steps "
+                      "= 0 and robot.max_wheel_acceleration_mps2 = 0");
+  }
   in.RejectUnknownKeys();
   return c;
 }
@@ -236,6 +260,11 @@ nlohmann::json CaseConfig::ToJson() const {
     ctl["gain_bound"] = controller.linear.gain_bound;
   } else {
     ctl["gain_bound"] = controller.gain_bound;
+  }
+  if (controller.receding_horizon.Enabled()) {
+    ctl["receding_horizon"] = {{"steps", controller.receding_horizon.steps},
+                               {"rate_weight", controller.receding_horizon.rate_weight},
+                               {"max_iterations", controller.receding_horizon.max_iterations}};
   }
   j["controller"] = ctl;
   j["objective"] = {{"reference_lead", timing.reference_lead},

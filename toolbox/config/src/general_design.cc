@@ -28,7 +28,8 @@ constexpr const char* kGeneral = R"({
                      "hidden_size": 10,
                      "output": "feedforward_twist",
                      "wheel_speed_limit_mps": 0.5,
-                     "weight_bound": 3},
+                     "weight_bound": 3,
+                     "receding_horizon": {"steps": 20, "rate_weight": 5.0}},
       "objective": {"wheel_rate_weight": 5.0}
     }
   },

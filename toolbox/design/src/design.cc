@@ -145,14 +145,25 @@ void ApplySuiteCaseWeights(DesignConfig* config) {
   if (config->suite && config->suite->case_weights == "kanayama") ApplyKanayamaWeights(config);
 }
 
+bool HasRecedingHorizon(const DesignConfig& config) {
+  for (const WeightedCase& c : config.cases) {
+    if (c.config.controller.receding_horizon.Enabled()) return true;
+  }
+  return false;
+}
+
 TrackingProblem MakeDesignProblem(const DesignConfig& config) {
   std::vector<TrackingCase> cases;
   const SuitePerturbations none;
   const SuitePerturbations& perturbations = config.suite ? config.suite->perturbations : none;
   for (std::size_t i = 0; i < config.cases.size(); ++i) {
     const WeightedCase& c = config.cases[i];
+    // The solver tunes the controller alone: a receding horizon over its commands has no
+    // derivatives and costs an optimisation per step; it refines what the design found.
+    CaseConfig trained = c.config;
+    trained.controller.receding_horizon = {};
     for (TrackingCase& copy :
-         MakePerturbedTrackingCases(c.config, c.weight, perturbations, static_cast<int>(i))) {
+         MakePerturbedTrackingCases(trained, c.weight, perturbations, static_cast<int>(i))) {
       cases.push_back(std::move(copy));
     }
   }
@@ -198,10 +209,11 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
 
   const std::vector<double>& x = result.summary.best_x;
   result.objective = problem.Evaluate(x);
-  // Each case's results on its nominal robot (a robust design's objective is over the cases'
-  // perturbed copies; its J, like every design's, is that of the cases as configured).
+  // Each case's results on its nominal robot, with its receding horizon (a robust design's
+  // objective is over the cases' perturbed copies, and the solver's over the controller without
+  // the horizon; J, like every design's, is that of the cases as configured).
   std::vector<TrackingCase> nominal;
-  if (config.suite && config.suite->perturbations.Any()) {
+  if ((config.suite && config.suite->perturbations.Any()) || HasRecedingHorizon(config)) {
     for (const WeightedCase& c : config.cases) {
       nominal.push_back(MakeTrackingCase(c.config, c.weight));
     }

@@ -26,6 +26,10 @@ std::string ObjectiveLabel(const DesignConfig& config) {
            " perturbed copies of every case (seed " + std::to_string(p.seed) +
            ") of J plus the cases' effort and wheel-rate terms; J above is the cases' own";
   }
+  if (HasRecedingHorizon(config)) {
+    return "what the solver minimised: J plus the cases' effort and wheel-rate terms, of the "
+           "controller without its receding horizon";
+  }
   return "J plus the cases' effort and wheel-rate terms";
 }
 

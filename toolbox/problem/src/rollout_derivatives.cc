@@ -99,6 +99,10 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
                                        std::shared_ptr<const CasePerturbation> perturbation)
     : loop_(std::move(loop)), terms_(terms), perturbation_(std::move(perturbation)) {
   if (!loop_) throw std::invalid_argument("RolloutDerivatives: no loop");
+  if (loop_->receding_horizon().Enabled()) {
+    throw std::invalid_argument(
+        "the controller's commands go through a receding horizon, which has no derivatives");
+  }
   if (perturbation_) {
     std::string why;
     if (!perturbation_->loop.IsValid(loop_->timing().horizon, &why)) {

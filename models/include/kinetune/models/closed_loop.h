@@ -9,12 +9,16 @@
 //   q[k+1] = integrator(q[k], twist(VR, VL)[k], dt)
 // Run(params, perturbation, on_step) runs the same loop on a real robot that differs from the
 // model (perturbation.h: measured-pose noise, wheel-speed gains and noise), for robustness
-// evaluation; without one the loop is exactly the above.
+// evaluation; without one the loop is exactly the above. With a receding horizon
+// (receding_horizon.h; T = double only) c[k] is the first command of the horizon's optimum,
+// started from the controller's own commands.
 // Parameters (robot, controller structure, reference samples) are immutable and shared;
 // the rollout state lives on the stack of Run, so Run is const, thread-safe and allocates
 // nothing.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <memory>
 #include <type_traits>
 #include <span>
@@ -27,6 +31,7 @@
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/integrator.h"
 #include "kinetune/models/perturbation.h"
+#include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/trajectory.h"
 #include "kinetune/models/tracking_error.h"
 
@@ -60,17 +65,31 @@ class ClosedLoop {
   ClosedLoop(DiffDriveParams robot, std::shared_ptr<const Controller<T>> controller,
              std::shared_ptr<const Integrator<T>> integrator,
              std::shared_ptr<const std::vector<ReferenceSample>> reference,
-             Pose<double> initial_pose, LoopTiming timing, ActuatorParams actuators = {})
+             Pose<double> initial_pose, LoopTiming timing, ActuatorParams actuators = {},
+             RecedingHorizonParams receding_horizon = {})
       : robot_(robot),
         controller_(std::move(controller)),
         integrator_(std::move(integrator)),
         reference_(std::move(reference)),
         initial_pose_(initial_pose),
         timing_(timing),
-        actuators_(actuators) {
+        actuators_(actuators),
+        receding_horizon_(receding_horizon) {
     std::string error;
     if (!robot_.IsValid(&error)) throw std::invalid_argument(error);
     if (!actuators_.IsValid(&error)) throw std::invalid_argument(error);
+    if (!receding_horizon_.IsValid(&error)) throw std::invalid_argument(error);
+    if (receding_horizon_.Enabled()) {
+      if (!std::is_same_v<T, double>) {
+        throw std::invalid_argument(
+            "ClosedLoop: a receding horizon runs on plain numbers (it has no derivatives)");
+      }
+      if (actuators_.delay_steps != 0 || actuators_.max_wheel_acceleration_mps2 != 0) {
+        throw std::invalid_argument(
+            "receding_horizon: its model has no actuation delay or wheel-acceleration limit; "
+            "set robot.actuation_delay_steps and robot.max_wheel_acceleration_mps2 to 0");
+      }
+    }
     if (!controller_ || !integrator_ || !reference_) {
       throw std::invalid_argument("ClosedLoop: controller, integrator and reference are required");
     }
@@ -90,6 +109,7 @@ class ClosedLoop {
   const LoopTiming& timing() const { return timing_; }
   const ActuatorParams& actuators() const { return actuators_; }
   const Pose<double>& initial_pose() const { return initial_pose_; }
+  const RecedingHorizonParams& receding_horizon() const { return receding_horizon_; }
   const std::vector<ReferenceSample>& reference() const { return *reference_; }
 
   /// Runs the N steps with controller parameters `params`, calling on_step(StepRecord<T>)
@@ -140,15 +160,17 @@ class ClosedLoop {
     const std::vector<ReferenceSample>& reference = *reference_;
     const int preview = controller_->PreviewSteps();
     const int samples = static_cast<int>(reference.size());
+    [[maybe_unused]] HorizonMemory memory;
     for (int k = 0; k < timing_.horizon; ++k) {
       const ReferenceSample& r = reference[k + timing_.reference_lead];
       const Pose<T> error = GlobalError(r.pose, q);
       const HeadingTrig<T> trig = TrigOf(q.theta);
+      Pose<T> known = q;  // the pose the controller knows
       if (perturbation != nullptr && !perturbation->pose_noise.empty()) {
         // The controller sees the error of the measured pose, in the measured frame.
-        const Pose<T> measured = MeasuredPose(*perturbation, k, q);
-        const HeadingTrig<T> measured_trig = TrigOf(measured.theta);
-        input.error = ToRobotFrame(GlobalError(r.pose, measured), measured_trig.cos,
+        known = MeasuredPose(*perturbation, k, q);
+        const HeadingTrig<T> measured_trig = TrigOf(known.theta);
+        input.error = ToRobotFrame(GlobalError(r.pose, known), measured_trig.cos,
                                    measured_trig.sin);
       } else {
         input.error = ToRobotFrame(error, trig.cos, trig.sin);
@@ -157,7 +179,12 @@ class ClosedLoop {
       input.reference_twist = r.twist;
       input.reference_twist_ahead =
           reference[PreviewIndex(k + timing_.reference_lead, preview, samples)].twist;
-      const WheelSpeeds<T> command = controller_->Compute(params, workspace, input);
+      WheelSpeeds<T> command = controller_->Compute(params, workspace, input);
+      if constexpr (std::is_same_v<T, double>) {
+        if (receding_horizon_.Enabled()) {
+          command = RecedingHorizonCommand(params, workspace, k, known, input, command, &memory);
+        }
+      }
       WheelSpeeds<T> wheels =
           ApplyActuators(actuators_, timing_.dt_s, command, &actuator_state, nullptr);
       if (perturbation != nullptr) wheels = RealWheelSpeeds(*perturbation, k, wheels);
@@ -170,6 +197,69 @@ class ClosedLoop {
     return q;
   }
 
+  // The first command of the horizon's optimum at step k (receding_horizon.h), started from
+  // the controller's `command` and its rollout on the Euler model from the pose it knows, and
+  // from the previous step's solution in `memory`.
+  WheelSpeeds<double> RecedingHorizonCommand(std::span<const double> params,
+                                             std::span<const double> workspace, int k,
+                                             const Pose<double>& known,
+                                             ControllerInput<double> input,
+                                             WheelSpeeds<double> command,
+                                             HorizonMemory* memory) const {
+    const int h = std::min(receding_horizon_.steps, timing_.horizon - 1 - k);
+    if (h <= 0) return command;  // the last step moves no pose J counts
+    const std::vector<ReferenceSample>& reference = *reference_;
+    const int lead = timing_.reference_lead;
+    const int preview = controller_->PreviewSteps();
+    const int samples = static_cast<int>(reference.size());
+    const double limit =
+        actuators_.max_wheel_speed_mps > 0 ? actuators_.max_wheel_speed_mps : 5.0;
+    const HorizonProblem problem{
+        known, input.previous_wheels,
+        std::span<const ReferenceSample>(reference).subspan(static_cast<std::size_t>(k + 1 + lead),
+                                                            static_cast<std::size_t>(h)),
+        timing_.dt_s, robot_.axle_length_m, limit, receding_horizon_.rate_weight};
+    const std::size_t n = static_cast<std::size_t>(2 * h);
+    std::array<double, 2 * RecedingHorizonParams::kMaxSteps> own{};
+    Pose<double> q = known;
+    WheelSpeeds<double> u = command;
+    for (int j = 0; j < h; ++j) {
+      if (j > 0) {
+        const ReferenceSample& r = reference[k + j + lead];
+        const HeadingTrig<double> trig = TrigOf(q.theta);
+        input.previous_error = input.error;
+        input.previous_wheels = u;
+        input.error = ToRobotFrame(GlobalError(r.pose, q), trig.cos, trig.sin);
+        input.reference_twist = r.twist;
+        input.reference_twist_ahead = reference[PreviewIndex(k + j + lead, preview, samples)].twist;
+        u = controller_->Compute(params, workspace, input);
+      }
+      u = {std::clamp(u.right, -limit, limit), std::clamp(u.left, -limit, limit)};
+      own[2 * j] = u.right;
+      own[2 * j + 1] = u.left;
+      const double v = (u.right + u.left) / 2;
+      const double omega = (u.right - u.left) / robot_.axle_length_m;
+      q = {q.x + v * std::cos(q.theta) * timing_.dt_s, q.y + v * std::sin(q.theta) * timing_.dt_s,
+           q.theta + omega * timing_.dt_s};
+    }
+    const double* best = own.data();
+    double best_cost = MinimiseHorizon(problem, receding_horizon_.max_iterations,
+                                       std::span<double>(own.data(), n));
+    std::array<double, 2 * RecedingHorizonParams::kMaxSteps> previous;
+    if (memory->steps >= h) {
+      std::copy_n(memory->shifted.begin(), n, previous.begin());
+      const double cost = MinimiseHorizon(problem, receding_horizon_.max_iterations,
+                                          std::span<double>(previous.data(), n));
+      if (cost < best_cost) best = previous.data();
+    }
+    // The solution shifted by one step, its last command held, starts the next step.
+    for (std::size_t i = 0; i + 2 < n; ++i) memory->shifted[i] = best[i + 2];
+    memory->shifted[n - 2] = best[n - 2];
+    memory->shifted[n - 1] = best[n - 1];
+    memory->steps = h;
+    return {best[0], best[1]};
+  }
+
   const DiffDriveParams robot_;
   const std::shared_ptr<const Controller<T>> controller_;
   const std::shared_ptr<const Integrator<T>> integrator_;
@@ -177,6 +267,7 @@ class ClosedLoop {
   const Pose<double> initial_pose_;
   const LoopTiming timing_;
   const ActuatorParams actuators_;
+  const RecedingHorizonParams receding_horizon_;
 };
 
 }  // namespace kinetune::models

@@ -44,7 +44,8 @@ std::shared_ptr<const models::ClosedLoop<T>> BuildClosedLoop(
   if (!reference) reference = SampleCaseReference(config);
   return std::make_shared<models::ClosedLoop<T>>(
       config.robot, MakeController<T>(config), models::MakeIntegrator<T>(config.integrator),
-      std::move(reference), config.initial_pose, config.timing, config.actuators);
+      std::move(reference), config.initial_pose, config.timing, config.actuators,
+      config.controller.receding_horizon);
 }
 
 }  // namespace kinetune::toolbox

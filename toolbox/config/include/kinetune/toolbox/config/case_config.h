@@ -12,6 +12,7 @@
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/linear_controller.h"
 #include "kinetune/models/mlp_structure.h"
+#include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/reference_series.h"
 #include "kinetune/toolbox/config/trajectory_config.h"
 #include "kinetune/toolbox/io/config_error.h"
@@ -23,6 +24,9 @@ struct ControllerConfig {
   models::MlpStructure mlp;
   models::LinearStructure linear;
   double gain_bound = 10.0;  ///< Kanayama: gains searched in [0, gain_bound]
+  /// "receding_horizon": an optimiser over the next commands, started from the controller's
+  /// (receding_horizon.h); off by default. A design trains the controller without it.
+  models::RecedingHorizonParams receding_horizon;
 };
 
 /// What the objective adds to J (eq. 38), each a mean over the horizon like J, so that a

@@ -98,7 +98,11 @@ DesignConfig KanayamaTuningDesign(std::vector<CaseConfig> cases, std::int64_t bu
 /// case); otherwise leaves them. RunDesign calls it; DesignResult::config holds the weights.
 void ApplySuiteCaseWeights(DesignConfig* config);
 
-/// The TrackingProblem of the config's cases. Throws ConfigError (e.g. unreadable path file).
+/// Whether a case's controller runs under a receding horizon (receding_horizon.h).
+bool HasRecedingHorizon(const DesignConfig& config);
+
+/// The TrackingProblem of the config's cases, their controllers without a receding horizon
+/// (what a solver tunes). Throws ConfigError (e.g. unreadable path file).
 TrackingProblem MakeDesignProblem(const DesignConfig& config);
 
 /// Runs the design. Throws ConfigError for an invalid solver name or options; a solver

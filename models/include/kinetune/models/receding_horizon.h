@@ -1,0 +1,71 @@
+#pragma once
+// A receding horizon over a controller's commands (issue 14): at every control step k the loop
+// minimises, over the next h wheel commands u_0..u_{h-1} (u_j applied at step k+j) within the
+// wheel-speed box |u| <= limit,
+//   cost(u) = sum_{j=1..h} |r[k+j+lead] - q_j|^2  +  rate_weight sum_{j=0..h-1} |u_j - u_{j-1}|^2
+// where q_0 is the pose the controller knows at k, q_{j+1} the paper's Euler step of q_j under
+// u_j (eq. 17-19, nominal robot), the heading error wrapped (eq. 38's error of the predicted
+// poses), and u_{-1} the command of step k-1 (the wheel-rate term of the objective). It starts
+// a bounded Gauss-Newton (Levenberg-Marquardt) from the controller's own commands over the
+// horizon and from the previous step's solution shifted by one step, and applies the first
+// command of the better one: the controller is the optimiser's start and fallback, so the
+// applied commands never predict a higher cost than the controller's own.
+//
+// The horizon counts only poses the loop's J counts (h <= N - 1 - k). The optimiser has no
+// derivatives with respect to the controller's parameters: a loop with a receding horizon is
+// evaluated, not differentiated (a design trains the controller without it).
+
+#include <array>
+#include <span>
+#include <string>
+
+#include "kinetune/models/pose.h"
+#include "kinetune/models/trajectory.h"
+
+namespace kinetune::models {
+
+struct RecedingHorizonParams {
+  static constexpr int kMaxSteps = 40;
+
+  int steps = 0;             ///< h, 1..kMaxSteps; 0: no receding horizon (the commands as they are)
+  double rate_weight = 0.0;  ///< weight of the wheel-rate term, >= 0
+  int max_iterations = 30;   ///< Gauss-Newton iterations per start, 1..1000
+
+  bool Enabled() const { return steps > 0; }
+  /// steps in 0..kMaxSteps, rate_weight finite >= 0, max_iterations 1..1000; else names the
+  /// field (receding_horizon.*) in `error`.
+  bool IsValid(std::string* error) const;
+};
+
+/// One step's problem: where the robot is, what it commanded last, the poses to reach.
+struct HorizonProblem {
+  Pose<double> pose;                    ///< q_0: the pose the controller knows at step k
+  WheelSpeeds<double> previous;         ///< u_{-1}
+  std::span<const ReferenceSample> targets;  ///< r[k+1+lead .. k+h+lead]: h samples
+  double dt_s = 0.5;
+  double axle_length_m = 0.36;
+  double wheel_limit_mps = 5.0;         ///< the box |VR|, |VL| <= this
+  double rate_weight = 0.0;
+
+  int Steps() const { return static_cast<int>(targets.size()); }
+};
+
+/// cost(u) for u = (VR_0, VL_0, ..., VR_{h-1}, VL_{h-1}) (2h numbers).
+double HorizonCost(const HorizonProblem& problem, std::span<const double> u);
+/// d cost / d u (2h numbers), exact (forward sensitivities of the Euler step).
+void HorizonGradient(const HorizonProblem& problem, std::span<const double> u,
+                     std::span<double> gradient);
+/// Minimises cost over the box from `u` (clipped into it first), in place, with at most
+/// `max_iterations` Gauss-Newton steps; returns the cost of the result, never above the
+/// clipped start's. Allocates nothing.
+double MinimiseHorizon(const HorizonProblem& problem, int max_iterations, std::span<double> u);
+
+/// What a rollout keeps from one step to the next: the last solution, shifted. Only the
+/// first 2 * steps entries are ever read (left uninitialised: a rollout without a receding
+/// horizon declares one too, and pays nothing for it).
+struct HorizonMemory {
+  std::array<double, 2 * RecedingHorizonParams::kMaxSteps> shifted;
+  int steps = 0;  ///< valid entries / 2; 0 before the first step
+};
+
+}  // namespace kinetune::models

@@ -1,0 +1,189 @@
+#include "kinetune/models/receding_horizon.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "kinetune/models/tracking_error.h"
+
+namespace kinetune::models {
+
+namespace {
+
+constexpr int kMaxVariables = 2 * RecedingHorizonParams::kMaxSteps;
+// Fixed capacity, dynamic size: on the stack, so that a step allocates nothing.
+using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxVariables,
+                             kMaxVariables>;
+using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVariables, 1>;
+using Values = std::array<double, kMaxVariables>;
+
+// The cost, and with `jtr` and `jtj` not null the Gauss-Newton terms of the residuals
+// (e_1, .., e_h, sqrt(w) (u_j - u_{j-1})): J^T r (half the gradient) and J^T J. The pose's
+// sensitivities to the commands are carried forward through the Euler step: u_j moves only
+// the poses after it, and after its step only through the heading.
+double Evaluate(const HorizonProblem& p, std::span<const double> u, Vector* jtr, Matrix* jtj) {
+  const int h = p.Steps();
+  const int n = 2 * h;
+  const double dt = p.dt_s;
+  const double axle = p.axle_length_m;
+  const double w = p.rate_weight;
+  Values sx{}, sy{}, sth{};  // d(x, y, theta) / du of the current pose
+  if (jtr != nullptr) {
+    jtr->setZero(n);
+    jtj->setZero(n, n);
+  }
+  double x = p.pose.x, y = p.pose.y, theta = p.pose.theta;
+  double last_right = p.previous.right, last_left = p.previous.left;
+  double cost = 0.0;
+  for (int j = 0; j < h; ++j) {
+    const int r = 2 * j, l = 2 * j + 1;
+    const double right = u[r], left = u[l];
+    const double d_right = right - last_right, d_left = left - last_left;
+    cost += w * (d_right * d_right + d_left * d_left);
+    if (jtr != nullptr && w != 0.0) {
+      (*jtr)(r) += w * d_right;
+      (*jtr)(l) += w * d_left;
+      (*jtj)(r, r) += w;
+      (*jtj)(l, l) += w;
+      if (j > 0) {
+        (*jtr)(r - 2) -= w * d_right;
+        (*jtr)(l - 2) -= w * d_left;
+        (*jtj)(r - 2, r - 2) += w;
+        (*jtj)(l - 2, l - 2) += w;
+        (*jtj)(r, r - 2) -= w;
+        (*jtj)(l, l - 2) -= w;
+      }
+    }
+    last_right = right;
+    last_left = left;
+    const double v = (right + left) / 2;
+    const double omega = (right - left) / axle;
+    const double c = std::cos(theta), s = std::sin(theta);
+    if (jtr != nullptr) {
+      for (int i = 0; i < r; ++i) {
+        sx[i] -= dt * v * s * sth[i];
+        sy[i] += dt * v * c * sth[i];
+      }
+      sx[r] = sx[l] = dt * c / 2;
+      sy[r] = sy[l] = dt * s / 2;
+      sth[r] = dt / axle;
+      sth[l] = -dt / axle;
+    }
+    x += v * c * dt;
+    y += v * s * dt;
+    theta += omega * dt;
+    const Pose<double>& target = p.targets[static_cast<std::size_t>(j)].pose;
+    const double ex = target.x - x, ey = target.y - y;
+    const double eth = WrapAngle(target.theta - theta);
+    cost += ex * ex + ey * ey + eth * eth;
+    if (jtr != nullptr) {
+      // e = r - q: its Jacobian is -S; the columns after u_j are still zero.
+      for (int a = 0; a <= l; ++a) {
+        (*jtr)(a) -= sx[a] * ex + sy[a] * ey + sth[a] * eth;
+        for (int b = 0; b <= a; ++b) {
+          (*jtj)(a, b) += sx[a] * sx[b] + sy[a] * sy[b] + sth[a] * sth[b];
+        }
+      }
+    }
+  }
+  if (jtj != nullptr) {
+    // Only the lower triangle was summed (the rate terms' off-diagonals included).
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) (*jtj)(a, b) = (*jtj)(b, a);
+    }
+  }
+  return cost;
+}
+
+}  // namespace
+
+bool RecedingHorizonParams::IsValid(std::string* error) const {
+  const auto reject = [error](const std::string& field, const std::string& rule) {
+    if (error != nullptr) *error = "receding_horizon." + field + " must be " + rule;
+    return false;
+  };
+  if (steps < 0 || steps > kMaxSteps) {
+    return reject("steps", "an integer in 1.." + std::to_string(kMaxSteps));
+  }
+  if (!(rate_weight >= 0) || !std::isfinite(rate_weight)) {
+    return reject("rate_weight", "a finite number >= 0");
+  }
+  if (max_iterations < 1 || max_iterations > 1000) {
+    return reject("max_iterations", "an integer in 1..1000");
+  }
+  return true;
+}
+
+double HorizonCost(const HorizonProblem& problem, std::span<const double> u) {
+  return Evaluate(problem, u, nullptr, nullptr);
+}
+
+void HorizonGradient(const HorizonProblem& problem, std::span<const double> u,
+                     std::span<double> gradient) {
+  Vector jtr;
+  Matrix jtj;
+  Evaluate(problem, u, &jtr, &jtj);
+  for (int i = 0; i < jtr.size(); ++i) gradient[static_cast<std::size_t>(i)] = 2 * jtr(i);
+}
+
+double MinimiseHorizon(const HorizonProblem& problem, int max_iterations, std::span<double> u) {
+  const int n = 2 * problem.Steps();
+  const double limit = problem.wheel_limit_mps;
+  for (int i = 0; i < n; ++i) u[i] = std::clamp(u[i], -limit, limit);
+  Vector jtr;
+  Matrix jtj;
+  double cost = Evaluate(problem, u, &jtr, &jtj);
+  double damping = 1e-3;
+  Values trial{};
+  std::array<int, kMaxVariables> free{};
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    // A command held at a bound by a gradient pointing out of the box stays there.
+    int num_free = 0;
+    double largest = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const bool held = (u[i] <= -limit && jtr(i) > 0) || (u[i] >= limit && jtr(i) < 0);
+      if (held) continue;
+      free[num_free++] = i;
+      largest = std::max(largest, std::abs(jtr(i)));
+    }
+    if (num_free == 0 || largest <= 1e-14 * std::max(1.0, cost)) break;
+    bool improved = false;
+    double decrease = 0.0;
+    while (damping < 1e12) {
+      Matrix a(num_free, num_free);
+      Vector b(num_free);
+      for (int i = 0; i < num_free; ++i) {
+        for (int j = 0; j < num_free; ++j) a(i, j) = jtj(free[i], free[j]);
+        a(i, i) += damping * (jtj(free[i], free[i]) + 1e-9);
+        b(i) = -jtr(free[i]);
+      }
+      const Eigen::LLT<Matrix> llt(a);
+      if (llt.info() != Eigen::Success) {
+        damping *= 10;
+        continue;
+      }
+      const Vector step = llt.solve(b);
+      std::copy(u.begin(), u.begin() + n, trial.begin());
+      for (int i = 0; i < num_free; ++i) {
+        trial[free[i]] = std::clamp(u[free[i]] + step(i), -limit, limit);
+      }
+      const double c = Evaluate(problem, std::span<const double>(trial.data(), n), nullptr,
+                                nullptr);
+      if (c < cost) {
+        decrease = cost - c;
+        std::copy(trial.begin(), trial.begin() + n, u.begin());
+        cost = Evaluate(problem, u, &jtr, &jtj);
+        damping = std::max(damping / 3, 1e-9);
+        improved = true;
+        break;
+      }
+      damping *= 4;
+    }
+    if (!improved || decrease <= 1e-12 * cost) break;
+  }
+  return cost;
+}
+
+}  // namespace kinetune::models
