@@ -65,6 +65,20 @@ TEST(HotPath, PerturbedRolloutAllocatesNothing) {  // kinetune robustness's runs
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+TEST(HotPath, RecedingHorizonAllocatesNothing) {  // its optimiser's matrices are on the stack
+  CaseConfig config = PresetCase("paper-circle");
+  config.timing.horizon = 40;
+  config.actuators.max_wheel_speed_mps = 0.5;
+  config.controller.receding_horizon = {.steps = 20, .rate_weight = 5.0, .max_iterations = 30};
+  const TrackingProblem problem(config);
+  const auto w = testing::TestVector();
+  const double first = problem.Evaluate(w);
+  const long before = Allocations();
+  const double again = problem.Evaluate(w);
+  EXPECT_EQ(Allocations() - before, 0);
+  EXPECT_EQ(again, first);
+}
+
 TEST(HotPath, CounterSeesAllocations) {  // the oracle itself works
   const long before = Allocations();
   auto* p = new std::vector<double>(100);
