@@ -248,6 +248,26 @@ TEST(Robustness, ZeroPerturbationGivesTheNominalJBitForBit) {
   }
 }
 
+TEST(Robustness, RunsKeepTheControllersRecedingHorizon) {
+  // The runs are the controller as configured: under its receding horizon, an unperturbed run
+  // is the nominal refined rollout, bit for bit (not the controller alone).
+  std::vector<CaseConfig> cases = KanayamaCases();
+  for (CaseConfig& c : cases) {
+    c.actuators.max_wheel_speed_mps = 0.5;
+    c.controller.receding_horizon = {.steps = 8, .rate_weight = 1.0, .max_iterations = 20};
+  }
+  RobustnessOptions o = NoPerturbation();
+  o.samples = 2;
+  const RobustnessResult r = EvaluateRobustness(cases, kGains, o);
+  for (const PathRobustness& p : r.paths) {
+    const double refined = TrackingCost<double>(*BuildClosedLoop<double>(p.config), kGains);
+    CaseConfig alone = p.config;
+    alone.controller.receding_horizon = {};
+    EXPECT_NE(refined, TrackingCost<double>(*BuildClosedLoop<double>(alone), kGains));
+    for (const RunOutcome& run : p.runs) EXPECT_TRUE(SameBits(run.J, refined)) << p.config.name;
+  }
+}
+
 TEST(Robustness, StatisticsOfAHandComputedSet) {
   // J = 1 .. 20 and one diverged run: n = 21, median x_(11) = 11, the 95th percentile at
   // h = 0.95 (n - 1) = 19 is x_(20) = 20 exactly, the worst is the diverged run (+infinity).

@@ -35,7 +35,8 @@ PerturbedLoop MakePerturbedLoop(
   // robot's.
   out.loop = std::make_shared<const models::ClosedLoop<double>>(
       real.robot, MakeController<double>(config), models::MakeIntegrator<double>(config.integrator),
-      std::move(reference), real.initial_pose, config.timing, config.actuators);
+      std::move(reference), real.initial_pose, config.timing, config.actuators,
+      config.controller.receding_horizon);
   out.perturbation = std::move(perturbation);
   return out;
 }

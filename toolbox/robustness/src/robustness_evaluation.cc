@@ -53,7 +53,8 @@ models::BatchLane PrepareRun(const PathModel& path, std::span<const double> weig
   slot->perturbation =
       DrawNoise(options, seed, config.timing.horizon, real, slot->pose_noise, slot->wheel_noise);
   slot->loop.emplace(real.robot, path.controller, path.integrator, path.reference,
-                     real.initial_pose, config.timing, config.actuators);
+                     real.initial_pose, config.timing, config.actuators,
+                     config.controller.receding_horizon);
   return {&*slot->loop, weights.data(), &slot->perturbation, options.tube_radius_m};
 }
 
