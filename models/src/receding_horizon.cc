@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "kinetune/models/euler_integrator.h"
 #include "kinetune/models/tracking_error.h"
 
 namespace kinetune::models {
@@ -21,20 +22,22 @@ using Values = std::array<double, kMaxVariables>;
 
 // The cost, and with `jtr` and `jtj` not null the Gauss-Newton terms of the residuals
 // (e_1, .., e_h, sqrt(w) (u_j - u_{j-1})): J^T r (half the gradient) and J^T J. The pose's
-// sensitivities to the commands are carried forward through the Euler step: u_j moves only
-// the poses after it, and after its step only through the heading.
+// sensitivities to the commands are carried forward by the Euler step's own tangent
+// (EulerDerivatives): u_j moves only the poses after it.
 double Evaluate(const HorizonProblem& p, std::span<const double> u, Vector* jtr, Matrix* jtj) {
   const int h = p.Steps();
   const int n = 2 * h;
-  const double dt = p.dt_s;
-  const double axle = p.axle_length_m;
   const double w = p.rate_weight;
-  Values sx{}, sy{}, sth{};  // d(x, y, theta) / du of the current pose
+  const EulerIntegrator<double> euler;
+  const EulerDerivatives tangent;
+  Values sx{}, sy{}, sth{};        // d(x, y, theta) / du of the current pose
+  Values dv{}, domega{};           // d(V, Omega) / du of the current step: u_j's columns only
+  double* const rows[3] = {sx.data(), sy.data(), sth.data()};
   if (jtr != nullptr) {
     jtr->setZero(n);
     jtj->setZero(n, n);
   }
-  double x = p.pose.x, y = p.pose.y, theta = p.pose.theta;
+  Pose<double> q = p.pose;
   double last_right = p.previous.right, last_left = p.previous.left;
   double cost = 0.0;
   for (int j = 0; j < h; ++j) {
@@ -58,25 +61,19 @@ double Evaluate(const HorizonProblem& p, std::span<const double> u, Vector* jtr,
     }
     last_right = right;
     last_left = left;
-    const double v = (right + left) / 2;
-    const double omega = (right - left) / axle;
-    const double c = std::cos(theta), s = std::sin(theta);
+    const Twist<double> twist = ToTwist(WheelSpeeds<double>{right, left}, p.robot);
+    const HeadingTrig<double> trig = TrigOf(q.theta);
     if (jtr != nullptr) {
-      for (int i = 0; i < r; ++i) {
-        sx[i] -= dt * v * s * sth[i];
-        sy[i] += dt * v * c * sth[i];
-      }
-      sx[r] = sx[l] = dt * c / 2;
-      sy[r] = sy[l] = dt * s / 2;
-      sth[r] = dt / axle;
-      sth[l] = -dt / axle;
+      dv[r] = dv[l] = 0.5;
+      domega[r] = 1.0 / p.robot.axle_length_m;
+      domega[l] = -1.0 / p.robot.axle_length_m;
+      tangent.Tangent({q, trig, twist, p.dt_s}, nullptr, l + 1, rows, dv.data(), domega.data());
+      dv[r] = dv[l] = domega[r] = domega[l] = 0.0;
     }
-    x += v * c * dt;
-    y += v * s * dt;
-    theta += omega * dt;
+    q = euler.Advance(q, trig, twist, p.dt_s);
     const Pose<double>& target = p.targets[static_cast<std::size_t>(j)].pose;
-    const double ex = target.x - x, ey = target.y - y;
-    const double eth = WrapAngle(target.theta - theta);
+    const double ex = target.x - q.x, ey = target.y - q.y;
+    const double eth = WrapAngle(target.theta - q.theta);
     cost += ex * ex + ey * ey + eth * eth;
     if (jtr != nullptr) {
       // e = r - q: its Jacobian is -S; the columns after u_j are still zero.
@@ -114,6 +111,12 @@ bool RecedingHorizonParams::IsValid(std::string* error) const {
     return reject("max_iterations", "an integer in 1..1000");
   }
   return true;
+}
+
+Pose<double> PredictStep(const HorizonProblem& problem, const Pose<double>& q,
+                         const WheelSpeeds<double>& u) {
+  return EulerIntegrator<double>().Advance(q, TrigOf(q.theta), ToTwist(u, problem.robot),
+                                           problem.dt_s);
 }
 
 double HorizonCost(const HorizonProblem& problem, std::span<const double> u) {

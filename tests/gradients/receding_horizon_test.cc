@@ -69,7 +69,7 @@ double CostByHand(const HorizonProblem& p, const std::vector<double>& u) {
     cost += p.rate_weight * ((r - last_r) * (r - last_r) + (l - last_l) * (l - last_l));
     last_r = r;
     last_l = l;
-    const double v = (r + l) / 2, w = (r - l) / p.axle_length_m;
+    const double v = (r + l) / 2, w = (r - l) / p.robot.axle_length_m;
     x += v * std::cos(th) * p.dt_s;
     y += v * std::sin(th) * p.dt_s;
     th += w * p.dt_s;

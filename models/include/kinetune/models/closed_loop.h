@@ -18,7 +18,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <memory>
 #include <type_traits>
 #include <span>
@@ -218,7 +217,7 @@ class ClosedLoop {
         known, input.previous_wheels,
         std::span<const ReferenceSample>(reference).subspan(static_cast<std::size_t>(k + 1 + lead),
                                                             static_cast<std::size_t>(h)),
-        timing_.dt_s, robot_.axle_length_m, limit, receding_horizon_.rate_weight};
+        timing_.dt_s, robot_, limit, receding_horizon_.rate_weight};
     const std::size_t n = static_cast<std::size_t>(2 * h);
     std::array<double, 2 * RecedingHorizonParams::kMaxSteps> own{};
     Pose<double> q = known;
@@ -237,10 +236,7 @@ class ClosedLoop {
       u = {std::clamp(u.right, -limit, limit), std::clamp(u.left, -limit, limit)};
       own[2 * j] = u.right;
       own[2 * j + 1] = u.left;
-      const double v = (u.right + u.left) / 2;
-      const double omega = (u.right - u.left) / robot_.axle_length_m;
-      q = {q.x + v * std::cos(q.theta) * timing_.dt_s, q.y + v * std::sin(q.theta) * timing_.dt_s,
-           q.theta + omega * timing_.dt_s};
+      q = PredictStep(problem, q, u);
     }
     const double* best = own.data();
     double best_cost = MinimiseHorizon(problem, receding_horizon_.max_iterations,

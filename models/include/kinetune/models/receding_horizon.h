@@ -19,6 +19,7 @@
 #include <span>
 #include <string>
 
+#include "kinetune/models/diff_drive.h"
 #include "kinetune/models/pose.h"
 #include "kinetune/models/trajectory.h"
 
@@ -43,12 +44,16 @@ struct HorizonProblem {
   WheelSpeeds<double> previous;         ///< u_{-1}
   std::span<const ReferenceSample> targets;  ///< r[k+1+lead .. k+h+lead]: h samples
   double dt_s = 0.5;
-  double axle_length_m = 0.36;
+  DiffDriveParams robot;                ///< the nominal robot the horizon predicts
   double wheel_limit_mps = 5.0;         ///< the box |VR|, |VL| <= this
   double rate_weight = 0.0;
 
   int Steps() const { return static_cast<int>(targets.size()); }
 };
+
+/// q_{j+1} from q_j under u_j: the paper's Euler step (EulerIntegrator) of the nominal robot.
+Pose<double> PredictStep(const HorizonProblem& problem, const Pose<double>& q,
+                         const WheelSpeeds<double>& u);
 
 /// cost(u) for u = (VR_0, VL_0, ..., VR_{h-1}, VL_{h-1}) (2h numbers).
 double HorizonCost(const HorizonProblem& problem, std::span<const double> u);
