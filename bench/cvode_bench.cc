@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "kinetune/models/cvode_integrator.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
@@ -66,9 +66,8 @@ TrackingProblem MakeProblem(const std::string& case_name, const std::string& int
   const CaseConfig c = PresetCase(case_name);
   return TrackingProblem(
       {{case_name,
-        std::make_shared<kinetune::models::ClosedLoop<double>>(
-            c.robot, kinetune::toolbox::MakeController<double>(c), IntegratorFor(integrator),
-            kinetune::toolbox::SampleCaseReference(c), c.initial_pose, c.timing),
+        kinetune::toolbox::BuildClosedLoop<double>(c, nullptr,
+                                                   {.integrator = IntegratorFor(integrator)}),
         1.0}});
 }
 
@@ -171,13 +170,11 @@ BENCHMARK(BM_CvodeSetup)->Unit(benchmark::kMicrosecond);
 // time. Reference and controller are built once, as in BM_Rollout.
 void BM_RolloutFreshIntegrator(benchmark::State& state) {
   const CaseConfig c = PresetCase("paper-circle");
-  const auto controller = kinetune::toolbox::MakeController<double>(c);
-  const auto reference = kinetune::toolbox::SampleCaseReference(c);
+  const kinetune::toolbox::LoopBuilder<double> builder(c);
   const std::vector<double> w = Weights();
   for (auto _ : state) {
-    const kinetune::models::ClosedLoop<double> loop(c.robot, controller,
-                                                    std::make_shared<CvodeIntegrator>(), reference,
-                                                    c.initial_pose, c.timing);
+    const kinetune::models::ClosedLoop<double> loop =
+        builder.Build({.integrator = std::make_shared<CvodeIntegrator>()});
     benchmark::DoNotOptimize(kinetune::toolbox::TrackingCost<double>(loop, w));
   }
   SetStepCounter(state, c.timing.horizon);

@@ -33,7 +33,7 @@
 #define KINETUNE_HAVE_JETS 1
 #include "../tests/gradients/jet_rollout.h"
 #endif
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"

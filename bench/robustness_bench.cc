@@ -15,7 +15,7 @@
 #include "bench_common.h"
 
 #include "kinetune/models/batch_rollout.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/perturbation_sampler.h"
 #include "kinetune/toolbox/robustness/robustness_evaluation.h"
 
@@ -31,9 +31,7 @@ using kinetune::bench::TestVector;
 struct SampledRuns {
   SampledRuns(const std::string& case_name, int runs) : config(toolbox::PresetCase(case_name)) {
     const int horizon = config.timing.horizon;
-    const auto controller = toolbox::MakeController<double>(config);
-    const auto integrator = models::MakeIntegrator<double>(config.integrator);
-    const auto reference = toolbox::SampleCaseReference(config);
+    const toolbox::LoopBuilder<double> builder(config);
     pose_noise.resize(runs, std::vector<double>(3 * horizon));
     wheel_noise.resize(runs, std::vector<double>(2 * horizon));
     perturbations.resize(runs);
@@ -44,8 +42,8 @@ struct SampledRuns {
           toolbox::DrawRealRobot(options, seed, config.robot, config.initial_pose);
       perturbations[i] =
           toolbox::DrawNoise(options, seed, horizon, real, pose_noise[i], wheel_noise[i]);
-      loops[i].emplace(real.robot, controller, integrator, reference, real.initial_pose,
-                       config.timing, config.actuators);
+      loops[i].emplace(
+          builder.Parts({.real_robot = real.robot, .initial_pose = real.initial_pose}));
     }
     for (int i = 0; i < runs; ++i) {
       lanes.push_back({&*loops[i], weights.data(), &perturbations[i], options.tube_radius_m});

@@ -36,7 +36,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/io/version.
 
 kinetune_toolbox_room(config
   SOURCES case_builder.cc case_config.cc design_config.cc perturbation_sizes.cc study_config.cc
-    suite_config.cc trajectory_config.cc general_design.cc
+    suite_config.cc trajectory_config.cc general_design.cc controllers/controller_kinds.cc
+    controllers/kanayama_kind.cc controllers/kanayama_residual_kind.cc controllers/linear_kind.cc
+    controllers/mlp_kind.cc
   DEPENDS kinetune::toolbox_io kinetune::models kinetune::solvers)
 
 kinetune_toolbox_room(problem
@@ -51,8 +53,8 @@ kinetune_toolbox_room(design
 # export: a designed controller as self-contained C99 or C++17 code (`kinetune export`).
 kinetune_toolbox_room(export
   SOURCES code_dialect.cc control_law_code.cc controller_files.cc export_folder.cc
-          export_options.cc export_source.cc kanayama_law_code.cc linear_law_code.cc
-          mlp_law_code.cc
+          export_options.cc export_source.cc kanayama_law_code.cc kanayama_residual_law_code.cc
+          linear_law_code.cc mlp_law_code.cc
   DEPENDS kinetune::toolbox_design)
 
 kinetune_toolbox_room(study

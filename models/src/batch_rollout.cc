@@ -14,12 +14,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/euler_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/models/mlp_controller.h"
+#include "kinetune/models/diff_drive.h"
+#include "kinetune/models/mlp_structure.h"
 #include "kinetune/models/mlp_forward.h"
 
 #include "exp_kernel.h"
@@ -31,8 +33,9 @@ constexpr int kMaxLanes = kBatchRolloutMaxLanes;
 
 enum class Stepper { kEuler, kExactZoh };
 
-const MlpController<double>* MlpOf(const ClosedLoop<double>& loop) {
-  return dynamic_cast<const MlpController<double>*>(&loop.controller());
+// The network a loop's controller offers the lanes (Controller::Lanes()).
+std::optional<LaneNetwork> NetworkOf(const ClosedLoop<double>& loop) {
+  return loop.controller().Lanes();
 }
 
 bool StepperOf(const ClosedLoop<double>& loop, Stepper* stepper) {
@@ -255,7 +258,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   const size_t n = hn::Lanes(d);
   const size_t total = kV * n;
   const ClosedLoop<double>& first = *lanes[0].loop;
-  const MlpStructure& structure = batch_internal::MlpOf(first)->structure();
+  const MlpStructure& structure = *batch_internal::NetworkOf(first)->structure;
   const int m = structure.NumInputs();
   const int h = structure.hidden_size;
   Stepper stepper = Stepper::kEuler;
@@ -277,7 +280,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     const ActuatorParams& actuators = loop.actuators();
     p.dt[l] = timing.dt_s;
     p.axle[l] = loop.robot().axle_length_m;
-    p.controller_axle[l] = batch_internal::MlpOf(loop)->robot().axle_length_m;
+    p.controller_axle[l] = batch_internal::NetworkOf(loop)->robot->axle_length_m;
     p.max_speed[l] = actuators.max_wheel_speed_mps;
     p.max_step[l] = actuators.max_wheel_acceleration_mps2 * timing.dt_s;
     p.delay[l] = actuators.delay_steps == 1 ? 1.0 : 0.0;
@@ -615,7 +618,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
 
 template <int kV, class D>
 void RunChunkOf(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
-  const MlpStructure& structure = batch_internal::MlpOf(*lanes[0].loop)->structure();
+  const MlpStructure& structure = *batch_internal::NetworkOf(*lanes[0].loop)->structure;
   if (structure.NumInputs() == 8 && structure.hidden_size == 17) {  // the paper's network
     RunChunk<8, 17, kV>(d, lanes, count, sums);
   } else {
@@ -677,9 +680,9 @@ bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
     if (why != nullptr) *why = "the loop's commands go through a receding horizon";
     return false;
   }
-  if (batch_internal::MlpOf(loop) == nullptr) {
+  if (!batch_internal::NetworkOf(loop)) {
     if (why != nullptr) *why = "the controller '" + std::string(loop.controller().Name()) +
-                               "' is not an MLP";
+                               "' offers no network for the lanes";
     return false;
   }
   if (!batch_internal::StepperOf(loop, &stepper)) {
@@ -693,8 +696,8 @@ bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
 bool BatchRolloutCompatible(const ClosedLoop<double>& a, const ClosedLoop<double>& b) {
   if (!BatchRolloutSupports(a) || !BatchRolloutSupports(b)) return false;
   if (a.integrator().Name() != b.integrator().Name()) return false;
-  const MlpStructure& sa = batch_internal::MlpOf(a)->structure();
-  const MlpStructure& sb = batch_internal::MlpOf(b)->structure();
+  const MlpStructure& sa = *batch_internal::NetworkOf(a)->structure;
+  const MlpStructure& sb = *batch_internal::NetworkOf(b)->structure;
   return sa.inputs == sb.inputs && sa.hidden_size == sb.hidden_size &&
          sa.activation == sb.activation && sa.output == sb.output &&
          sa.wheel_speed_limit_mps == sb.wheel_speed_limit_mps;
@@ -752,7 +755,7 @@ void RunRolloutBatch(std::span<const BatchLane> lanes, std::span<RolloutSums> su
 
 int BatchTraceStride(const ClosedLoop<double>& loop) {
   if (!BatchRolloutSupports(loop)) return 0;
-  return batch_internal::TraceStride(batch_internal::MlpOf(loop)->structure().hidden_size);
+  return batch_internal::TraceStride(batch_internal::NetworkOf(loop)->structure->hidden_size);
 }
 
 int BatchRolloutLanes() { return HWY_DYNAMIC_DISPATCH(LanesImpl)(); }

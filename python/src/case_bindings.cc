@@ -66,8 +66,9 @@ void BindCases(py::module_& m) {
       .def_readwrite("integrator", &toolbox::CaseConfig::integrator,
                      "'euler' (the paper's eq. 17-19), 'exact_zoh' or 'cvode'")
       .def_property_readonly(
-          "controller", [](const toolbox::CaseConfig& c) { return c.controller.type; },
-          "'mlp', 'linear' or 'kanayama'")
+          "controller",
+          [](const toolbox::CaseConfig& c) { return std::string(c.controller.type()); },
+          "the controller's kind: 'mlp', 'linear', 'kanayama', ...")
       .def_property_readonly(
           "dimension",
           [](const toolbox::CaseConfig& c) {
@@ -79,7 +80,7 @@ void BindCases(py::module_& m) {
       .def("copy", [](const toolbox::CaseConfig& c) { return c; })
       .def("__repr__", [](const toolbox::CaseConfig& c) {
         return "kinetune.Case('" + c.name + "', integrator='" + c.integrator +
-               "', controller='" + c.controller.type + "')";
+               "', controller='" + std::string(c.controller.type()) + "')";
       });
 
   m.def("load_case", &CaseFromPython, py::arg("name_or_path"),

@@ -15,7 +15,7 @@
 
 #include "arrays.h"
 #include "bindings.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/io/weights_io.h"
 #include "python_cases.h"
 #include "time_series_arrays.h"

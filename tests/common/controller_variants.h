@@ -18,36 +18,35 @@ inline std::vector<ControllerVariant> BatchedControllerVariants() {
   return {
       {"feedforward_twist, v_ref and w_ref, hidden 10, limit",
        [](CaseConfig* c) {
-         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceSpeed);
-         c->controller.mlp.inputs.push_back(models::MlpInput::kReferenceTurnRate);
-         c->controller.mlp.hidden_size = 10;
-         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
-         c->controller.mlp.wheel_speed_limit_mps = 0.3;
+         c->controller.Get<MlpKind>().inputs.push_back(models::MlpInput::kReferenceSpeed);
+         c->controller.Get<MlpKind>().inputs.push_back(models::MlpInput::kReferenceTurnRate);
+         c->controller.Get<MlpKind>().hidden_size = 10;
+         c->controller.Get<MlpKind>().output = models::MlpOutput::kFeedforwardTwist;
+         c->controller.Get<MlpKind>().wheel_speed_limit_mps = 0.3;
        }},
       {"the twist ahead (preview 3, the last sample over the final steps), lead 0",
        [](CaseConfig* c) {
-         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
-                                     models::MlpInput::kErrorTheta,
-                                     models::MlpInput::kReferenceTurnRateAhead,
-                                     models::MlpInput::kReferenceSpeed,
-                                     models::MlpInput::kReferenceSpeedAhead};
-         c->controller.mlp.preview_steps = 3;
-         c->controller.mlp.output = models::MlpOutput::kFeedforwardTwist;
-         c->controller.mlp.wheel_speed_limit_mps = 0.5;
+         c->controller.Get<MlpKind>().inputs = {
+             models::MlpInput::kErrorX, models::MlpInput::kErrorY, models::MlpInput::kErrorTheta,
+             models::MlpInput::kReferenceTurnRateAhead, models::MlpInput::kReferenceSpeed,
+             models::MlpInput::kReferenceSpeedAhead};
+         c->controller.Get<MlpKind>().preview_steps = 3;
+         c->controller.Get<MlpKind>().output = models::MlpOutput::kFeedforwardTwist;
+         c->controller.Get<MlpKind>().wheel_speed_limit_mps = 0.5;
          c->timing.reference_lead = 0;
        }},
       {"twist output, logistic, 3 inputs",
        [](CaseConfig* c) {
-         c->controller.mlp.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
-                                     models::MlpInput::kErrorTheta};
-         c->controller.mlp.hidden_size = 7;
-         c->controller.mlp.activation = models::Activation::kLogistic;
-         c->controller.mlp.output = models::MlpOutput::kTwist;
+         c->controller.Get<MlpKind>().inputs = {
+             models::MlpInput::kErrorX, models::MlpInput::kErrorY, models::MlpInput::kErrorTheta};
+         c->controller.Get<MlpKind>().hidden_size = 7;
+         c->controller.Get<MlpKind>().activation = models::Activation::kLogistic;
+         c->controller.Get<MlpKind>().output = models::MlpOutput::kTwist;
        }},
       {"tanh, hidden 1",
        [](CaseConfig* c) {
-         c->controller.mlp.activation = models::Activation::kTanh;
-         c->controller.mlp.hidden_size = 1;
+         c->controller.Get<MlpKind>().activation = models::Activation::kTanh;
+         c->controller.Get<MlpKind>().hidden_size = 1;
        }},
       {"actuators: speed and acceleration limits",
        [](CaseConfig* c) {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "kinetune/models/cvode_integrator.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace {
@@ -71,10 +71,10 @@ TEST(CvodeHotPath, EvaluateAllocatesNothingAfterWarmUp) {
       models::CvodeOptions options;
       options.method = method;
       const TrackingProblem problem({{name,
-                                      std::make_shared<models::ClosedLoop<double>>(
-                                          c.robot, MakeController<double>(c),
-                                          std::make_shared<models::CvodeIntegrator>(options),
-                                          SampleCaseReference(c), c.initial_pose, c.timing),
+                                      BuildClosedLoop<double>(
+                                          c, nullptr,
+                                          {.integrator =
+                                               std::make_shared<models::CvodeIntegrator>(options)}),
                                       1.0}});
       const auto w = ScaledTestVector();
       const double first = problem.Evaluate(w);

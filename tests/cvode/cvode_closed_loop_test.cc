@@ -15,7 +15,7 @@
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
@@ -48,15 +48,13 @@ std::vector<Design> Designs() {
 
 CaseConfig Case(const std::string& name, const std::string& controller) {
   CaseConfig c = PresetCase(name);
-  c.controller.type = controller;
+  c.controller.kind = ControllerKindNamed(controller);
   return c;
 }
 
 std::shared_ptr<const ClosedLoop<double>> LoopWith(
     const CaseConfig& c, std::shared_ptr<const models::Integrator<double>> integrator) {
-  return std::make_shared<ClosedLoop<double>>(c.robot, MakeController<double>(c),
-                                              std::move(integrator), SampleCaseReference(c),
-                                              c.initial_pose, c.timing);
+  return BuildClosedLoop<double>(c, nullptr, {.integrator = std::move(integrator)});
 }
 
 // q[0..N] of a rollout.

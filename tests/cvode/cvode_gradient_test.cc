@@ -16,7 +16,7 @@
 
 #include "kinetune/models/cvode_jet_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 
 namespace kinetune::toolbox {
@@ -38,15 +38,14 @@ std::shared_ptr<const CvodeIntegrator> TightCvode() {
 
 CaseConfig Case(const std::string& name, const std::string& controller) {
   CaseConfig c = PresetCase(name);
-  c.controller.type = controller;
+  c.controller.kind = ControllerKindNamed(controller);
   return c;
 }
 
 template <typename T>
 std::shared_ptr<const ClosedLoop<T>> LoopWith(const CaseConfig& c,
                                               std::shared_ptr<const models::Integrator<T>> i) {
-  return std::make_shared<ClosedLoop<T>>(c.robot, MakeController<T>(c), std::move(i),
-                                         SampleCaseReference(c), c.initial_pose, c.timing);
+  return BuildClosedLoop<T>(c, nullptr, {.integrator = std::move(i)});
 }
 
 // dJ/dw by forward mode, kChunk parameters per pass.

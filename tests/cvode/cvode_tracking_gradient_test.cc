@@ -18,7 +18,7 @@
 
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::toolbox {
@@ -36,7 +36,7 @@ CvodeOptions Tight() {
 
 CaseConfig Case(const std::string& name, const std::string& controller) {
   CaseConfig c = PresetCase(name);
-  c.controller.type = controller;
+  c.controller.kind = ControllerKindNamed(controller);
   return c;
 }
 
@@ -44,9 +44,8 @@ TrackingProblem ProblemWith(const CaseConfig& c,
                             std::shared_ptr<const models::Integrator<double>> integrator,
                             TrackingProblemOptions options = {}) {
   return TrackingProblem({{c.name,
-                           std::make_shared<models::ClosedLoop<double>>(
-                               c.robot, MakeController<double>(c), std::move(integrator),
-                               SampleCaseReference(c), c.initial_pose, c.timing),
+                           BuildClosedLoop<double>(c, nullptr,
+                                                   {.integrator = std::move(integrator)}),
                            1.0}},
                          options);
 }

@@ -22,13 +22,15 @@ foreach(pair "GCC;GXX" "CLANG;CLANGXX")
 endforeach()
 
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
-set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama)
+set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama
+    kanayama-residual)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
 set(export_mlp-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-preview.json)
 set(export_linear DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear.json)
 set(export_linear-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-preview.json)
+set(export_kanayama-residual DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-residual.json)
 set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
     CASE=${PROJECT_SOURCE_DIR}/examples/cases/paper-lemniscate-kanayama.json)
 foreach(kind ${export_kinds})
@@ -47,3 +49,6 @@ foreach(kind ${export_kinds})
 endforeach()
 
 kinetune_add_test_binary(export_test export_test.cc)
+# export_test checks that every registered controller kind has an end-to-end check above.
+string(REPLACE ";" "," export_kinds_joined "${export_kinds}")
+target_compile_definitions(export_test PRIVATE "KINETUNE_EXPORT_KINDS=\"${export_kinds_joined}\"")

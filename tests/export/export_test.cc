@@ -5,12 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "faults/cli_harness.h"
 #include "kinetune/toolbox/config/case_config.h"
+#include "kinetune/toolbox/config/controllers/controller_kinds.h"
 #include "kinetune/toolbox/export/code_dialect.h"
 #include "kinetune/toolbox/export/controller_files.h"
 #include "kinetune/toolbox/export/export_source.h"
@@ -49,6 +52,21 @@ void ExpectBadInput(const faults::CliResult& r, const std::string& message,
   EXPECT_NE(r.out.find(message), std::string::npos) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   EXPECT_FALSE(std::filesystem::exists(folder)) << folder;
+}
+
+// Every registered controller kind has an end-to-end export check (tests/export/CMakeLists.txt's
+// export_kinds: "<kind>" or "<kind>-<variant>", with '-' for the name's '_').
+TEST(ExportKinds, EveryRegisteredKindHasAnEndToEndCheck) {
+  std::vector<std::string> checks;
+  std::stringstream list(KINETUNE_EXPORT_KINDS);
+  for (std::string item; std::getline(list, item, ',');) checks.push_back(item);
+  for (std::string kind : ControllerKindNames()) {
+    std::replace(kind.begin(), kind.end(), '_', '-');
+    const bool checked = std::any_of(checks.begin(), checks.end(), [&](const std::string& c) {
+      return c == kind || c.rfind(kind + "-", 0) == 0;
+    });
+    EXPECT_TRUE(checked) << kind << " has no export.closed_loop check";
+  }
 }
 
 TEST_F(ExportCli, WritesTheFilesOfEachLanguage) {
@@ -162,7 +180,7 @@ std::string Files(const CaseConfig& config, const std::vector<double>& parameter
 TEST(ExportedFiles, AllocateNothingAndIncludeOnlyTheStandardMathHeader) {
   CaseConfig mlp = PresetCase("paper-circle");
   CaseConfig kanayama = mlp;
-  kanayama.controller.type = "kanayama";
+  kanayama.controller.kind = KanayamaKind{};
   for (ExportLanguage language : {ExportLanguage::kC, ExportLanguage::kCpp}) {
     for (ExportPrecision precision : {ExportPrecision::kDouble, ExportPrecision::kFloat}) {
       for (const auto& [config, n] : {std::pair{mlp, 189}, std::pair{kanayama, 3}}) {
@@ -196,7 +214,7 @@ TEST(ExportedFiles, KeepOnlyTheStateTheControllerReads) {
   EXPECT_NE(paper.find("kt_real ex_prev, ey_prev, eth_prev;"), std::string::npos);
   EXPECT_NE(paper.find("kt_real vr_prev, vl_prev;"), std::string::npos);
   EXPECT_NE(paper.find("(void)v_ref; /* not an input of this controller */"), std::string::npos);
-  config.controller.type = "kanayama";
+  config.controller.kind = KanayamaKind{};
   const std::string kanayama = Files(config, {1, 4, 2}, c);
   EXPECT_EQ(kanayama.find("ex_prev"), std::string::npos);
   EXPECT_EQ(kanayama.find("vr_prev"), std::string::npos);

@@ -12,7 +12,7 @@
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::faults {
@@ -88,9 +88,7 @@ TEST(CvodeFaults, ADesignOverAFailingIntegratorEndsCleanly) {
   starved.max_steps = 1;  // every sample needs more: CV_TOO_MUCH_WORK, NaN pose
   const auto cvode = std::make_shared<CvodeIntegrator>(starved);
   const toolbox::CaseConfig c = toolbox::PresetCase("paper-lemniscate");
-  const auto loop = std::make_shared<const models::ClosedLoop<double>>(
-      c.robot, toolbox::MakeController<double>(c), cvode, toolbox::SampleCaseReference(c),
-      c.initial_pose, c.timing);
+  const auto loop = toolbox::BuildClosedLoop<double>(c, nullptr, {.integrator = cvode});
   const toolbox::TrackingProblem problem({{"starved", loop, 1.0}});
   std::string error;
   auto solver = solvers::MakeSolver("abc", {{"max_evaluations", 200.0}, {"seed", 3.0}}, &error);

@@ -18,7 +18,7 @@
 #include <hwy/targets.h>
 
 #include "kinetune/models/batch_rollout.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
@@ -195,7 +195,7 @@ TEST(BatchedForwardSweep, TraceIsWrittenOnlyWithinTheHorizonAndOnlyInLanes) {
     }
   }
   CaseConfig kanayama = PresetCase("paper-circle");
-  kanayama.controller.type = "kanayama";
+  kanayama.controller.kind = KanayamaKind{};
   const auto law = BuildClosedLoop<double>(kanayama);
   const std::vector<double> law_gains = {1.0, 4.0, 2.0};
   std::vector<RolloutSums> law_sums(1);

@@ -13,7 +13,7 @@
 
 #include "kinetune/solvers/ipopt_solver.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 #include "least_squares_problems.h"
 

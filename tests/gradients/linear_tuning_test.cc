@@ -20,11 +20,11 @@ namespace {
 CaseConfig LinearCircle() {
   CaseConfig c = PresetCase("paper-circle");
   c.name = "linear-circle";
-  c.controller.type = "linear";
-  c.controller.linear.inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
+  c.controller.kind = LinearKind{};
+  c.controller.Get<LinearKind>().inputs = {models::MlpInput::kErrorX, models::MlpInput::kErrorY,
                                 models::MlpInput::kErrorTheta, models::MlpInput::kReferenceSpeed,
                                 models::MlpInput::kReferenceTurnRate};
-  c.controller.linear.output = models::MlpOutput::kTwist;
+  c.controller.Get<LinearKind>().output = models::MlpOutput::kTwist;
   return c;
 }
 

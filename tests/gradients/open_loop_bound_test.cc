@@ -8,7 +8,7 @@
 #include <random>
 
 #include "kinetune/solvers/gradient_check.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 
@@ -61,7 +61,7 @@ TEST(OpenLoopProblem, DerivativesMatchCentralDifferences) {
 
 TEST(OpenLoopProblem, SaturationLimitIsTheBox) {
   CaseConfig c = PresetCase("paper-circle");
-  c.controller.mlp.wheel_speed_limit_mps = 0.3;
+  c.controller.Get<MlpKind>().wheel_speed_limit_mps = 0.3;
   const OpenLoopProblem problem(c);
   EXPECT_EQ(problem.GetBounds().upper, std::vector<double>(252, 0.3));
   CaseConfig cvode = c;

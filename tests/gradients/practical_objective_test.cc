@@ -22,7 +22,7 @@
 #include "kinetune/solvers/ipopt_solver.h"
 #endif
 #include "kinetune/solvers/gradient_check.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
@@ -63,7 +63,7 @@ std::vector<Variant> Variants() {
   c.actuators.delay_steps = 1;
   v.push_back({"circle/exact_zoh/delay+effort", c});
   c = Case("paper-lemniscate", "euler");
-  c.controller.mlp.output = models::MlpOutput::kTwist;
+  c.controller.Get<MlpKind>().output = models::MlpOutput::kTwist;
   c.objective_terms = {.control_effort_weight = 0.1, .wheel_rate_weight = 0.5};
   c.actuators = {.max_wheel_speed_mps = 0.4, .max_wheel_acceleration_mps2 = 0.3, .delay_steps = 1};
   v.push_back({"lemniscate/euler/twist+all_limits+delay+both_terms", c, true});
@@ -71,13 +71,13 @@ std::vector<Variant> Variants() {
   c.actuators = {.max_wheel_speed_mps = 0.3, .max_wheel_acceleration_mps2 = 0.25};
   v.push_back({"circle/exact_zoh/limits_only", c, true});
   c = Case("paper-circle", "euler");
-  c.controller.type = "kanayama";
+  c.controller.kind = KanayamaKind{};
   c.objective_terms.wheel_rate_weight = 1.0;
   c.actuators = {.max_wheel_acceleration_mps2 = 0.1, .delay_steps = 1};
   v.push_back({"kanayama/circle/acceleration_limit+delay+rate", c, true});
   c = Case("paper-lemniscate", "exact_zoh");
-  c.controller.type = "linear";
-  c.controller.linear.inputs.push_back(models::MlpInput::kReferenceSpeed);
+  c.controller.kind = LinearKind{};
+  c.controller.Get<LinearKind>().inputs.push_back(models::MlpInput::kReferenceSpeed);
   c.objective_terms = {.control_effort_weight = 0.05, .wheel_rate_weight = 0.3};
   c.actuators.max_wheel_speed_mps = 0.35;
   v.push_back({"linear/lemniscate/speed_limit+both_terms", c, true});
@@ -369,7 +369,7 @@ TEST(PracticalObjective, GradientAgreesWithJets) {
 // solution keeps every commanded step within amax dt, where the unconstrained one does not.
 TEST(PracticalObjective, IpoptKeepsCommandedAccelerationsWithinTheConstraint) {
   CaseConfig c = PresetCase("paper-circle");
-  c.controller.type = "kanayama";
+  c.controller.kind = KanayamaKind{};
   const double amax = 0.5;
   const TrackingProblem constrained(c, {.wheel_acceleration_constraint_mps2 = amax});
   const TrackingProblem free_problem(c);

@@ -18,7 +18,7 @@
 #include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/tracking_error.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/design/design.h"
@@ -149,7 +149,7 @@ TEST(RecedingHorizon, HorizonOfTheWholeCaseIsTheOpenLoopOptimum) {
   // From step 0 the horizon covers every pose J counts, so the loop applies the open-loop
   // optimum of the whole case (and later steps re-solve what remains of it from its tail).
   toolbox::CaseConfig c = ShortCase(16);
-  c.controller.type = "kanayama";
+  c.controller.kind = toolbox::KanayamaKind{};
   c.controller.receding_horizon = {.steps = 15, .rate_weight = 0.0, .max_iterations = 200};
   const auto loop = toolbox::BuildClosedLoop<double>(c);
   const std::vector<double> gains = {1.0, 4.0, 2.0};
@@ -249,7 +249,7 @@ TEST(RecedingHorizon, ConfigFieldsRoundTripAndBadValuesNameTheField) {
 
 TEST(RecedingHorizon, DesignTrainsTheControllerAloneAndReportsItUnderTheHorizon) {
   toolbox::CaseConfig c = ShortCase(24);
-  c.controller.type = "kanayama";
+  c.controller.kind = toolbox::KanayamaKind{};
   c.controller.receding_horizon = {.steps = 8, .rate_weight = 1.0, .max_iterations = 30};
   toolbox::DesignConfig d = toolbox::KanayamaTuningDesign({c}, 400);
   d.cases.front().config.controller.receding_horizon = c.controller.receding_horizon;

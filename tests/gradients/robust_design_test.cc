@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "kinetune/solvers/gradient_check.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/design_config.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/config/suite_config.h"
@@ -228,12 +228,12 @@ std::vector<Variant> Variants() {
   v.push_back({"paper-network/effort+rate", c});
   c = PresetCase("paper-circle");
   c.integrator = "exact_zoh";
-  c.controller.mlp.output = models::MlpOutput::kTwist;
+  c.controller.Get<MlpKind>().output = models::MlpOutput::kTwist;
   c.actuators.delay_steps = 1;
   c.objective_terms.wheel_rate_weight = 0.5;
   v.push_back({"twist/exact_zoh/delay+rate", c});
   c = PresetCase("paper-circle");
-  c.controller.type = "kanayama";
+  c.controller.kind = KanayamaKind{};
   c.objective_terms.wheel_rate_weight = 1.0;
   v.push_back({"kanayama/rate", c});
   return v;

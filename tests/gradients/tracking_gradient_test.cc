@@ -18,7 +18,7 @@
 #include "jet_rollout.h"
 #endif
 #include "kinetune/solvers/gradient_check.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/rollout_derivatives.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
@@ -66,65 +66,66 @@ std::vector<Variant> Variants() {
     }
   }
   CaseConfig c = Case("paper-circle", "exact_zoh");
-  c.controller.mlp.activation = Activation::kTanh;
+  c.controller.Get<MlpKind>().activation = Activation::kTanh;
   v.push_back({"circle/tanh", c});
-  c.controller.mlp.activation = Activation::kLogistic;
+  c.controller.Get<MlpKind>().activation = Activation::kLogistic;
   v.push_back({"circle/logistic", c});
   c = Case("paper-lemniscate", "euler");
-  c.controller.mlp.output = MlpOutput::kTwist;
+  c.controller.Get<MlpKind>().output = MlpOutput::kTwist;
   v.push_back({"lemniscate/twist_output", c});
   c = Case("paper-circle", "euler");
-  c.controller.mlp.wheel_speed_limit_mps = 0.4;
+  c.controller.Get<MlpKind>().wheel_speed_limit_mps = 0.4;
   v.push_back({"circle/saturation_0.4", c});
   c = Case("paper-lemniscate", "exact_zoh");
   c.timing.reference_lead = 0;
-  c.controller.mlp.inputs.push_back(MlpInput::kReferenceSpeed);
-  c.controller.mlp.inputs.push_back(MlpInput::kReferenceTurnRate);
-  c.controller.mlp.hidden_size = 9;
+  c.controller.Get<MlpKind>().inputs.push_back(MlpInput::kReferenceSpeed);
+  c.controller.Get<MlpKind>().inputs.push_back(MlpInput::kReferenceTurnRate);
+  c.controller.Get<MlpKind>().hidden_size = 9;
   v.push_back({"lemniscate/lead0_feedforward_h9", c});
   // The network corrects the reference's twist: only the forward pass reads v_ref, w_ref.
   c = Case("paper-lemniscate", "exact_zoh");
-  c.controller.mlp.output = MlpOutput::kFeedforwardTwist;
-  c.controller.mlp.wheel_speed_limit_mps = 0.5;
+  c.controller.Get<MlpKind>().output = MlpOutput::kFeedforwardTwist;
+  c.controller.Get<MlpKind>().wheel_speed_limit_mps = 0.5;
   v.push_back({"lemniscate/feedforward_twist_saturation", c});
   // The reference's twist ahead: constants to the passes, but read at its own sample (the last
   // one over the final steps).
-  c.controller.mlp.inputs.push_back(MlpInput::kReferenceTurnRateAhead);
-  c.controller.mlp.inputs.push_back(MlpInput::kReferenceSpeedAhead);
-  c.controller.mlp.preview_steps = 4;
+  c.controller.Get<MlpKind>().inputs.push_back(MlpInput::kReferenceTurnRateAhead);
+  c.controller.Get<MlpKind>().inputs.push_back(MlpInput::kReferenceSpeedAhead);
+  c.controller.Get<MlpKind>().preview_steps = 4;
   v.push_back({"lemniscate/feedforward_twist_preview4", c});
   c = Case("paper-circle", "euler");
   c.initial_pose.theta += 4.0;  // heading error -4 rad at k = 0: the wrap is active
   v.push_back({"circle/wrapped_heading", c});
   for (const char* integrator : {"euler", "exact_zoh"}) {
     c = Case("paper-lemniscate", integrator);
-    c.controller.type = "kanayama";
+    c.controller.kind = KanayamaKind{};
     v.push_back({std::string("kanayama/lemniscate/") + integrator, c});
   }
   // The linear law: no line of the derivative passes names it.
   c = Case("paper-circle", "euler");
-  c.controller.type = "linear";
+  c.controller.kind = LinearKind{};
   v.push_back({"linear/circle/euler", c});
   c = Case("paper-lemniscate", "exact_zoh");
-  c.controller.type = "linear";
-  c.controller.linear.inputs = {MlpInput::kErrorX, MlpInput::kErrorY, MlpInput::kErrorTheta,
-                                MlpInput::kPreviousWheelRight, MlpInput::kReferenceSpeed,
-                                MlpInput::kReferenceTurnRate, MlpInput::kPreviousErrorTheta};
-  c.controller.linear.output = MlpOutput::kTwist;
-  c.controller.linear.wheel_speed_limit_mps = 0.3;
+  c.controller.kind = LinearKind{};
+  c.controller.Get<LinearKind>().inputs = {
+      MlpInput::kErrorX, MlpInput::kErrorY, MlpInput::kErrorTheta, MlpInput::kPreviousWheelRight,
+      MlpInput::kReferenceSpeed, MlpInput::kReferenceTurnRate, MlpInput::kPreviousErrorTheta};
+  c.controller.Get<LinearKind>().output = MlpOutput::kTwist;
+  c.controller.Get<LinearKind>().wheel_speed_limit_mps = 0.3;
   v.push_back({"linear/lemniscate/exact_zoh_twist_feedforward_saturation", c});
   c = Case("paper-circle", "euler");
-  c.controller.type = "linear";
-  c.controller.linear.output = MlpOutput::kFeedforwardTwist;
-  c.controller.linear.wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
+  c.controller.kind = LinearKind{};
+  c.controller.Get<LinearKind>().output = MlpOutput::kFeedforwardTwist;
+  c.controller.Get<LinearKind>().wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
   v.push_back({"linear/circle/feedforward_twist_saturation", c});
   c = Case("paper-lemniscate", "euler");
-  c.controller.type = "linear";
-  c.controller.linear.inputs = {MlpInput::kErrorX, MlpInput::kErrorY, MlpInput::kErrorTheta,
-                                MlpInput::kReferenceSpeedAhead, MlpInput::kReferenceTurnRateAhead};
-  c.controller.linear.preview_steps = 2;
-  c.controller.linear.output = MlpOutput::kTwist;
-  c.controller.linear.wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
+  c.controller.kind = LinearKind{};
+  c.controller.Get<LinearKind>().inputs = {MlpInput::kErrorX, MlpInput::kErrorY,
+                                           MlpInput::kErrorTheta, MlpInput::kReferenceSpeedAhead,
+                                           MlpInput::kReferenceTurnRateAhead};
+  c.controller.Get<LinearKind>().preview_steps = 2;
+  c.controller.Get<LinearKind>().output = MlpOutput::kTwist;
+  c.controller.Get<LinearKind>().wheel_speed_limit_mps = 0.3;  // random gains: a bounded loop
   v.push_back({"linear/lemniscate/preview2", c});
   return v;
 }
@@ -415,9 +416,8 @@ class ConstantController final : public models::Controller<double> {
 
 TEST(TrackingGradient, UnsupportedControllersAreReported) {
   const CaseConfig c = PresetCase("paper-circle");
-  auto loop = std::make_shared<models::ClosedLoop<double>>(
-      c.robot, std::make_shared<ConstantController>(), models::MakeIntegrator<double>("euler"),
-      SampleCaseReference(c), c.initial_pose, c.timing);
+  auto loop =
+      BuildClosedLoop<double>(c, nullptr, {.controller = std::make_shared<ConstantController>()});
   const TrackingProblem problem({{"constant", loop, 1.0}});
   EXPECT_FALSE(problem.HasGradient());
   EXPECT_FALSE(problem.HasResiduals());
@@ -434,12 +434,13 @@ TEST(TrackingGradient, UnsupportedControllersAreReported) {
 // (its twist output uses its own axle length) still gets exact ones.
 TEST(TrackingGradient, ControllerWithItsOwnRobotGetsItsOwnDerivatives) {
   CaseConfig c = PresetCase("paper-circle");
-  c.controller.mlp.output = MlpOutput::kTwist;  // the controller's axle length matters
+  c.controller.Get<MlpKind>().output = MlpOutput::kTwist;  // the controller's axle length matters
   models::DiffDriveParams other = c.robot;
   other.axle_length_m = 0.5;
-  auto loop = std::make_shared<models::ClosedLoop<double>>(
-      c.robot, std::make_shared<models::MlpController<double>>(c.controller.mlp, other),
-      models::MakeIntegrator<double>("euler"), SampleCaseReference(c), c.initial_pose, c.timing);
+  auto loop = BuildClosedLoop<double>(
+      c, nullptr,
+      {.controller =
+           std::make_shared<models::MlpController<double>>(c.controller.Get<MlpKind>(), other)});
   const TrackingProblem problem({{"own-robot", loop, 1.0}});
   ASSERT_TRUE(problem.HasGradient()) << problem.GradientUnsupportedReason();
   const std::vector<double> w = WeightsFor(problem, 5);
@@ -475,7 +476,7 @@ TEST(TrackingGradient, WheelSpeedConstraintsAndTheirJacobian) {
 
 TEST(TrackingGradient, SaturatedWheelsHaveZeroSlope) {
   CaseConfig c = Case("paper-circle", "euler");
-  c.controller.mlp.wheel_speed_limit_mps = 0.05;  // almost every output clamps
+  c.controller.Get<MlpKind>().wheel_speed_limit_mps = 0.05;  // almost every output clamps
   const TrackingProblem problem(c, {.wheel_speed_constraint_mps = 1.0});
   const std::vector<double> w = RandomWeights(189, 71);
   const int n = c.timing.horizon;

@@ -26,9 +26,12 @@ TEST(ClosedLoop, TwoStepsByHand) {
   w[187] = -0.2;
   w[188] = -0.1;
   const DiffDriveParams robot;
-  const ClosedLoop<double> loop(robot, std::make_shared<MlpController<double>>(s, robot),
-                                std::make_shared<EulerIntegrator<double>>(), CircleReference(3),
-                                {1.1, -0.5, std::numbers::pi / 2}, {0.5, 2, 1});
+  const ClosedLoop<double> loop({.robot = robot,
+                                 .controller = std::make_shared<MlpController<double>>(s, robot),
+                                 .integrator = std::make_shared<EulerIntegrator<double>>(),
+                                 .reference = CircleReference(3),
+                                 .initial_pose = {1.1, -0.5, std::numbers::pi / 2},
+                                 .timing = {0.5, 2, 1}});
   std::vector<Pose<double>> poses, errors;
   const Pose<double> last = loop.Run(std::span<const double>(w), [&](const StepRecord<double>& r) {
     poses.push_back(r.pose);
@@ -66,9 +69,11 @@ struct Recorder final : Controller<double> {
 TEST(ClosedLoop, PreviousInputsAreTheLastStepsValues) {
   // Kanayama ignores previous inputs; check them through a recording controller instead.
   auto recorder = std::make_shared<Recorder>();
-  const ClosedLoop<double> loop(DiffDriveParams{}, recorder,
-                                std::make_shared<ExactZohIntegrator<double>>(), CircleReference(4),
-                                {1.1, -0.5, 1.0}, {0.5, 3, 1});
+  const ClosedLoop<double> loop({.controller = recorder,
+                                 .integrator = std::make_shared<ExactZohIntegrator<double>>(),
+                                 .reference = CircleReference(4),
+                                 .initial_pose = {1.1, -0.5, 1.0},
+                                 .timing = {0.5, 3, 1}});
   loop.Run(std::span<const double>(), [](const auto&) {});
   ASSERT_EQ(recorder->seen.size(), 3u);
   EXPECT_EQ(recorder->seen[0].previous_error.x, recorder->seen[0].error.x);  // k = 0
@@ -88,9 +93,11 @@ TEST(ClosedLoop, PreviewReadsTheSampleAheadAndHoldsTheLast) {
     reference->push_back(r);
   }
   auto previewer = std::make_shared<Recorder>(2);
-  const ClosedLoop<double> loop(DiffDriveParams{}, previewer,
-                                std::make_shared<EulerIntegrator<double>>(), reference,
-                                {0.0, 0.0, 0.0}, {0.5, 5, 1});
+  const ClosedLoop<double> loop({.controller = previewer,
+                                 .integrator = std::make_shared<EulerIntegrator<double>>(),
+                                 .reference = reference,
+                                 .initial_pose = {0.0, 0.0, 0.0},
+                                 .timing = {0.5, 5, 1}});
   loop.Run(std::span<const double>(), [](const auto&) {});
   ASSERT_EQ(previewer->seen.size(), 5u);
   const double expected[5] = {3, 4, 5, 5, 5};  // k + lead + 2, then the last sample (5)
@@ -105,10 +112,13 @@ TEST(ClosedLoop, KanayamaTracksTheCircle) {
   // A classical stability check: from the paper's offset start, Kanayama's law with moderate
   // gains brings the position error below 1 cm within the revolution.
   const DiffDriveParams robot;
-  const ClosedLoop<double> loop(robot, std::make_shared<KanayamaController<double>>(robot),
-                                std::make_shared<ExactZohIntegrator<double>>(),
-                                CircleReference(127), {1.1, -0.5, std::numbers::pi / 2},
-                                {0.5, 126, 1});
+  const ClosedLoop<double> loop(
+      {.robot = robot,
+       .controller = std::make_shared<KanayamaController<double>>(robot),
+       .integrator = std::make_shared<ExactZohIntegrator<double>>(),
+       .reference = CircleReference(127),
+       .initial_pose = {1.1, -0.5, std::numbers::pi / 2},
+       .timing = {0.5, 126, 1}});
   double last_error = 1;
   loop.Run(std::vector<double>{1.0, 4.0, 2.0},
            [&](const StepRecord<double>& r) { last_error = std::hypot(r.error.x, r.error.y); });
@@ -117,10 +127,14 @@ TEST(ClosedLoop, KanayamaTracksTheCircle) {
 
 TEST(ClosedLoop, RejectsShortReference) {
   const DiffDriveParams robot;
-  EXPECT_THROW(ClosedLoop<double>(robot, std::make_shared<KanayamaController<double>>(robot),
-                                  std::make_shared<EulerIntegrator<double>>(), CircleReference(5),
-                                  {0, 0, 0}, {0.5, 5, 1}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      ClosedLoop<double>({.robot = robot,
+                          .controller = std::make_shared<KanayamaController<double>>(robot),
+                          .integrator = std::make_shared<EulerIntegrator<double>>(),
+                          .reference = CircleReference(5),
+                          .initial_pose = {0, 0, 0},
+                          .timing = {0.5, 5, 1}}),
+      std::invalid_argument);
 }
 
 }  // namespace

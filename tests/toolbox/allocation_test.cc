@@ -11,7 +11,7 @@
 
 #include "common/counting_new.h"
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 #include "test_vectors.h"
@@ -37,7 +37,7 @@ TEST(HotPath, EvaluateAllocatesNothing) {
     }
   }
   CaseConfig kanayama = PresetCase("paper-circle");
-  kanayama.controller.type = "kanayama";
+  kanayama.controller.kind = KanayamaKind{};
   const TrackingProblem problem(kanayama);
   const std::vector<double> gains = {1.0, 4.0, 2.0};
   problem.Evaluate(gains);

@@ -19,7 +19,7 @@
 
 #include "kinetune/models/batch_rollout.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/config/suite_config.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
@@ -80,7 +80,7 @@ CaseConfig WithStructure(CaseConfig c, const std::string& integrator) {
 TEST(BatchRollout, CoversTheMlpOnEulerAndExactZoh) {
   EXPECT_TRUE(models::BatchRolloutSupports(*BuildClosedLoop<double>(PresetCase("paper-circle"))));
   CaseConfig kanayama = PresetCase("paper-circle");
-  kanayama.controller.type = "kanayama";
+  kanayama.controller.kind = KanayamaKind{};
   std::string why;
   EXPECT_FALSE(models::BatchRolloutSupports(*BuildClosedLoop<double>(kanayama), &why));
   EXPECT_NE(why.find("kanayama"), std::string::npos) << why;
@@ -147,7 +147,7 @@ TEST(BatchRollout, CasesOfDifferentPathsAndHorizonsShareChunks) {
   ExpectBatchMatchesSingle(loops, Candidates(n, 3, 9), "interleaved", true);
 
   // With the twist ahead: each lane previews its own path and holds its own last sample.
-  models::MlpStructure& mlp = suite.base.controller.mlp;
+  models::MlpStructure& mlp = suite.base.controller.Get<MlpKind>();
   mlp.inputs.push_back(models::MlpInput::kReferenceTurnRateAhead);
   mlp.inputs.push_back(models::MlpInput::kReferenceSpeedAhead);
   mlp.preview_steps = 6;
@@ -375,7 +375,7 @@ TEST(TrackingProblemBatch, MultiCaseEvaluateIsTheWeightedMeanOfItsCases) {
 
 TEST(TrackingProblemBatch, UnsupportedLoopsFallBackToSingleRollouts) {
   CaseConfig kanayama = PresetCase("paper-circle");
-  kanayama.controller.type = "kanayama";
+  kanayama.controller.kind = KanayamaKind{};
   const TrackingProblem problem(kanayama);
   EXPECT_EQ(problem.PreferredBatchSize(), 1);
   ExpectEvaluateBatchMatches(problem, "kanayama");

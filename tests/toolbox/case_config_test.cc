@@ -8,7 +8,7 @@
 
 #include "common/temp_path.h"
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
 
 namespace kinetune::toolbox {
@@ -34,7 +34,7 @@ TEST(CaseConfig, PresetsMatchThePaper) {
   EXPECT_EQ(circle.timing.reference_lead, 1);
   EXPECT_EQ(circle.initial_pose.x, 1.1);
   EXPECT_EQ(circle.robot.axle_length_m, 0.36);
-  EXPECT_EQ(circle.controller.mlp.NumParameters(), 189);
+  EXPECT_EQ(circle.controller.Get<MlpKind>().NumParameters(), 189);
   const CaseConfig lem = PresetCase("paper-lemniscate");
   EXPECT_EQ(lem.timing.horizon, 100);
   EXPECT_EQ(lem.initial_pose.y, -0.02);
@@ -53,7 +53,7 @@ TEST(CaseConfig, JsonRoundTripIsExact) {
   j["controller"]["inputs"] = {"ex", "ey", "eth", "w_ref_ahead"};
   j["controller"]["preview_steps"] = 3;
   const CaseConfig c = ParseCaseConfig(j, "x");
-  EXPECT_EQ(c.controller.mlp.preview_steps, 3);
+  EXPECT_EQ(c.controller.Get<MlpKind>().preview_steps, 3);
   EXPECT_EQ(c.ToJson(), j);
   EXPECT_EQ(BuildClosedLoop<double>(c)->controller().PreviewSteps(), 3);
 
@@ -61,7 +61,7 @@ TEST(CaseConfig, JsonRoundTripIsExact) {
   j = Circle();
   j["controller"]["input_scales"] = {{"ey", 4.0}, {"vl_prev", 0.5}};
   const CaseConfig scaled = ParseCaseConfig(j, "x");
-  EXPECT_EQ(scaled.controller.mlp.input_scales,
+  EXPECT_EQ(scaled.controller.Get<MlpKind>().input_scales,
             (std::vector<double>{1, 4, 1, 1, 1, 1, 1, 0.5}));
   EXPECT_EQ(scaled.ToJson(), j);
 }
@@ -74,8 +74,8 @@ TEST(CaseConfig, ExtendsAPresetAndOverrides) {
   EXPECT_EQ(c.name, "paper-lemniscate");
   EXPECT_EQ(c.timing.dt_s, 0.25);
   EXPECT_EQ(c.trajectory.type, "lemniscate");
-  EXPECT_EQ(c.controller.mlp.hidden_size, 5);
-  EXPECT_EQ(c.controller.mlp.NumInputs(), 8);
+  EXPECT_EQ(c.controller.Get<MlpKind>().hidden_size, 5);
+  EXPECT_EQ(c.controller.Get<MlpKind>().NumInputs(), 8);
 }
 
 TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {

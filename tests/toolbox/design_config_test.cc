@@ -53,11 +53,12 @@ TEST(DesignConfig, TheGeneralDesignTrainsOnASuiteAndValidatesOnAnother) {
   EXPECT_EQ(d.validation_cases.size(), 20u);
   // One structure, limits and objective for every training and validation case.
   const CaseConfig& first = d.cases.front().config;
-  EXPECT_EQ(first.controller.mlp.output, models::ControllerOutput::kFeedforwardTwist);
+  EXPECT_EQ(first.controller.Get<MlpKind>().output, models::ControllerOutput::kFeedforwardTwist);
   EXPECT_EQ(first.actuators.max_wheel_speed_mps, 0.5);
   EXPECT_GT(first.objective_terms.wheel_rate_weight, 0.0);
   for (const auto& c : d.validation_cases) {
-    EXPECT_EQ(c.controller.mlp.NumParameters(), first.controller.mlp.NumParameters());
+    EXPECT_EQ(c.controller.Get<MlpKind>().NumParameters(),
+              first.controller.Get<MlpKind>().NumParameters());
     EXPECT_EQ(c.actuators.max_wheel_speed_mps, first.actuators.max_wheel_speed_mps);
   }
   // Its JSON (what show-design prints and controller.json records) reads back to it.

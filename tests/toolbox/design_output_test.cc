@@ -190,8 +190,8 @@ TEST(Design, KanayamaCaseWeightsAreTheInverseOfTheTunedLawsJ) {
     k.name = "k";
     CaseConfig kc = c.config;
     kc.controller = ControllerConfig{};
-    kc.controller.type = "kanayama";
-    kc.controller.gain_bound = 20.0;
+    kc.controller.kind = KanayamaKind{};
+    kc.controller.Get<KanayamaKind>().gain_bound = 20.0;
     k.cases.push_back({kc, 1.0});
     k.solver = "cfa_abc_then_ceres";
     k.solver_options = {{"preset", std::string("kinetune")}};

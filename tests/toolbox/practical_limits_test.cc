@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
@@ -67,7 +67,7 @@ TEST(PracticalLimits, FieldsParseAndRoundTrip) {
   // The loop built from it carries the limits.
   EXPECT_EQ(BuildClosedLoop<double>(again)->actuators().max_wheel_acceleration_mps2, 0.4);
   // The controller's own saturation is another field, kept apart.
-  EXPECT_EQ(again.controller.mlp.wheel_speed_limit_mps, 0.0);
+  EXPECT_EQ(again.controller.Get<MlpKind>().wheel_speed_limit_mps, 0.0);
 }
 
 TEST(PracticalLimits, InvalidFieldsNameTheFieldAndTheRule) {
@@ -126,9 +126,8 @@ TEST(PracticalLimits, HandComputedRollout) {
   c.timing.horizon = 4;
   c.actuators = {.max_wheel_acceleration_mps2 = 0.1, .delay_steps = 1};
   c.objective_terms = {.control_effort_weight = 2.0, .wheel_rate_weight = 10.0};
-  const auto loop = std::make_shared<models::ClosedLoop<double>>(
-      c.robot, std::make_shared<ConstantController>(), models::MakeIntegrator<double>("euler"),
-      SampleCaseReference(c), c.initial_pose, c.timing, c.actuators);
+  const auto loop =
+      BuildClosedLoop<double>(c, nullptr, {.controller = std::make_shared<ConstantController>()});
   const std::vector<double> w = {0.2, 0.1};
   const double right[] = {0.0, 0.05, 0.1, 0.15};
   const double left[] = {0.0, 0.05, 0.1, 0.1};

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "test_vectors.h"
 
@@ -78,7 +78,7 @@ TEST(ReferenceVectors, OptionVariants) {
       label += " heading " + entry["heading"].get<std::string>();
     }
     if (entry.contains("vmax")) {
-      c.controller.mlp.wheel_speed_limit_mps = entry["vmax"].get<double>();
+      c.controller.Get<MlpKind>().wheel_speed_limit_mps = entry["vmax"].get<double>();
       label += " vmax";
     }
     const auto w = WeightsFor(entry);

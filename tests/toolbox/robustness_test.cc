@@ -22,7 +22,7 @@
 
 #include "common/temp_path.h"
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
@@ -39,7 +39,7 @@ std::vector<CaseConfig> KanayamaCases() {
   std::vector<CaseConfig> cases;
   for (const char* name : {"paper-circle", "paper-lemniscate"}) {
     CaseConfig c = PresetCase(name);
-    c.controller.type = "kanayama";
+    c.controller.kind = KanayamaKind{};
     cases.push_back(c);
   }
   return cases;
@@ -202,10 +202,8 @@ TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
       std::vector<double> pose_noise(3 * horizon), wheel_noise(2 * horizon);
       const models::LoopPerturbation perturbation =
           DrawNoise(o, seed, horizon, real, pose_noise, wheel_noise);
-      const models::ClosedLoop<double> loop(real.robot, MakeController<double>(c),
-                                            models::MakeIntegrator<double>(c.integrator),
-                                            SampleCaseReference(c), real.initial_pose, c.timing,
-                                            c.actuators);
+      const models::ClosedLoop<double> loop = LoopBuilder<double>(c).Build(
+          {.real_robot = real.robot, .initial_pose = real.initial_pose});
       double sum_sq = 0, max_sq = 0;
       bool entered = false, out = false;
       loop.Run(std::span<const double>(w), perturbation, [&](const models::StepRecord<double>& s) {

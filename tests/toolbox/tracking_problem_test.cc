@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
 #include "test_vectors.h"
@@ -57,7 +57,7 @@ TEST(TrackingProblem, WeightedMeanOverCases) {
   EXPECT_NEAR(both.Evaluate(w), (jc + 3 * jl) / 4, 1e-14 * jc);
   EXPECT_EQ(both.Name(), "c+l");
   CaseConfig kanayama = circle;
-  kanayama.controller.type = "kanayama";
+  kanayama.controller.kind = KanayamaKind{};
   EXPECT_THROW(TrackingProblem({{"c", BuildClosedLoop<double>(circle), 1.0},
                                 {"k", BuildClosedLoop<double>(kanayama), 1.0}}),
                std::invalid_argument);
@@ -87,7 +87,7 @@ TEST(TrackingProblem, ConcurrentEvaluationGivesTheSerialResults) {
 
 TEST(TrackingProblem, KanayamaBaselineIsTunableThroughTheSameInterface) {
   CaseConfig c = PresetCase("paper-circle");
-  c.controller.type = "kanayama";
+  c.controller.kind = KanayamaKind{};
   const TrackingProblem problem(c);
   EXPECT_EQ(problem.Dimension(), 3);
   const double good = problem.Evaluate(std::vector<double>{1.0, 4.0, 2.0});

@@ -39,7 +39,7 @@
 #include "suite_command.h"
 #include "robustness_command.h"
 #include "kinetune/toolbox/io/atomic_file.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/design/controller_record.h"
 #include "kinetune/toolbox/io/config_error.h"
@@ -172,7 +172,7 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
   out["kinetune_version"] = kinetune::kVersion;
   out["case"] = case_names;
   out["integrator"] = r.cases.front().config.integrator;
-  out["controller"] = r.cases.front().config.controller.type;
+  out["controller"] = r.cases.front().config.controller.type();
   out["weights_file"] = args.weights_file;
   out["J"] = finite ? nlohmann::json(J) : nlohmann::json(nullptr);
   out["objective"] = finite ? nlohmann::json(objective) : nlohmann::json(nullptr);

@@ -38,7 +38,7 @@
 #include <sstream>
 
 #include "kinetune/models/sampled_trajectory.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/design_config.h"
 #include "kinetune/toolbox/design/design.h"
 #include "kinetune/toolbox/io/atomic_file.h"

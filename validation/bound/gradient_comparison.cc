@@ -38,8 +38,9 @@ namespace {
 // The paper case with the network that also sees v_ref and w_ref (10 inputs, 223 weights).
 kt::NamedProblem FeedforwardCase(const std::string& preset) {
   kt::CaseConfig config = kt::PresetCase(preset);
-  config.controller.mlp.inputs.push_back(kinetune::models::MlpInput::kReferenceSpeed);
-  config.controller.mlp.inputs.push_back(kinetune::models::MlpInput::kReferenceTurnRate);
+  auto& mlp = config.controller.Get<kinetune::toolbox::MlpKind>();
+  mlp.inputs.push_back(kinetune::models::MlpInput::kReferenceSpeed);
+  mlp.inputs.push_back(kinetune::models::MlpInput::kReferenceTurnRate);
   config.name = preset + "+ff";
   return kt::CaseProblem(config);
 }

@@ -37,7 +37,7 @@
 #include "kinetune/models/cvode_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
 #include "kinetune/solvers/registry.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/io/version.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/tracking_problem.h"
@@ -129,15 +129,13 @@ std::shared_ptr<const Integrator<double>> IntegratorNamed(const std::string& nam
 
 CaseConfig Case(const std::string& name, const std::string& controller) {
   CaseConfig c = toolbox::PresetCase(name);
-  c.controller.type = controller;
+  c.controller.kind = toolbox::ControllerKindNamed(controller);
   return c;
 }
 
 std::shared_ptr<const ClosedLoop<double>> Loop(const CaseConfig& c,
                                                std::shared_ptr<const Integrator<double>> i) {
-  return std::make_shared<ClosedLoop<double>>(c.robot, toolbox::MakeController<double>(c),
-                                              std::move(i), toolbox::SampleCaseReference(c),
-                                              c.initial_pose, c.timing);
+  return toolbox::BuildClosedLoop<double>(c, nullptr, {.integrator = std::move(i)});
 }
 
 // q[0..N] of one rollout.

@@ -26,59 +26,15 @@ void Validate(const Params& params, const std::string& source) {
   if (!params.IsValid(&error)) throw ConfigError(source + ": " + error);
 }
 
-// The fields the configurable controllers share: inputs, output mode, wheel-speed limit.
-template <typename Structure>
-void ReadSignalsAndOutput(JsonReader& in, Structure& s, const std::string& source) {
-  try {
-    if (in.Has("inputs")) {
-      s.inputs.clear();
-      for (const auto& name : in.StringList("inputs")) {
-        s.inputs.push_back(models::MlpInputFromString(name));
-      }
-    }
-    s.output = models::MlpOutputFromString(in.String("output", models::ToString(s.output)));
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(source + ": " + e.what());
-  }
-  s.wheel_speed_limit_mps = in.Number("wheel_speed_limit_mps", s.wheel_speed_limit_mps);
-  s.preview_steps = in.Integer("preview_steps", s.preview_steps);
-  if (in.Has("input_scales")) {
-    // {"v_ref": 10, ...}: the configured inputs' names, 1 for those not given.
-    JsonReader scales = in.Object("input_scales");
-    s.input_scales.clear();
-    for (const auto input : s.inputs) {
-      s.input_scales.push_back(scales.Number(models::ToString(input), 1.0));
-    }
-    scales.RejectUnknownKeys();
-  }
-}
-
 void ReadController(JsonReader in, ControllerConfig& c, const std::string& source) {
-  c.type = in.String("type", c.type);
-  if (c.type == "mlp") {
-    models::MlpStructure& s = c.mlp;
-    ReadSignalsAndOutput(in, s, source);
-    s.hidden_size = in.Integer("hidden_size", s.hidden_size);
-    try {
-      s.activation = models::ActivationFromString(
-          in.String("activation", models::ToString(s.activation)));
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(source + ": " + e.what());
-    }
-    s.weight_bound = in.Number("weight_bound", s.weight_bound);
-    Validate(s, source);
-  } else if (c.type == "linear") {
-    ReadSignalsAndOutput(in, c.linear, source);
-    c.linear.gain_bound = in.Number("gain_bound", c.linear.gain_bound);
-    Validate(c.linear, source);
-  } else if (c.type == "kanayama") {
-    c.gain_bound = in.Number("gain_bound", c.gain_bound);
-    if (!(c.gain_bound > 0) || !std::isfinite(c.gain_bound)) {
-      in.Fail("gain_bound", "a finite number > 0");
-    }
-  } else {
-    in.Fail("type", "one of: mlp, linear, kanayama");
+  const std::string type = in.String("type", std::string(c.type()));
+  if (type != c.type()) {
+    // Another kind starts from its own defaults.
+    std::optional<ControllerKind> kind = FindControllerKind(type);
+    if (!kind) in.Fail("type", "one of: " + ControllerKindList());
+    c.kind = *std::move(kind);
   }
+  std::visit([&](auto& k) { k.Read(in, source); }, c.kind);
   if (in.Has("receding_horizon")) {
     JsonReader rh = in.Object("receding_horizon");
     models::RecedingHorizonParams& p = c.receding_horizon;
@@ -237,30 +193,8 @@ nlohmann::json CaseConfig::ToJson() const {
   j["trajectory"] = trajectory.ToJson();
   j["initial_pose"] = {{"x_m", initial_pose.x}, {"y_m", initial_pose.y},
                        {"theta_rad", initial_pose.theta}};
-  nlohmann::json ctl = {{"type", controller.type}};
-  const auto signals_and_output = [&ctl](const auto& s) {
-    std::vector<std::string> inputs;
-    for (auto input : s.inputs) inputs.push_back(models::ToString(input));
-    ctl.update({{"inputs", inputs}, {"output", models::ToString(s.output)},
-                {"wheel_speed_limit_mps", s.wheel_speed_limit_mps}});
-    if (models::ReadsPreview(s.inputs)) ctl["preview_steps"] = s.preview_steps;
-    nlohmann::json scales = nlohmann::json::object();
-    for (std::size_t i = 0; i < s.input_scales.size(); ++i) {
-      if (s.input_scales[i] != 1.0) scales[models::ToString(s.inputs[i])] = s.input_scales[i];
-    }
-    if (!scales.empty()) ctl["input_scales"] = scales;
-  };
-  if (controller.type == "mlp") {
-    const auto& s = controller.mlp;
-    signals_and_output(s);
-    ctl.update({{"hidden_size", s.hidden_size}, {"activation", models::ToString(s.activation)},
-                {"weight_bound", s.weight_bound}});
-  } else if (controller.type == "linear") {
-    signals_and_output(controller.linear);
-    ctl["gain_bound"] = controller.linear.gain_bound;
-  } else {
-    ctl["gain_bound"] = controller.gain_bound;
-  }
+  nlohmann::json ctl = {{"type", controller.type()}};
+  std::visit([&ctl](const auto& k) { k.Write(ctl); }, controller.kind);
   if (controller.receding_horizon.Enabled()) {
     ctl["receding_horizon"] = {{"steps", controller.receding_horizon.steps},
                                {"rate_weight", controller.receding_horizon.rate_weight},

@@ -11,7 +11,7 @@
 #include "kinetune/solvers/observers.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/solvers/thread_pool.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 
 namespace kinetune::toolbox {
@@ -130,9 +130,7 @@ DesignConfig KanayamaTuningDesign(std::vector<CaseConfig> cases, std::int64_t bu
   DesignConfig d;
   d.name = "kanayama";
   for (CaseConfig& c : cases) {
-    c.controller = ControllerConfig{};
-    c.controller.type = "kanayama";
-    c.controller.gain_bound = 20.0;
+    c.controller = ControllerConfig{.kind = KanayamaKind{.gain_bound = 20.0}};
     d.cases.push_back({std::move(c), 1.0});
   }
   d.solver = "cfa_abc_then_ceres";

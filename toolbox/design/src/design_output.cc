@@ -115,7 +115,7 @@ nlohmann::json ControllerJson(const DesignResult& result) {
   nlohmann::json j;
   j["kinetune_version"] = kinetune::kVersion;
   j["design"] = result.config.name;
-  j["controller"] = result.cases.empty() ? "" : result.cases.front().config.controller.type;
+  j["controller"] = result.cases.empty() ? "" : result.cases.front().config.controller.type();
   j["dimension"] = s.best_x.size();
   // Written with the shortest representation that reads back to the same double, so that
   // `kinetune evaluate --weights controller.json` reproduces J bit for bit.
@@ -269,7 +269,7 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << "\nCase: integrator `" << c.config.integrator << "`, dt = "
        << Fixed(c.config.timing.dt_s) << " s, N = " << c.config.timing.horizon
        << " samples, reference lead " << c.config.timing.reference_lead << ", controller `"
-       << c.config.controller.type << "` (full config in controller.json).";
+       << c.config.controller.type() << "` (full config in controller.json).";
     if (!c.bound_note.empty()) md << " Open-loop bound: " << c.bound_note << ".";
     md << "\n\n";
   }

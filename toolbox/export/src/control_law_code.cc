@@ -37,12 +37,9 @@ const SignalText& TextOf(ControllerSignal signal) { return kSignals[static_cast<
 
 ControlLawCode LawCodeFor(const CaseConfig& config, std::span<const double> parameters,
                           const CodeDialect& dialect) {
-  const ControllerConfig& c = config.controller;
-  if (c.type == "mlp") return MlpLawCode(c.mlp, config.robot, parameters, dialect);
-  if (c.type == "linear") return LinearLawCode(c.linear, config.robot, parameters, dialect);
-  if (c.type == "kanayama") return KanayamaLawCode(config.robot, parameters, dialect);
-  throw ConfigError("controller.type = \"" + c.type +
-                    "\"; the exporter knows: mlp, linear, kanayama");
+  return std::visit(
+      [&](const auto& kind) { return LawCode(kind, config.robot, parameters, dialect); },
+      config.controller.kind);
 }
 
 std::string SignalExpression(ControllerSignal signal, const CodeDialect& dialect) {

@@ -33,8 +33,7 @@ bool ReadsPreview(const ControlLawCode& law) {
          Reads(law, ControllerSignal::kReferenceTurnRateAhead);
 }
 int PreviewStepsOf(const CaseConfig& config) {
-  return config.controller.type == "linear" ? config.controller.linear.preview_steps
-                                            : config.controller.mlp.preview_steps;
+  return config.controller.PreviewSteps();
 }
 // The step's arguments after the state, as a caller writes them.
 std::string StepArguments(const ControlLawCode& law) {

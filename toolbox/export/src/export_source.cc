@@ -61,8 +61,8 @@ ExportSource LoadExportSource(const std::string& file, const std::string& case_n
   const int needed = MakeController<double>(source.config)->NumParameters();
   if (static_cast<int>(source.parameters.size()) != needed) {
     throw ConfigError(file + ": holds " + std::to_string(source.parameters.size()) +
-                      " numbers; the " + source.config.controller.type + " controller of case '" +
-                      source.config.name + "' needs " + std::to_string(needed));
+                      " numbers; the " + std::string(source.config.controller.type()) +
+                      " controller of case '" + source.config.name + "' needs " + std::to_string(needed));
   }
   for (std::size_t k = 0; k < source.parameters.size(); ++k) {
     if (!std::isfinite(source.parameters[k])) {

@@ -4,8 +4,8 @@
 
 namespace kinetune::toolbox {
 
-ControlLawCode KanayamaLawCode(const models::DiffDriveParams& robot, std::span<const double> gains,
-                               const CodeDialect& dialect) {
+ControlLawCode LawCode(const KanayamaKind& /*kind*/, const models::DiffDriveParams& robot,
+                       std::span<const double> gains, const CodeDialect& dialect) {
   using models::ControllerSignal;
   ControlLawCode law;
   law.description = {

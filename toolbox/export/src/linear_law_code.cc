@@ -4,9 +4,8 @@
 
 namespace kinetune::toolbox {
 
-ControlLawCode LinearLawCode(const models::LinearStructure& structure,
-                             const models::DiffDriveParams& robot, std::span<const double> weights,
-                             const CodeDialect& dialect) {
+ControlLawCode LawCode(const LinearKind& structure, const models::DiffDriveParams& robot,
+                       std::span<const double> weights, const CodeDialect& dialect) {
   const int m = structure.NumInputs();
   ControlLawCode law;
   law.description = {"linear, the state-feedback law (out0, out1) = K in + b over " +

@@ -169,9 +169,8 @@ void AddActivation(models::Activation activation, const CodeDialect& d, ControlL
 
 }  // namespace
 
-ControlLawCode MlpLawCode(const models::MlpStructure& structure,
-                          const models::DiffDriveParams& robot, std::span<const double> weights,
-                          const CodeDialect& dialect) {
+ControlLawCode LawCode(const MlpKind& structure, const models::DiffDriveParams& robot,
+                       std::span<const double> weights, const CodeDialect& dialect) {
   const int m = structure.NumInputs();
   const int h = structure.hidden_size;
   const double* v = weights.data();  // V, h x m row-major

@@ -1,7 +1,7 @@
 #include "kinetune/toolbox/problem/case_perturbation.h"
 
 #include "kinetune/solvers/random.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/perturbation_sampler.h"
 
 namespace kinetune::toolbox {
@@ -17,7 +17,6 @@ std::uint64_t PerturbedCopySeed(const SuitePerturbations& perturbations, int cas
 PerturbedLoop MakePerturbedLoop(
     const CaseConfig& config, const SuitePerturbations& perturbations, int case_index,
     int sample, std::shared_ptr<const std::vector<models::ReferenceSample>> reference) {
-  if (!reference) reference = SampleCaseReference(config);
   const std::uint64_t seed = PerturbedCopySeed(perturbations, case_index, sample);
   const RealRobotSample real =
       DrawRealRobot(perturbations.sizes, seed, config.robot, config.initial_pose);
@@ -33,10 +32,9 @@ PerturbedLoop MakePerturbedLoop(
   PerturbedLoop out;
   // The controller is built from the case's own (nominal) robot; the kinematics are the real
   // robot's.
-  out.loop = std::make_shared<const models::ClosedLoop<double>>(
-      real.robot, MakeController<double>(config), models::MakeIntegrator<double>(config.integrator),
-      std::move(reference), real.initial_pose, config.timing, config.actuators,
-      config.controller.receding_horizon);
+  out.loop = BuildClosedLoop<double>(
+      config, std::move(reference),
+      {.real_robot = real.robot, .initial_pose = real.initial_pose});
   out.perturbation = std::move(perturbation);
   return out;
 }

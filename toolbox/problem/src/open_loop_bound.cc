@@ -6,8 +6,9 @@
 #include <stdexcept>
 
 #include "kinetune/models/diff_drive.h"
-#include "kinetune/models/exact_zoh_integrator.h"
 #include "kinetune/models/integrator.h"
+#include "kinetune/models/integrator_derivatives.h"
+#include "kinetune/models/integrator_registry.h"
 #include "kinetune/models/tracking_error.h"
 #include "kinetune/solvers/registry.h"
 #include "kinetune/toolbox/config/case_builder.h"
@@ -26,19 +27,19 @@ OpenLoopProblem::OpenLoopProblem(const CaseConfig& config, double wheel_speed_bo
       reference_(SampleCaseReference(config)),
       initial_pose_(config.initial_pose),
       dt_s_(config.timing.dt_s),
-      axle_length_m_(config.robot.axle_length_m),
+      robot_(config.robot),
       horizon_(config.timing.horizon),
       lead_(config.timing.reference_lead),
-      euler_(config.integrator == "euler"),
       bound_(wheel_speed_bound_mps) {
+  // The sample-by-sample integrators: a continuous-time one (CVODE) would solve its
+  // sensitivities for every column at every evaluation.
   if (config.integrator != "euler" && config.integrator != "exact_zoh") {
     throw std::invalid_argument("OpenLoopProblem: integrator '" + config.integrator +
                                 "' has no derivatives here; use euler or exact_zoh");
   }
+  integrator_ = models::MakeIntegrator<double>(config.integrator);
   // A saturating controller can reach no wheel speed beyond its limit.
-  const double limit = config.controller.type == "mlp"      ? config.controller.mlp.wheel_speed_limit_mps
-                       : config.controller.type == "linear" ? config.controller.linear.wheel_speed_limit_mps
-                                                            : 0.0;
+  const double limit = config.controller.WheelSpeedLimit();
   if (limit > 0) bound_ = limit;
   if (!(bound_ > 0) || !std::isfinite(bound_)) {
     throw std::invalid_argument("OpenLoopProblem: the wheel-speed bound must be finite and > 0");
@@ -51,10 +52,9 @@ solvers::Bounds OpenLoopProblem::GetBounds() const {
 
 std::vector<double> OpenLoopProblem::FeedforwardWheels() const {
   std::vector<double> u(Dimension());
-  const models::DiffDriveParams robot{axle_length_m_, 0.05};
   for (int k = 0; k < horizon_; ++k) {
     const models::WheelSpeeds<double> w =
-        models::ToWheelSpeeds((*reference_)[k + lead_].twist, robot);
+        models::ToWheelSpeeds((*reference_)[k + lead_].twist, robot_);
     u[2 * k] = std::clamp(w.right, -bound_, bound_);
     u[2 * k + 1] = std::clamp(w.left, -bound_, bound_);
   }
@@ -95,15 +95,16 @@ bool OpenLoopProblem::EvaluateResiduals(std::span<const double> u, std::span<dou
     throw std::invalid_argument("OpenLoopProblem::EvaluateResiduals: wrong sizes");
   }
   const double factor = 1.0 / std::sqrt(2.0 * n);
-  const double dt = dt_s_;
   const bool with_jacobian = !jacobian.empty();
-  // dq[k]/du, 3 rows of p.
-  std::vector<double> sx, sy, sth;
+  const models::IntegratorDerivatives& step = *integrator_->Derivatives();
+  std::vector<double> tape(static_cast<std::size_t>(step.TapeSize()));
+  // dq[k]/du, 3 rows of p; the twist's rows d(V, Omega)/du, nonzero in the step's own columns.
+  std::vector<double> sx, sy, sth, dv, domega;
   if (with_jacobian) {
-    sx.assign(p, 0.0);
-    sy.assign(p, 0.0);
-    sth.assign(p, 0.0);
+    for (std::vector<double>* row : {&sx, &sy, &sth, &dv, &domega}) row->assign(p, 0.0);
   }
+  double* const pose_rows[3] = {sx.data(), sy.data(), sth.data()};
+  const double inv_axle = 1.0 / robot_.axle_length_m;
   models::Pose<double> q = initial_pose_;
   bool finite = true;
   for (int k = 0; k < n; ++k) {
@@ -124,58 +125,22 @@ bool OpenLoopProblem::EvaluateResiduals(std::span<const double> u, std::span<dou
         rows[2][j] = -factor * sth[j];
       }
     }
-    const double right = u[2 * k];
-    const double left = u[2 * k + 1];
-    const double v = (right + left) * 0.5;
-    const double omega = (right - left) / axle_length_m_;
-    const models::HeadingTrig<double> trig = models::TrigOf(q.theta);
+    // The robot's own step (diff_drive.h, the integrator) and its tangent.
     const int jr = 2 * k;
     const int jl = 2 * k + 1;
-    const double inv_axle = 1.0 / axle_length_m_;
-    if (euler_) {
-      const double step = v * dt;
-      if (with_jacobian) {
-        const double vs = v * trig.sin * dt;
-        const double vc = v * trig.cos * dt;
-        for (int j = 0; j < jr; ++j) {
-          sx[j] -= vs * sth[j];
-          sy[j] += vc * sth[j];
-        }
-        // Columns 2k, 2k + 1: dV = 0.5 (dVR + dVL), dOmega = (dVR - dVL) / L.
-        sx[jr] = 0.5 * dt * trig.cos;
-        sx[jl] = 0.5 * dt * trig.cos;
-        sy[jr] = 0.5 * dt * trig.sin;
-        sy[jl] = 0.5 * dt * trig.sin;
-        sth[jr] = dt * inv_axle;
-        sth[jl] = -dt * inv_axle;
-      }
-      q = {q.x + step * trig.cos, q.y + step * trig.sin, q.theta + omega * dt};
-    } else {
-      const double half_turn = omega * (0.5 * dt);
-      const models::HeadingTrig<double> half = models::TrigOf(half_turn);
-      const double sinc = models::Sinc(half_turn, half.sin);
-      const double chord = v * dt * sinc;
-      const double mc = trig.cos * half.cos - trig.sin * half.sin;
-      const double ms = trig.sin * half.cos + trig.cos * half.sin;
-      if (with_jacobian) {
-        // Earlier columns move theta only: d(mid heading) = dtheta.
-        for (int j = 0; j < jr; ++j) {
-          sx[j] -= chord * ms * sth[j];
-          sy[j] += chord * mc * sth[j];
-        }
-        const double slope = models::SincSlope(half_turn, half.sin, half.cos);
-        for (const int j : {jr, jl}) {
-          const double dv = 0.5;
-          const double dw = j == jr ? inv_axle : -inv_axle;
-          const double dhalf = 0.5 * dt * dw;
-          const double dchord = dt * (sinc * dv + v * slope * dhalf);
-          sx[j] = mc * dchord - chord * ms * dhalf;
-          sy[j] = ms * dchord + chord * mc * dhalf;
-          sth[j] = dt * dw;
-        }
-      }
-      q = {q.x + chord * mc, q.y + chord * ms, q.theta + omega * dt};
+    const models::StepPoint at{q, models::TrigOf(q.theta),
+                               models::ToTwist(models::WheelSpeeds<double>{u[jr], u[jl]}, robot_),
+                               dt_s_};
+    const models::Pose<double> next = step.Forward(at, with_jacobian, tape.data());
+    if (with_jacobian) {
+      // dV = 0.5 (dVR + dVL), dOmega = (dVR - dVL) / L in columns 2k, 2k + 1.
+      dv[jr] = dv[jl] = 0.5;
+      domega[jr] = inv_axle;
+      domega[jl] = -inv_axle;
+      step.Tangent(at, tape.data(), jl + 1, pose_rows, dv.data(), domega.data());
+      dv[jr] = dv[jl] = domega[jr] = domega[jl] = 0.0;
     }
+    q = next;
   }
   if (!finite) {
     std::fill(residuals.begin(), residuals.end(), kInf);

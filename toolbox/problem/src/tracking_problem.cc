@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 
 namespace kinetune::toolbox {

@@ -15,7 +15,7 @@
 
 #include "kinetune/models/batch_rollout.h"
 #include "kinetune/models/closed_loop.h"
-#include "kinetune/toolbox/config/case_builder.h"
+#include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "kinetune/toolbox/problem/perturbation_sampler.h"
@@ -24,13 +24,6 @@ namespace kinetune::toolbox {
 
 namespace {
 
-// The shared, immutable parts of one path: the nominal controller, integrator and reference.
-struct PathModel {
-  const CaseConfig* config;
-  std::shared_ptr<const models::Controller<double>> controller;
-  std::shared_ptr<const models::Integrator<double>> integrator;
-  std::shared_ptr<const std::vector<models::ReferenceSample>> reference;
-};
 
 // One run's real robot, noise and loop, drawn from (seed, sample) alone. The buffers are
 // sized once for the longest path, so that preparing a run allocates nothing.
@@ -45,16 +38,15 @@ struct RunSlot {
 };
 
 // Fills `slot` for sample `sample` of `path` and returns the batch lane that runs it.
-models::BatchLane PrepareRun(const PathModel& path, std::span<const double> weights,
+models::BatchLane PrepareRun(const LoopBuilder<double>& path, std::span<const double> weights,
                              const RobustnessOptions& options, int sample, RunSlot* slot) {
-  const CaseConfig& config = *path.config;
+  const CaseConfig& config = path.config();
   const std::uint64_t seed = SampleSeed(options.seed, sample);
   const RealRobotSample real = DrawRealRobot(options, seed, config.robot, config.initial_pose);
   slot->perturbation =
       DrawNoise(options, seed, config.timing.horizon, real, slot->pose_noise, slot->wheel_noise);
-  slot->loop.emplace(real.robot, path.controller, path.integrator, path.reference,
-                     real.initial_pose, config.timing, config.actuators,
-                     config.controller.receding_horizon);
+  // The controller keeps the case's (nominal) robot, as the design built it.
+  slot->loop.emplace(path.Parts({.real_robot = real.robot, .initial_pose = real.initial_pose}));
   return {&*slot->loop, weights.data(), &slot->perturbation, options.tube_radius_m};
 }
 
@@ -88,10 +80,12 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
   const auto start = std::chrono::steady_clock::now();
   RobustnessResult result;
   result.options = options;
-  std::vector<PathModel> models;
+  std::vector<LoopBuilder<double>> builders;
+  builders.reserve(cases.size());
   int max_horizon = 0;
   for (const CaseConfig& c : cases) {
-    const auto nominal = BuildClosedLoop<double>(c);
+    const LoopBuilder<double>& builder = builders.emplace_back(c);
+    const auto nominal = builder.Share();
     if (static_cast<int>(weights.size()) != nominal->NumParameters()) {
       throw ConfigError("robustness: the weights hold " + std::to_string(weights.size()) +
                         " numbers; the " + std::string(nominal->controller().Name()) +
@@ -103,9 +97,6 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
     path.nominal_J = TrackingCost<double>(*nominal, weights);
     path.runs.resize(static_cast<std::size_t>(options.samples));
     result.paths.push_back(std::move(path));
-    // The controller is built from the case's own (nominal) robot, as the design built it.
-    models.push_back({nullptr, MakeController<double>(c), models::MakeIntegrator<double>(c.integrator),
-                      SampleCaseReference(c)});
     max_horizon = std::max(max_horizon, c.timing.horizon);
   }
   RobustnessOptions unperturbed = options;
@@ -116,8 +107,7 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
   {
     RunSlot slot(max_horizon);
     for (std::size_t i = 0; i < cases.size(); ++i) {
-      models[i].config = &result.paths[i].config;
-      const models::BatchLane lane = PrepareRun(models[i], weights, unperturbed, 0, &slot);
+      const models::BatchLane lane = PrepareRun(builders[i], weights, unperturbed, 0, &slot);
       result.paths[i].nominal =
           OutcomeOf(models::RunRolloutSums(lane), result.paths[i].config.timing.horizon);
     }
@@ -145,7 +135,7 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
         const int count = std::min(block, total - begin);
         for (int r = 0; r < count; ++r) {
           const int i = begin + r;
-          lanes[r] = PrepareRun(models[i / samples], weights, options, i % samples, &slots[r]);
+          lanes[r] = PrepareRun(builders[i / samples], weights, options, i % samples, &slots[r]);
         }
         models::RunRolloutBatch(std::span(lanes.data(), count), std::span(sums.data(), count));
         for (int r = 0; r < count; ++r) {

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <memory>
+#include <optional>
 #include <type_traits>
 #include <span>
 #include <stdexcept>
@@ -56,26 +57,43 @@ struct LoopTiming {
   int reference_lead = 1;    ///< compare q[k] with r[k + lead] (preset 1; 0 allowed)
 };
 
+/// What a closed loop is made of, each part by name. toolbox/config's LoopBuilder makes one
+/// from a case (and is the only place that should): a loop assembled by hand can drop a part of
+/// its case (its actuators, its receding horizon) without a test noticing.
+template <typename T>
+struct LoopParts {
+  DiffDriveParams robot{};  ///< the robot the loop drives: its kinematics turn wheels into a twist
+  std::shared_ptr<const Controller<T>> controller{};
+  std::shared_ptr<const Integrator<T>> integrator{};
+  /// At least timing.horizon + timing.reference_lead samples taken every dt_s from t = 0.
+  std::shared_ptr<const std::vector<ReferenceSample>> reference{};
+  Pose<double> initial_pose{};
+  LoopTiming timing{};
+  ActuatorParams actuators{};  ///< the robot's limits and delay; none by default
+  RecedingHorizonParams receding_horizon{};  ///< off by default
+  /// The robot the controller was designed for, which its receding horizon predicts with; the
+  /// loop's own robot when unset. A perturbed loop drives a real robot that differs from it,
+  /// and an online optimiser must not know the real robot's geometry.
+  std::optional<DiffDriveParams> design_robot{};
+};
+
 template <typename T>
 class ClosedLoop {
  public:
-  /// `reference` must hold at least horizon + reference_lead samples taken every dt_s from
-  /// t = 0; `actuators` valid. Throws std::invalid_argument otherwise.
-  ClosedLoop(DiffDriveParams robot, std::shared_ptr<const Controller<T>> controller,
-             std::shared_ptr<const Integrator<T>> integrator,
-             std::shared_ptr<const std::vector<ReferenceSample>> reference,
-             Pose<double> initial_pose, LoopTiming timing, ActuatorParams actuators = {},
-             RecedingHorizonParams receding_horizon = {})
-      : robot_(robot),
-        controller_(std::move(controller)),
-        integrator_(std::move(integrator)),
-        reference_(std::move(reference)),
-        initial_pose_(initial_pose),
-        timing_(timing),
-        actuators_(actuators),
-        receding_horizon_(receding_horizon) {
+  /// Throws std::invalid_argument when a part is missing or invalid, or the reference is short.
+  explicit ClosedLoop(LoopParts<T> parts)
+      : robot_(parts.robot),
+        controller_(std::move(parts.controller)),
+        integrator_(std::move(parts.integrator)),
+        reference_(std::move(parts.reference)),
+        initial_pose_(parts.initial_pose),
+        timing_(parts.timing),
+        actuators_(parts.actuators),
+        receding_horizon_(parts.receding_horizon),
+        design_robot_(parts.design_robot.value_or(parts.robot)) {
     std::string error;
     if (!robot_.IsValid(&error)) throw std::invalid_argument(error);
+    if (!design_robot_.IsValid(&error)) throw std::invalid_argument(error);
     if (!actuators_.IsValid(&error)) throw std::invalid_argument(error);
     if (!receding_horizon_.IsValid(&error)) throw std::invalid_argument(error);
     if (receding_horizon_.Enabled()) {
@@ -109,6 +127,7 @@ class ClosedLoop {
   const ActuatorParams& actuators() const { return actuators_; }
   const Pose<double>& initial_pose() const { return initial_pose_; }
   const RecedingHorizonParams& receding_horizon() const { return receding_horizon_; }
+  const DiffDriveParams& design_robot() const { return design_robot_; }
   const std::vector<ReferenceSample>& reference() const { return *reference_; }
 
   /// Runs the N steps with controller parameters `params`, calling on_step(StepRecord<T>)
@@ -217,7 +236,7 @@ class ClosedLoop {
         known, input.previous_wheels,
         std::span<const ReferenceSample>(reference).subspan(static_cast<std::size_t>(k + 1 + lead),
                                                             static_cast<std::size_t>(h)),
-        timing_.dt_s, robot_, limit, receding_horizon_.rate_weight};
+        timing_.dt_s, design_robot_, limit, receding_horizon_.rate_weight};
     const std::size_t n = static_cast<std::size_t>(2 * h);
     std::array<double, 2 * RecedingHorizonParams::kMaxSteps> own{};
     Pose<double> q = known;
@@ -264,6 +283,7 @@ class ClosedLoop {
   const LoopTiming timing_;
   const ActuatorParams actuators_;
   const RecedingHorizonParams receding_horizon_;
+  const DiffDriveParams design_robot_;
 };
 
 }  // namespace kinetune::models

@@ -3,6 +3,7 @@
 // pure function of its parameter vector (the decision vector solvers tune) and of what the
 // robot knows at step k; the loop keeps the state (previous error and wheel speeds).
 
+#include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -12,6 +13,16 @@
 namespace kinetune::models {
 
 class ControllerDerivatives;  // controller_derivatives.h
+struct MlpStructure;          // mlp_structure.h
+struct DiffDriveParams;       // diff_drive.h
+
+/// What the batched rollout's SIMD kernel (batch_rollout.h) runs of a controller whose step is
+/// a network: the network, and the robot its output stage turns a twist into wheel speeds
+/// for. A controller offers it through Controller::Lanes(); the kernel never asks for a type.
+struct LaneNetwork {
+  const MlpStructure* structure;
+  const DiffDriveParams* robot;
+};
 
 /// What a controller can read at step k, by what it measures (also the names of a
 /// configurable controller's inputs). The values index ControllerSignals.
@@ -99,6 +110,11 @@ class Controller {
   /// The exact derivatives of Compute at one step (controller_derivatives.h), for T = double;
   /// nullptr when the controller has none (then a problem over it has no gradient).
   virtual const ControllerDerivatives* Derivatives() const { return nullptr; }
+
+  /// The network the batched rollout runs this controller's steps as, in SIMD lanes with the
+  /// single rollout's bits (T = double); nullopt when it has none (its rollouts in a batch
+  /// then run one at a time, with the same bits). Valid while the controller lives.
+  virtual std::optional<LaneNetwork> Lanes() const { return std::nullopt; }
 
   /// Bound on WorkspaceSize(), so that a rollout keeps its workspace on the stack.
   static constexpr int kMaxWorkspace = 4096;

@@ -71,6 +71,11 @@ class MlpController final : public Controller<T> {
     return nullptr;
   }
 
+  std::optional<LaneNetwork> Lanes() const override {
+    if constexpr (std::is_same_v<T, double>) return LaneNetwork{&structure_, &robot_};
+    return std::nullopt;
+  }
+
   int WorkspaceSize() const override {
     if constexpr (std::is_same_v<T, double>) {
       return MlpWorkspaceSize(structure_.NumInputs(), structure_.hidden_size);

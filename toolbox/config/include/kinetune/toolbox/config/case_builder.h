@@ -1,16 +1,15 @@
 #pragma once
-// From a CaseConfig to the objects that run it: trajectory, reference samples, controller,
-// integrator and closed loop. Templated on the scalar so that the same case can be rolled out
-// with derivative-carrying scalars.
+// From a CaseConfig to the objects that run it: trajectory, reference samples and controller
+// (loop_builder.h assembles them into a closed loop). Templated on the scalar so that the same
+// case can be rolled out with derivative-carrying scalars.
 
 #include <memory>
+#include <variant>
 #include <vector>
 
-#include "kinetune/models/closed_loop.h"
-#include "kinetune/models/integrator_registry.h"
-#include "kinetune/models/kanayama_controller.h"
-#include "kinetune/models/linear_controller.h"
-#include "kinetune/models/mlp_controller.h"
+#include "kinetune/models/controller.h"
+#include "kinetune/models/reference_series.h"
+#include "kinetune/models/trajectory.h"
 #include "kinetune/toolbox/config/case_config.h"
 
 namespace kinetune::toolbox {
@@ -23,29 +22,11 @@ std::unique_ptr<models::Trajectory> MakeTrajectory(const TrajectoryConfig& confi
 std::shared_ptr<const std::vector<models::ReferenceSample>> SampleCaseReference(
     const CaseConfig& config);
 
+/// The controller of the case's kind, built for the case's robot.
 template <typename T>
 std::shared_ptr<const models::Controller<T>> MakeController(const CaseConfig& config) {
-  if (config.controller.type == "linear") {
-    return std::make_shared<models::LinearController<T>>(config.controller.linear, config.robot);
-  }
-  if (config.controller.type == "kanayama") {
-    return std::make_shared<models::KanayamaController<T>>(config.robot,
-                                                           config.controller.gain_bound);
-  }
-  return std::make_shared<models::MlpController<T>>(config.controller.mlp, config.robot);
-}
-
-/// The closed loop of `config`; `reference` may be shared between loops of the same case
-/// (it is computed by SampleCaseReference when null).
-template <typename T>
-std::shared_ptr<const models::ClosedLoop<T>> BuildClosedLoop(
-    const CaseConfig& config,
-    std::shared_ptr<const std::vector<models::ReferenceSample>> reference = nullptr) {
-  if (!reference) reference = SampleCaseReference(config);
-  return std::make_shared<models::ClosedLoop<T>>(
-      config.robot, MakeController<T>(config), models::MakeIntegrator<T>(config.integrator),
-      std::move(reference), config.initial_pose, config.timing, config.actuators,
-      config.controller.receding_horizon);
+  return std::visit([&](const auto& kind) { return kind.template Make<T>(config.robot); },
+                    config.controller.kind);
 }
 
 }  // namespace kinetune::toolbox

@@ -4,29 +4,49 @@
 // types and impossible values are errors naming the field) or taken from a built-in preset.
 
 #include <string>
+#include <string_view>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/models/diff_drive.h"
-#include "kinetune/models/linear_controller.h"
-#include "kinetune/models/mlp_structure.h"
 #include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/reference_series.h"
+#include "kinetune/toolbox/config/controllers/controller_kinds.h"
 #include "kinetune/toolbox/config/trajectory_config.h"
 #include "kinetune/toolbox/io/config_error.h"
 
 namespace kinetune::toolbox {
 
 struct ControllerConfig {
-  std::string type = "mlp";  ///< "mlp", "linear" or "kanayama"
-  models::MlpStructure mlp;
-  models::LinearStructure linear;
-  double gain_bound = 10.0;  ///< Kanayama: gains searched in [0, gain_bound]
+  /// The controller's kind and its own fields (controllers/controller_kinds.h); the paper's
+  /// network by default.
+  ControllerKind kind{};
   /// "receding_horizon": an optimiser over the next commands, started from the controller's
   /// (receding_horizon.h); off by default. A design trains the controller without it.
-  models::RecedingHorizonParams receding_horizon;
+  models::RecedingHorizonParams receding_horizon{};
+
+  /// The kind's name, as "type" gives it: "mlp", "linear", "kanayama", ...
+  std::string_view type() const { return NameOf(kind); }
+  /// The fields of kind K; std::bad_variant_access when the controller is of another kind.
+  template <typename K>
+  K& Get() {
+    return std::get<K>(kind);
+  }
+  template <typename K>
+  const K& Get() const {
+    return std::get<K>(kind);
+  }
+  /// The saturation of the controller's outputs (m/s); 0: none.
+  double WheelSpeedLimit() const {
+    return std::visit([](const auto& k) { return k.WheelSpeedLimit(); }, kind);
+  }
+  /// Samples beyond the chased one the controller reads; 0 when it reads no preview.
+  int PreviewSteps() const {
+    return std::visit([](const auto& k) { return k.PreviewSteps(); }, kind);
+  }
 };
 
 /// What the objective adds to J (eq. 38), each a mean over the horizon like J, so that a

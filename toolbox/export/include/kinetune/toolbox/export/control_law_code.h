@@ -15,8 +15,6 @@
 
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
-#include "kinetune/models/linear_controller.h"
-#include "kinetune/models/mlp_structure.h"
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/export/code_dialect.h"
 
@@ -33,19 +31,23 @@ struct ControlLawCode {
   bool reads[models::kNumControllerSignals] = {};
 };
 
+// The law of each controller kind (controllers/controller_kinds.h), one overload per kind in
+// its own <kind>_law_code.cc; LawCodeFor finds it from the case's kind.
+
 /// The paper's network (eq. 23-26) with any inputs, hidden size, activation, output mode and
 /// saturation; `weights` in the preset layout (V, B1, W, B2).
-ControlLawCode MlpLawCode(const models::MlpStructure& structure,
-                          const models::DiffDriveParams& robot, std::span<const double> weights,
-                          const CodeDialect& dialect);
+ControlLawCode LawCode(const MlpKind& structure, const models::DiffDriveParams& robot,
+                       std::span<const double> weights, const CodeDialect& dialect);
 /// K s + b over the configured inputs, then the output mode and saturation; `weights` are K
 /// row-major, then b.
-ControlLawCode LinearLawCode(const models::LinearStructure& structure,
-                             const models::DiffDriveParams& robot, std::span<const double> weights,
-                             const CodeDialect& dialect);
+ControlLawCode LawCode(const LinearKind& structure, const models::DiffDriveParams& robot,
+                       std::span<const double> weights, const CodeDialect& dialect);
 /// Kanayama's law; `gains` are (kx, ky, kth).
-ControlLawCode KanayamaLawCode(const models::DiffDriveParams& robot, std::span<const double> gains,
-                               const CodeDialect& dialect);
+ControlLawCode LawCode(const KanayamaKind& kind, const models::DiffDriveParams& robot,
+                       std::span<const double> gains, const CodeDialect& dialect);
+/// Kanayama's law plus a network's correction; `parameters` are the gains, then the weights.
+ControlLawCode LawCode(const KanayamaResidualKind& kind, const models::DiffDriveParams& robot,
+                       std::span<const double> parameters, const CodeDialect& dialect);
 
 /// The law of the case's controller (its "type"), with `parameters` of the right count.
 ControlLawCode LawCodeFor(const CaseConfig& config, std::span<const double> parameters,

@@ -26,8 +26,9 @@ class OpenLoopProblem final : public solvers::Problem {
   /// `wheel_speed_bound_mps` > 0 is the box |VR|, |VL| <= bound. The paper's preset has no
   /// saturation; the bound then stands for "unbounded" and must be large enough to be inactive
   /// at the solution (OpenLoopBound reports whether it is). A case with a saturation limit uses
-  /// that limit. Throws std::invalid_argument for an integrator other than euler / exact_zoh
-  /// or a non-positive bound.
+  /// that limit. The robot is stepped by the case's integrator, its sensitivities by the
+  /// integrator's own derivatives (integrator_derivatives.h). Throws std::invalid_argument for
+  /// an integrator without derivatives or a non-positive bound.
   explicit OpenLoopProblem(const CaseConfig& config, double wheel_speed_bound_mps = 5.0);
 
   std::string Name() const override { return name_; }
@@ -51,10 +52,10 @@ class OpenLoopProblem final : public solvers::Problem {
   std::shared_ptr<const std::vector<models::ReferenceSample>> reference_;
   models::Pose<double> initial_pose_;
   double dt_s_;
-  double axle_length_m_;
+  models::DiffDriveParams robot_;
+  std::shared_ptr<const models::Integrator<double>> integrator_;
   int horizon_;
   int lead_;
-  bool euler_;
   double bound_;
 };
 
