@@ -1,4 +1,4 @@
-// The exported controller's step (issue 17) beside the toolbox's own forward pass,
+// The exported controller's step beside the toolbox's own forward pass,
 // MlpController<double>::Compute with its prepared workspace (what a rollout calls), on the same
 // inputs: the 126 steps of the paper's circle case under the test weight vector
 // w[i] = 0.5 sin(0.37 i + 0.1) (examples/weights/reference-test-vector.txt). The exports:

@@ -1,4 +1,4 @@
-// Cost of the exact derivatives of J (issue 4) against one rollout, both paper cases, both
+// Cost of the exact derivatives of J against one rollout, both paper cases, both
 // integrators, the test weight vector w[i] = 0.5 sin(0.37 i + 0.1):
 //   rollout        TrackingProblem::Evaluate (the vectorised double rollout)
 //   gradient       TrackingProblem::EvaluateWithGradient (the reverse pass: J and dJ/dw)
@@ -10,7 +10,7 @@
 //                  chosen over)
 //   by_case        (the general design's suite only) the reverse pass case by case, every
 //                  forward sweep computed alone: what `gradient` was before the sweeps ran in
-//                  SIMD lanes (issue 16), its baseline in the same run; res_by_case the same
+//                  SIMD lanes, its baseline in the same run; res_by_case the same
 //                  for the residuals
 // `general_suite` is the built-in design general's training suite (its cases and structure):
 // there Evaluate and the gradient run the cases' rollouts side by side in SIMD lanes.
@@ -78,7 +78,8 @@ void BM_Gradient(benchmark::State& state, const std::string& preset, const std::
   }
 }
 
-// Each case's derivative passes on their own, as TrackingProblem ran them before issue 16.
+// Each case's derivative passes on their own, each with its own forward sweep (no shared
+// SIMD-lane trace): TrackingProblem's former way, kept as the baseline.
 std::vector<kinetune::toolbox::RolloutDerivatives> CaseDerivatives(const TrackingProblem& problem) {
   std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
   for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);

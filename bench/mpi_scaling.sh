@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# MPI scaling of a study (issue 15): the same study on one MPI rank and on two, one worker
+# MPI scaling of a study: the same study on one MPI rank and on two, one worker
 # thread per rank, timed in turn (one, two, one, two, ...) so that a machine whose speed drifts
 # slows both alike; prints each run's wall time, the medians and their ratio, and checks that
 # both give the same records (every field but the timings).
@@ -29,7 +29,7 @@ done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 m1=$(median "${one[@]}")
 m2=$(median "${two[@]}")
-printf 'median: 1 rank %.2f s, 2 ranks %.2f s, speed-up %.3f (issue 15: >= 1.8)\n' "$m1" "$m2" \
+printf 'median: 1 rank %.2f s, 2 ranks %.2f s, speed-up %.3f (expected >= 1.8)\n' "$m1" "$m2" \
   "$(echo "$m1 / $m2" | bc -l)"
 strip() { python3 -c '
 import json, sys

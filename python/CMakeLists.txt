@@ -1,4 +1,4 @@
-# The kinetune Python module (issue 18): pybind11 and NumPy from Debian (pybind11-dev,
+# The kinetune Python module: pybind11 and NumPy from Debian (pybind11-dev,
 # python3-dev, python3-numpy), built for the distribution's interpreter /usr/bin/python3 by
 # default. The python3 first on PATH can be another interpreter (a pyenv build, say) that does
 # not see Debian's NumPy; pass -DPython_EXECUTABLE=... to build for another one. The module

@@ -1,7 +1,7 @@
 // equal_evaluations: the enhanced CFA-ABC (kinetune preset) against the faithful one and
 // against established population methods, all at 44,000 objective evaluations, 15 seeds, on
-// both paper cases. Issue 3 quotes the medians "DE, PSO, a GA" reach there (about 0.0018 on the
-// circle, 0.0025 on the lemniscate); the baselines are run here too (validation/baselines.h),
+// both paper cases, against the medians "DE, PSO, a GA" were said to reach there (about 0.0018 on
+// the circle, 0.0025 on the lemniscate); the baselines are run here too (validation/baselines.h),
 // so that the comparison is between numbers measured by this repository.
 //
 //   build/validation/equal_evaluations [--seeds 15] [--threads 2] [--evaluations 44000]
@@ -61,13 +61,13 @@ int main(int argc, char** argv) {
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    // The issue's quoted medians for established methods at 44,000 evaluations.
+    // The quoted medians for established methods at 44,000 evaluations.
     const double issue_target[2] = {0.0018, 0.0025};
     std::ostringstream md;
     md << kt::HeaderMarkdown("Equal-evaluation comparison at " + kv::Fmt(evaluations, 5) +
                                  " evaluations",
                              std::span<char*>(argv, argc), seeds, cli.threads);
-    md << "Issue 3 states that established population methods (DE, PSO, a GA) reach median J "
+    md << "The claim under test: established population methods (DE, PSO, a GA) reach median J "
           "about 0.0018 (circle) and 0.0025 (lemniscate) at 44,000 evaluations, and asks the "
           "enhanced CFA-ABC to beat those medians. The baselines below are textbook "
           "implementations in validation/baselines.cc, run on the same problems and seeds.\n\n";

@@ -11,7 +11,7 @@ is kept.
 
     PYTHONPATH=build/python /usr/bin/python3 python/bench/evaluate_overhead.py [--quick]
 
-Prints the per-call overhead in ns and as a percentage of one rollout (issue 18's bar: < 5%).
+Prints the per-call overhead in ns and as a percentage of one rollout (the aim: < 5%).
 """
 import argparse
 import time

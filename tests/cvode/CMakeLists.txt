@@ -1,4 +1,4 @@
-# Tests of the CVODE integrator (issue 5). Built only with SUNDIALS.
+# Tests of the CVODE integrator. Built only with SUNDIALS.
 if(NOT KINETUNE_WITH_CVODE)
   message(STATUS "kinetune: KINETUNE_WITH_CVODE is OFF; the cvode tests are not built")
   return()

@@ -81,7 +81,7 @@ double WorstPoseDifference(const std::vector<Pose<double>>& a, const std::vector
 
 class CvodeRollout : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
 
-// The closed-loop agreement: at rtol 1e-12 every pose of a whole rollout is within
+// The closed-loop agreement asked of CVODE: at rtol 1e-12 every pose of a whole rollout is within
 // 1e-8 of the exact-arc rollout (measured: ~1e-12), for both paper cases and both
 // controllers, with both CVODE methods.
 TEST_P(CvodeRollout, WholeRolloutsMatchTheExactArc) {

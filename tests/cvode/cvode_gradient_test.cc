@@ -1,7 +1,7 @@
 // The exact gradient of the continuous-time objective: ceres::Jet scalars through the closed
 // loop with CvodeJetIntegrator (CVODES sensitivities per sample, chained through the
-// controller's Jacobian), against central finite differences of J under CVODE (the issue's
-// check: relative error below 1e-5) and against Jets through the closed-form arc (an
+// controller's Jacobian), against central finite differences of J under CVODE (the
+// acceptance check: relative error below 1e-5) and against Jets through the closed-form arc (an
 // independent way to the same derivative).
 
 #include <ceres/jet.h>

@@ -143,7 +143,7 @@ TEST(CvodeRhs, JacobianMatchesCentralDifferences) {
   EXPECT_EQ(f[2], -0.4);
 }
 
-// The agreement check: random speeds, turn rates, headings, positions and sample
+// The agreement check asked of CVODE: random speeds, turn rates, headings, positions and sample
 // lengths; at rtol 1e-12 both methods land on the arc to better than 1e-8 (measured: a few
 // 1e-13).
 class CvodeAgreement : public ::testing::TestWithParam<std::string> {};

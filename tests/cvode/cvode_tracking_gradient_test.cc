@@ -1,7 +1,7 @@
 // The exact continuous-time derivatives through TrackingProblem (integrator "cvode"): the reverse
 // pass and the forward sensitivities of toolbox/problem/rollout_derivatives.h chained through CVODES' step
-// Jacobians. Oracles: central finite differences of J under CVODE itself (the check,
-// relative error below 1e-5), and the closed-form arc's derivatives (integrator exact_zoh, the
+// Jacobians. Oracles: central finite differences of J under CVODE itself (the acceptance
+// check, relative error below 1e-5), and the closed-form arc's derivatives (integrator exact_zoh, the
 // same continuous robot solved in closed form) on the same weights. Also: J bit-identical to
 // Evaluate, the residual Jacobian against the gradient and the arc, failures, and concurrent
 // evaluation giving the serial numbers bit for bit.

@@ -1,4 +1,4 @@
-# The exported controller (issue 17). Per controller kind, export_check.cmake exports a
+# The exported controller (`kinetune export`). Per controller kind, export_check.cmake exports a
 # controller in C and C++, double and float, compiles each export with gcc and clang in strict
 # C99 / C++17, runs the paper's closed loop around it and compares its wheel speeds with
 # `kinetune simulate`'s: within 1e-12 relative in double; in float the largest deviation is

@@ -1,5 +1,5 @@
 # Derivatives of the closed loop, the gradient checker, the open-loop problem and the
-# gradient-based solvers (issue 4). The Jet cross-check needs Ceres' headers; the solver tests
+# gradient-based solvers. The Jet cross-check needs Ceres' headers; the solver tests
 # need the adapters that were built.
 set(gradient_test_sources
   batched_forward_sweep_test.cc

@@ -1,4 +1,4 @@
-// The derivative passes' forward sweeps in SIMD lanes (issue 16): a rollout run by
+// The derivative passes' forward sweeps in SIMD lanes: a rollout run by
 // models::RunRolloutBatch keeps a trace (the heading's sin and cos, the network's hidden values
 // and outputs), and RolloutDerivatives replays it instead of computing those again. The oracle
 // is the same pass without a trace: the objective, the gradient, the residuals, the wheel

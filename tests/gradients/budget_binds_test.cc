@@ -1,4 +1,4 @@
-// A budget binds for the local solvers and the hybrids (issue 15): with only a budget, Ceres and
+// A budget binds for the local solvers and the hybrids: with only a budget, Ceres and
 // Ipopt run until they converge (a reason they state) instead of stopping at their default
 // iteration caps; "restarts": "fill_budget" spends the rest in restarts from new seeded points;
 // the hybrids spend their first stage's share of the budget.

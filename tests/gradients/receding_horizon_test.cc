@@ -1,4 +1,4 @@
-// The receding horizon over a controller's commands (models/receding_horizon.h, issue 14):
+// The receding horizon over a controller's commands (models/receding_horizon.h):
 // its cost against a hand-written rollout, its gradient against central differences, the
 // optimiser against its start and against the open-loop bound (an independent problem and
 // solver: with a horizon as long as the case, the receding horizon is the open-loop optimum),

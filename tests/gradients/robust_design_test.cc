@@ -1,4 +1,4 @@
-// Robust design (issue 14, item 4): a suite's "perturbations" make perturbed copies of its cases
+// Robust design: a suite's "perturbations" make perturbed copies of its cases
 // (toolbox/problem/case_perturbation.h), and a design minimises the mean objective over them.
 // Checked here: the copies are drawn reproducibly within their sizes; a copy's objective is the
 // perturbed rollout's (ClosedLoop::Run with the perturbation), whichever way TrackingProblem

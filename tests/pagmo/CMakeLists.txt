@@ -1,4 +1,4 @@
-# The pagmo adapters (issue 7): the solver conformance suite for each pagmo_* solver, their own
+# The pagmo adapters: the solver conformance suite for each pagmo_* solver, their own
 # tests, and the CLI and validation smoke runs. Without pagmo, one test reports the skip.
 if(NOT TARGET kinetune::solvers_pagmo)
   message(STATUS "kinetune: pagmo tests skipped (built without pagmo)")

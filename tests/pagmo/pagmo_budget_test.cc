@@ -1,4 +1,4 @@
-// A budget binds for the pagmo adapters (issue 15): named with only a budget, every pagmo_*
+// A budget binds for the pagmo adapters: named with only a budget, every pagmo_*
 // solver spends it (their default of 100 generations used to stop pagmo_de, pagmo_pso and
 // pagmo_sga after 2,020 of 12,000 evaluations); a generation cap set by hand still wins.
 

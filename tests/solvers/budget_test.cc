@@ -1,4 +1,4 @@
-// A budget binds (issue 15): a solver configured through the registry with only a budget
+// A budget binds: a solver configured through the registry with only a budget
 // spends it, whatever its default iteration cap; a cap the caller sets is kept; without a
 // budget the defaults (the paper's 100 iterations) stand. Native solvers and CFA-ABC here; the
 // pagmo, Ceres, Ipopt and hybrid solvers in their own test folders.

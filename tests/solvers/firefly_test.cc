@@ -64,7 +64,7 @@ TEST(Firefly, PerMoveEvaluationCostsAboutHalfOfSSquaredPerIteration) {
 }
 
 TEST(Firefly, EuclideanAttractionVanishesIn189DimensionsNormalizedDoesNot) {
-  // The observation: r^2 between random points of [-1, 1]^189 is ~126, so
+  // Why the attraction must be normalised: r^2 between random points of [-1, 1]^189 is ~126, so
   // beta0 exp(-r^2) ~ 1e-55 and, without the random step, no firefly moves at all.
   const testing::ShiftedSphere problem(189, 0.0, -1.0, 1.0);
   FireflyOptions o = FireflyOptions::Paper();

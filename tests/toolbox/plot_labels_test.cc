@@ -1,4 +1,4 @@
-// Labels are names, not markup (issue 15): every gnuplot terminal kinetune sets is noenhanced,
+// Labels are names, not markup: every gnuplot terminal kinetune sets is noenhanced,
 // so that "cfa_abc" or a case called "paper_circle" is drawn as written, and no label uses
 // enhanced-text markup such as {/Symbol q}.
 

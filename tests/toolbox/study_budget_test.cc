@@ -1,4 +1,4 @@
-// A study's budget binds (issue 15): named with only a budget, every solver family spends it
+// A study's budget binds: named with only a budget, every solver family spends it
 // or ends for a reason its record states; "restarts": "fill_budget" makes a local solver spend
 // it too; a wall-time budget works alone and records the machine; the study file's new keys
 // are read strictly.

@@ -1,4 +1,4 @@
-# The open-loop lower bound of J (issue 4), and Ceres / Ipopt fits of the paper's network
+# The open-loop lower bound of J, and Ceres / Ipopt fits of the paper's network
 # beside CFA-ABC and the bound: build/validation/bound/bound --help,
 # build/validation/bound/gradient_fits --help
 foreach(program bound gradient_fits)
@@ -11,7 +11,7 @@ foreach(program bound gradient_fits)
   endforeach()
 endforeach()
 
-# The issue-4 comparison (15 seeds, both cases, the bound's gaps, a convergence plot) and the
+# The comparison of gradient-based fits with CFA-ABC (15 seeds, both cases, the bound's gaps, a convergence plot) and the
 # generalisation study, grids of the toolbox's study engine (kinetune/toolbox/study/grid.h).
 foreach(program gradient_comparison generalisation)
   add_executable(${program} ${program}.cc)

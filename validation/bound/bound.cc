@@ -1,4 +1,4 @@
-// The open-loop lower bound (issue 4): J minimised over the wheel-speed sequence itself for each
+// The open-loop lower bound: J minimised over the wheel-speed sequence itself for each
 // case, with a multi-start gradient solver, beside the paper's targets. No controller started
 // from the same pose can score lower (toolbox/open_loop_bound.h).
 //

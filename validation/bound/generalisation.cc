@@ -2,7 +2,7 @@
 // paths it never saw better than Kanayama's law tuned on each of those paths itself?
 //
 // The held-out paths are a suite drawn here from a seed of its own (never a seed of the
-// design's training or validation suites), over the ranges of issue 14's bar: speeds
+// design's training or validation suites), over the ranges the general design is meant for: speeds
 // 0.03-0.2 m/s, turning either way, turn rates up to the tips of the paper's figure-eight
 // (0.95 rad/s) and curvatures up to theirs (14.2 1/m), starts up to 0.5 m and 1 rad off the
 // path, horizons 60-90 s. Each path is written as a CSV file (t,x,y,theta every 0.1 s) and

@@ -1,4 +1,4 @@
-// gradient_comparison: the issue-4 comparison of gradient-based fits of the paper's network
+// gradient_comparison: the comparison of gradient-based fits of the paper's network
 // with CFA-ABC, both cases, 15 seeds each: CFA-ABC at the paper's budget (both presets), Ceres,
 // Ipopt, CFA-ABC then Ceres, and a multi-start Ceres whose wall time matches CFA-ABC's; the
 // network that also receives the reference's feedforward speeds (v_ref, w_ref) as a row of its
@@ -393,7 +393,7 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md;
-    md << kt::HeaderMarkdown("Gradient-based fits against CFA-ABC (issue 4)",
+    md << kt::HeaderMarkdown("Gradient-based fits against CFA-ABC",
                              std::span<char*>(argv, argc), seeds, threads);
     md << "The paper's network (8 inputs, 17 hidden, 2 outputs: 189 weights in [-1, 1]) on the "
           "Euler preset cases, each solver from the same 15 seeds; `+ff` rows use the network "

@@ -1,4 +1,4 @@
-// Gradient-based fits of the paper's 189 weights (issue 4), from a few seeds, beside CFA-ABC at
+// Gradient-based fits of the paper's 189 weights, from a few seeds, beside CFA-ABC at
 // the paper's budget and the open-loop lower bound: J, gap to the bound, evaluations, wall time.
 //
 //   build/validation/bound/gradient_fits [--case NAME]... [--seeds 3] [--starts 8]

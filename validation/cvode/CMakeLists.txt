@@ -1,4 +1,4 @@
-# The continuous-time validation of issue 5 (validation/cvode/README.md). Added by
+# The continuous-time validation (validation/cvode/README.md). Added by
 # validation/CMakeLists.txt with add_subdirectory(cvode); works as well from any project that
 # has the kinetune targets (it looks CLI11 up itself when the caller has not).
 if(NOT TARGET kinetune::toolbox)

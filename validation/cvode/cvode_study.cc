@@ -1,4 +1,4 @@
-// The continuous-time validation of issue 5: how much of a controller's quality survives when
+// The continuous-time validation: how much of a controller's quality survives when
 // the controller designed on the paper's forward-Euler model (eq. 17-19) drives the
 // continuous-time unicycle (eq. 11-13) with its control held over each 0.5 s sample?
 //
@@ -59,7 +59,7 @@ using toolbox::TrackingProblem;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::vector<std::string> kCases = {"paper-circle", "paper-lemniscate"};
 const std::vector<double> kKanayamaGains = {1.0, 4.0, 2.0};
-// The issue's sampling periods, then two finer ones to see the asymptotic regime.
+// Four sampling periods from the paper's 0.5 s down to 0.05 s, then two finer ones to see the asymptotic regime.
 const std::vector<double> kDts = {0.5, 0.25, 0.1, 0.05, 0.025, 0.01};
 constexpr std::size_t kIssueDts = 4;
 
@@ -94,7 +94,7 @@ std::string Full(double v) {
 std::string Header(const std::string& title, const StudyOptions& o) {
   std::ostringstream md;
   md << "# " << title << "\n\n"
-     << "- kinetune " << kinetune::kVersion << ", SUNDIALS CVODE 6.4 (issue 5)\n"
+     << "- kinetune " << kinetune::kVersion << ", SUNDIALS CVODE 6.4\n"
      << "- command: `" << o.command << "`\n"
      << "- written by validation/cvode/cvode_study.cc; how to run: validation/cvode/README.md\n\n";
   return md.str();
@@ -517,7 +517,7 @@ std::string AgreementSection(const std::vector<Design>& euler_designs) {
     }
   }
   const bool pass = worst_tight_sample < 1e-8 && worst_tight_rollout < 1e-8;
-  md << "\n## Pass rule (issue 5: pose error below 1e-8 at tight tolerance)\n\n"
+  md << "\n## Pass rule (pose error below 1e-8 at tight tolerance)\n\n"
      << "- largest single-sample error at rtol 1e-12: " << Num(worst_tight_sample, 3) << "\n"
      << "- largest whole-rollout pose difference at rtol 1e-12: " << Num(worst_tight_rollout, 3)
      << "\n- largest |J_cvode - J_exact_zoh| / J_exact_zoh with the registry's default cvode: "
@@ -539,7 +539,7 @@ struct DtPoint {
 struct DtSeries {
   std::string case_name, label, controller, key;
   std::vector<DtPoint> points;
-  double slope = std::numeric_limits<double>::quiet_NaN();       // log-log fit, the issue's dts
+  double slope = std::numeric_limits<double>::quiet_NaN();       // log-log fit, dt = 0.5 .. 0.05
   double fine_slope = std::numeric_limits<double>::quiet_NaN();  // dt = 0.05, 0.025, 0.01
 };
 
@@ -600,7 +600,7 @@ std::string DiscretisationSection(const std::vector<DtSeries>& series, const Stu
         "reference lead fixed at one sample, once with the paper's Euler update and once with "
         "CVODE (adams, rtol 1e-12, atol 1e-14) as the continuous robot. The error is the largest "
         "position gap max_k |p_euler[k] - p_cvode[k]| over the horizon; the fitted slope is the "
-        "least-squares slope of log(error) against log(dt) over the issue's four periods 0.5 .. "
+        "least-squares slope of log(error) against log(dt) over the four periods 0.5 .. "
         "0.05 s (1 = first order); dt = 0.025 and 0.01 s are added to see the asymptotic "
         "regime (\"fine slope\": fit over 0.05, 0.025, 0.01 s). Controllers: Kanayama (1, 4, 2), "
         "and the seed-1 CFA-ABC MLP designed on the "
@@ -872,7 +872,7 @@ int Run(const StudyOptions& o) {
 int main(int argc, char** argv) {
   kinetune::validation::StudyOptions o;
   o.results_dir = KINETUNE_CVODE_RESULTS_DIR;
-  CLI::App app{"The continuous-time validation of issue 5 (CVODE against the paper's Euler model)"};
+  CLI::App app{"The continuous-time validation (CVODE against the paper's Euler model)"};
   app.add_option("--results-dir", o.results_dir, "where the results go")->capture_default_str();
   app.add_option("--seeds", o.seeds, "CFA-ABC designs per case on euler and on exact_zoh")
       ->check(CLI::Range(1, 100))

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The general network under a receding-horizon optimiser, on the bar's held-out paths (issue 14).
+"""The general network under a receding-horizon optimiser, on the held-out paths.
 
 A prototype study, not a toolbox feature: it asks whether an online optimiser on top of the
 designed network wins the paths where one network for all paths loses to Kanayama's law tuned

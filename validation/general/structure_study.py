@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How the structure of `kinetune design general` was chosen (issue 14, item 2).
+"""How the structure of `kinetune design general` was chosen.
 
 Each variant designs one network over a training suite (seed 11, 32 cases: circles both ways,
 figure-eights, weaves, lane changes, curves, straights; 0.03-0.2 m/s, starts up to 0.5 m and

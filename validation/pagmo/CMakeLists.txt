@@ -1,4 +1,4 @@
-# kinetune's ABC against pagmo's bee_colony, and pagmo's comparators beside CFA-ABC (issue 7):
+# kinetune's ABC against pagmo's bee_colony, and pagmo's comparators beside CFA-ABC:
 #   build/validation/pagmo/abc_vs_pagmo --help, build/validation/pagmo/pagmo_comparators --help,
 # and the cmaes timing of docs/pagmo.md: build/validation/pagmo/cmaes_timing --help
 foreach(program abc_vs_pagmo pagmo_comparators)

@@ -6,8 +6,8 @@
 // With it, ClosedLoop<ceres::Jet<double, N>> rolls out the continuous-time robot and carries
 // the exact derivatives of the continuous-time objective with respect to the controller's
 // parameters: the sensitivities restart at every sample with the jump the controller's
-// Jacobian implies (the Jet parts of the twist), which is the piecewise sensitivity problem
-// issue 5 describes.
+// Jacobian implies (the Jet parts of the twist): the sensitivity problem of a continuous plant
+// under a sampled controller, solved piece by piece between samples.
 //
 // Header-only, opt-in: include it where Ceres' headers are available. The registry's
 // MakeIntegrator<T>("cvode") stays double-only.

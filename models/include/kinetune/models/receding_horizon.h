@@ -1,5 +1,5 @@
 #pragma once
-// A receding horizon over a controller's commands (issue 14): at every control step k the loop
+// A receding horizon over a controller's commands: at every control step k the loop
 // minimises, over the next h wheel commands u_0..u_{h-1} (u_j applied at step k+j) within the
 // wheel-speed box |u| <= limit,
 //   cost(u) = sum_{j=1..h} |r[k+j+lead] - q_j|^2  +  rate_weight sum_{j=0..h-1} |u_j - u_{j-1}|^2
