@@ -38,7 +38,8 @@ const std::vector<Target>& Targets() {
   return targets;
 }
 
-// Runs `check` on every file of `folder`; returns how many there were.
+// Runs `check` on every file of `folder`, each read whole; returns how many were replayed (the
+// check ran on the file's bytes, whether it passed or reported a broken promise).
 int ReplayFolder(const fs::path& folder, const Check& check) {
   int count = 0;
   if (!fs::is_directory(folder)) return 0;
@@ -48,12 +49,26 @@ int ReplayFolder(const fs::path& folder, const Check& check) {
     std::ostringstream bytes;
     bytes << in.rdbuf();
     const std::string input = bytes.str();
-    ++count;
+    if (input.size() != entry.file_size()) {
+      ADD_FAILURE() << entry.path() << ": read " << input.size() << " of " << entry.file_size()
+                    << " bytes";
+      continue;
+    }
     try {
       check(reinterpret_cast<const std::uint8_t*>(input.data()), input.size());
     } catch (const kinetune::fuzz::ContractViolation& e) {
       ADD_FAILURE() << entry.path() << ": " << e.what();
     }
+    ++count;
+  }
+  return count;
+}
+
+// Every file under `root` but README.md, at any depth.
+int CountInputs(const fs::path& root) {
+  int count = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (entry.is_regular_file() && entry.path().filename() != "README.md") ++count;
   }
   return count;
 }
@@ -67,13 +82,19 @@ TEST(FuzzReplay, SeedCorpusKeepsEveryPromise) {
 }
 
 TEST(FuzzReplay, InputsThatOnceCrashedAreHandled) {
+  const fs::path root = fs::path(KINETUNE_FAULTS_DIR) / "regressions";
+  ASSERT_TRUE(fs::is_directory(root)) << root;
   int total = 0;
   for (const auto& target : Targets()) {
     SCOPED_TRACE(target.name);
-    total += ReplayFolder(fs::path(KINETUNE_FAULTS_DIR) / "regressions" / target.name,
-                          target.check);
+    total += ReplayFolder(root / target.name, target.check);
   }
   RecordProperty("inputs", total);
+  // A replay that finds nothing (a moved folder, a renamed target) must not pass as a replay.
+  EXPECT_GT(total, 0) << "no regression inputs under " << root;
+  // Every committed input was replayed: none sits in a folder no target reads.
+  EXPECT_EQ(total, CountInputs(root))
+      << "inputs under " << root << " outside the folders of " << Targets().size() << " targets";
 }
 
 }  // namespace
