@@ -127,7 +127,6 @@ bool LocalSolverRun::EndIteration(double iterate_f) {
   forwarded_evaluations_ = record.evaluations;
   if (context_.ForwardStageIteration(record, 0) == ObserverAction::kStop) {
     context_.Stop(TerminationReason::kUserStop, "stopped by an observer");
-    stopped_by_rule_ = true;
     return false;
   }
   const StopCriteria& s = context_.options().stop;
@@ -146,7 +145,6 @@ bool LocalSolverRun::EndIteration(double iterate_f) {
     os << "time limit " << s.time_limit_s << " s";
     context_.Stop(TerminationReason::kTimeLimit, os.str());
   }
-  stopped_by_rule_ = context_.stopped();
   return !context_.stopped();
 }
 

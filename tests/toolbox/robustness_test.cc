@@ -47,8 +47,7 @@ std::vector<CaseConfig> KanayamaCases() {
 
 RobustnessOptions NoPerturbation() {
   RobustnessOptions o;
-  o.position_offset_m = o.heading_offset_rad = o.axle_length_error = o.wheel_radius_error = 0;
-  o.pose_noise_position_m = o.pose_noise_heading_rad = o.wheel_speed_noise_mps = 0;
+  static_cast<PerturbationSizes&>(o) = PerturbationSizes::Nominal();
   return o;
 }
 
@@ -60,6 +59,18 @@ double RunJ(const models::ClosedLoop<double>& loop, const models::LoopPerturbati
     sum_sq += s.error.x * s.error.x + s.error.y * s.error.y + s.error.theta * s.error.theta;
   });
   return sum_sq * (0.5 / loop.timing().horizon);
+}
+
+TEST(PerturbationSizes, NominalHasEverySizeZero) {
+  // Every field, as WriteJson names them: a size added later must be zeroed by Nominal() too.
+  nlohmann::json defaults, nominal;
+  PerturbationSizes{}.WriteJson(&defaults);
+  PerturbationSizes::Nominal().WriteJson(&nominal);
+  ASSERT_EQ(nominal.size(), defaults.size());
+  for (const auto& [key, value] : nominal.items()) {
+    EXPECT_EQ(value.get<double>(), 0.0) << key;
+    EXPECT_GT(defaults.at(key).get<double>(), 0.0) << key;
+  }
 }
 
 TEST(PerturbedLoop, ZeroPerturbationIsTheNominalRolloutBitForBit) {

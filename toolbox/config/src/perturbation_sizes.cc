@@ -5,10 +5,16 @@
 
 namespace kinetune::toolbox {
 
-bool PerturbationSizes::IsNominal() const {
-  return position_offset_m == 0 && heading_offset_rad == 0 && axle_length_error == 0 &&
-         wheel_radius_error == 0 && pose_noise_position_m == 0 && pose_noise_heading_rad == 0 &&
-         wheel_speed_noise_mps == 0;
+PerturbationSizes PerturbationSizes::Nominal() {
+  PerturbationSizes none;
+  none.position_offset_m = 0;
+  none.heading_offset_rad = 0;
+  none.axle_length_error = 0;
+  none.wheel_radius_error = 0;
+  none.pose_noise_position_m = 0;
+  none.pose_noise_heading_rad = 0;
+  none.wheel_speed_noise_mps = 0;
+  return none;
 }
 
 void PerturbationSizes::WriteJson(nlohmann::json* json) const {

@@ -109,10 +109,7 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
     max_horizon = std::max(max_horizon, c.timing.horizon);
   }
   RobustnessOptions unperturbed = options;
-  unperturbed.position_offset_m = unperturbed.heading_offset_rad = 0;
-  unperturbed.axle_length_error = unperturbed.wheel_radius_error = 0;
-  unperturbed.pose_noise_position_m = unperturbed.pose_noise_heading_rad = 0;
-  unperturbed.wheel_speed_noise_mps = 0;
+  static_cast<PerturbationSizes&>(unperturbed) = PerturbationSizes::Nominal();
   {
     RunSlot slot(max_horizon);
     for (std::size_t i = 0; i < cases.size(); ++i) {

@@ -113,9 +113,6 @@ class LocalSolverRun {
   /// "stalled", and `message` completed by what happened to the best point.
   void Finish(LocalOutcome outcome, const std::string& message);
 
-  /// The stop rule that fired at the last EndIteration (what the library was told to stop for).
-  bool stopped_by_rule() const { return stopped_by_rule_; }
-
  private:
   std::int64_t Evaluations() const { return initial_evaluations_ + counts_.Total(); }
 
@@ -126,7 +123,6 @@ class LocalSolverRun {
   double best_f_;
   std::vector<double> best_x_;
   double last_iterate_f_;
-  bool stopped_by_rule_ = false;
 };
 
 }  // namespace kinetune::solvers

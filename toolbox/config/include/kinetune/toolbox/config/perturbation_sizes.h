@@ -27,8 +27,9 @@ struct PerturbationSizes {
   /// The largest position offset and noise size accepted (m, rad, m/s).
   static constexpr double kMaxSize = 1e6;
 
-  /// True when every size is zero: a sample is the nominal robot.
-  bool IsNominal() const;
+  /// Every size zero: a sample drawn within them is the nominal robot (the case's own start,
+  /// model and noiseless sensing and wheels).
+  static PerturbationSizes Nominal();
   /// Writes the sizes into `json` under their field names (those ReadPerturbationSizes reads).
   void WriteJson(nlohmann::json* json) const;
 };
