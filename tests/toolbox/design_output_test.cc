@@ -109,6 +109,50 @@ TEST(Design, SeveralCasesMinimiseTheWeightedMean) {
   EXPECT_NEAR(r.J, by_hand, 1e-15 * by_hand);
 }
 
+TEST(Design, ASuiteDesignNamesItsSuiteAndCaseCountNotEveryCase) {
+  DesignConfig d = PresetDesign("general");
+  ASSERT_TRUE(d.suite.has_value());
+  ASSERT_EQ(d.cases.size(), 48u);
+  const std::string label = "suite " + d.suite->name + " (48 cases)";
+  EXPECT_EQ(MakeDesignProblem(d).Name(), label);
+  // Perturbed copies are the same cases: the count stays the suite's.
+  d.suite->perturbations.samples = 2;
+  EXPECT_EQ(MakeDesignProblem(d).Name(), label);
+  d.suite->perturbations = {};
+  // A design of a few named cases keeps their names.
+  DesignConfig two = Tiny();
+  two.cases.push_back({PresetCase("paper-lemniscate"), 1.0});
+  EXPECT_EQ(MakeDesignProblem(two).Name(), "paper-circle+paper-lemniscate");
+
+  // The progress lines of a short run: the first names the suite, none is long. Four of the
+  // cases, without the per-case Kanayama tuning, the receding horizon (an optimisation per
+  // step in the results' rollouts), the validation cases and the bounds: a short run.
+  d.cases.resize(4);
+  for (WeightedCase& c : d.cases) c.config.controller.receding_horizon = {};
+  d.suite->case_weights = "uniform";
+  d.validation_cases.clear();
+  d.max_evaluations = 40;
+  std::ostringstream progress;
+  DesignRunOptions options;
+  options.progress = &progress;
+  options.progress_interval_s = 0.0;
+  options.open_loop_bound = false;
+  const DesignResult r = RunDesign(d, options);
+  ASSERT_TRUE(r.Ok()) << r.summary.message;
+  const std::string short_label = "suite " + d.suite->name + " (4 cases)";
+  EXPECT_EQ(r.summary.problem, short_label);
+  std::istringstream lines(progress.str());
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    if (count++ == 0) {
+      EXPECT_NE(line.find(" on " + short_label), std::string::npos) << line;
+    }
+    EXPECT_LT(line.size(), 200u) << line;
+  }
+  EXPECT_GE(count, 2);
+}
+
 bool HasGradientSolver() {
   const std::vector<std::string> names = solvers::SolverNames();
   return std::find(names.begin(), names.end(), "ceres") != names.end() ||

@@ -140,7 +140,7 @@ int Evaluate(const RolloutArgs& args, bool gradient) {
   std::string case_names;
   for (const auto& c : r.cases) case_names += (case_names.empty() ? "" : "+") + c.config.name;
   if (!r.suite.empty()) {
-    case_names = "suite " + r.suite + " (" + std::to_string(r.cases.size()) + " cases)";
+    case_names = toolbox::SuiteLabel(r.suite, r.cases.size());
   }
   if (gradient && !problem.HasGradient()) {
     throw ConfigError("--gradient: the objective of case " + case_names +

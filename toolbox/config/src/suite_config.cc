@@ -281,6 +281,10 @@ nlohmann::json SuiteConfig::ToJson() const {
   return j;
 }
 
+std::string SuiteLabel(const std::string& suite_name, std::size_t cases) {
+  return "suite " + suite_name + " (" + std::to_string(cases) + " cases)";
+}
+
 std::vector<CaseConfig> GenerateSuite(const SuiteConfig& s) {
   std::vector<CaseConfig> cases;
   const std::vector<std::string> families = SuiteFamilies();

@@ -167,8 +167,12 @@ TrackingProblem MakeDesignProblem(const DesignConfig& config) {
       cases.push_back(std::move(copy));
     }
   }
+  // A suite's cases are named by the suite (48 names joined would make a progress line of
+  // 1,000 characters); the perturbed copies are the same cases, counted once.
+  const std::string name =
+      config.suite ? SuiteLabel(config.suite->name, config.cases.size()) : std::string();
   try {
-    return TrackingProblem(std::move(cases));
+    return TrackingProblem(std::move(cases), {}, name);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("design '") + config.name + "': " + e.what());
   }

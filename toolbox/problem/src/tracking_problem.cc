@@ -30,8 +30,9 @@ const models::LoopPerturbation* PerturbationOf(const TrackingCase& c) {
 
 }  // namespace
 
-TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options)
-    : cases_(std::move(cases)), options_(options) {
+TrackingProblem::TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options,
+                                 std::string name)
+    : cases_(std::move(cases)), name_(std::move(name)), options_(options) {
   if (cases_.empty()) throw std::invalid_argument("TrackingProblem: needs at least one case");
   dimension_ = cases_.front().loop->NumParameters();
   for (const auto& c : cases_) {
@@ -134,6 +135,7 @@ TrackingProblem::TrackingProblem(const CaseConfig& config, TrackingProblemOption
     : TrackingProblem(std::vector<TrackingCase>{MakeTrackingCase(config)}, options) {}
 
 std::string TrackingProblem::Name() const {
+  if (!name_.empty()) return name_;
   std::string name;
   for (const auto& c : cases_) name += (name.empty() ? "" : "+") + c.name;
   return name;

@@ -85,7 +85,8 @@ StudyGrid MakeStudyGrid(const StudyConfig& study, const std::vector<StudyRun>& r
               cases.push_back(std::move(copy));
             }
           }
-          problem = std::make_shared<const TrackingProblem>(std::move(cases));
+          problem = std::make_shared<const TrackingProblem>(
+              std::move(cases), TrackingProblemOptions{}, SuiteLabel(c.name, suite->second.size()));
         }
       } catch (const std::invalid_argument& e) {
         throw ConfigError("study '" + study.name + "': case '" + c.name + "': " + e.what());

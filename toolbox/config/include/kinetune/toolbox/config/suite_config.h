@@ -97,4 +97,8 @@ SuiteConfig LoadSuiteConfig(const std::string& path);
 /// "<suite name>-<family>-<i>". Deterministic in the config.
 std::vector<CaseConfig> GenerateSuite(const SuiteConfig& suite);
 
+/// "suite <name> (<cases> cases)": how a problem over a suite's cases is named in progress lines
+/// and reports, rather than by its cases' names one after another.
+std::string SuiteLabel(const std::string& suite_name, std::size_t cases);
+
 }  // namespace kinetune::toolbox

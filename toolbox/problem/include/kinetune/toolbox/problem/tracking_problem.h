@@ -71,7 +71,10 @@ class TrackingProblem final : public solvers::Problem {
   /// All cases must share one controller dimension; weights finite and > 0; the constraint
   /// limit finite and >= 0; a perturbation sized for its case's horizon. Throws
   /// std::invalid_argument otherwise.
-  explicit TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options = {});
+  /// `name` is what Name() says (progress lines, Summary::problem, messages); empty: the cases'
+  /// names joined by '+'. A problem of many cases says what they are (SuiteLabel).
+  explicit TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options = {},
+                           std::string name = {});
   /// One case, built from its config.
   explicit TrackingProblem(const CaseConfig& config, TrackingProblemOptions options = {});
 
@@ -149,6 +152,7 @@ class TrackingProblem final : public solvers::Problem {
                   const double** traces) const;
 
   std::vector<TrackingCase> cases_;
+  std::string name_;
   TrackingProblemOptions options_;
   int dimension_ = 0;
   double total_weight_ = 0;
