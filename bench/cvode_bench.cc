@@ -281,8 +281,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
     const double euler_jacobian = Find("BM_Gradient/circle_euler_jacobian");
     const double cvode_rollout = Find("BM_Rollout/circle_cvode");
     if (cvode_jacobian > 0 && cvode_rollout > 0) {
-      std::printf("  circle     cvode residual Jacobian (378 x 189) = %.4g ms = %.2f cvode rollouts",
-                  cvode_jacobian * 1e3, cvode_jacobian / cvode_rollout);
+      std::printf(
+          "  circle     cvode residual Jacobian (378 x 189) = %.4g ms = %.2f cvode rollouts",
+          cvode_jacobian * 1e3, cvode_jacobian / cvode_rollout);
       if (euler_jacobian > 0) std::printf(" = %.0f euler ones", cvode_jacobian / euler_jacobian);
       std::printf("\n");
     }

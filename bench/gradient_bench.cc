@@ -68,7 +68,8 @@ void BM_Rollout(benchmark::State& state, const std::string& preset, const std::s
   for (auto _ : state) benchmark::DoNotOptimize(problem.Evaluate(w));
 }
 
-void BM_Gradient(benchmark::State& state, const std::string& preset, const std::string& integrator) {
+void BM_Gradient(benchmark::State& state, const std::string& preset,
+                 const std::string& integrator) {
   const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> g(w.size());
@@ -133,7 +134,8 @@ void BM_Residuals(benchmark::State& state, const std::string& preset,
   }
 }
 
-void BM_Jacobian(benchmark::State& state, const std::string& preset, const std::string& integrator) {
+void BM_Jacobian(benchmark::State& state, const std::string& preset,
+                 const std::string& integrator) {
   const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> r(problem.NumResiduals());
@@ -155,7 +157,9 @@ void JetBench(benchmark::State& state, const std::string& preset, const std::str
   }
 }
 
-void BM_Jets8(benchmark::State& s, const std::string& p, const std::string& i) { JetBench<8>(s, p, i); }
+void BM_Jets8(benchmark::State& s, const std::string& p, const std::string& i) {
+  JetBench<8>(s, p, i);
+}
 void BM_Jets16(benchmark::State& s, const std::string& p, const std::string& i) {
   JetBench<16>(s, p, i);
 }

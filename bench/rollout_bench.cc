@@ -112,7 +112,11 @@ BENCHMARK_CAPTURE(BM_Evaluate, circle_euler, "paper-circle", "euler");
 BENCHMARK_CAPTURE(BM_Evaluate, lemniscate_euler, "paper-lemniscate", "euler");
 BENCHMARK_CAPTURE(BM_Evaluate, circle_exact_zoh, "paper-circle", "exact_zoh");
 BENCHMARK_CAPTURE(BM_Evaluate, lemniscate_exact_zoh, "paper-lemniscate", "exact_zoh");
-BENCHMARK_CAPTURE(BM_EvaluateBatch, circle_euler, "paper-circle", "euler")->Arg(4)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK_CAPTURE(BM_EvaluateBatch, circle_euler, "paper-circle", "euler")
+    ->Arg(4)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(32);
 BENCHMARK_CAPTURE(BM_EvaluateBatch, lemniscate_euler, "paper-lemniscate", "euler")->Arg(8)->Arg(32);
 BENCHMARK_CAPTURE(BM_EvaluateBatch, circle_exact_zoh, "paper-circle", "exact_zoh")->Arg(8)->Arg(32);
 BENCHMARK_CAPTURE(BM_PlainScalarLoop, circle, "paper-circle");

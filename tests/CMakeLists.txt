@@ -31,6 +31,19 @@ if(KINETUNE_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# No source line over .clang-format's ColumnLimit (the tree is formatted by hand, file by file).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME format.LineLength
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/format/check_line_length.py
+                   ${PROJECT_SOURCE_DIR})
+else()
+  # Enforced all the same: a build that cannot run the check says so as a failing test.
+  add_test(NAME format.LineLength
+           COMMAND ${CMAKE_COMMAND} -E echo "format.LineLength needs a Python 3 interpreter")
+  set_tests_properties(format.LineLength PROPERTIES FAIL_REGULAR_EXPRESSION "needs a Python")
+endif()
+
 # find_package(kinetune) from another project, against an install of this build.
 add_test(NAME package.FindPackageConsumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

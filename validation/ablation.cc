@@ -128,8 +128,9 @@ int main(int argc, char** argv) {
     std::string mismatch;
     for (const auto& [key, value] : k->GetOptions()) {
       if (a->GetOptions().at(key) != value) {
-        mismatch += " " + key + " (paper+all " + kinetune::solvers::FormatOptionValue(a->GetOptions().at(key)) +
-                    ", kinetune " + kinetune::solvers::FormatOptionValue(value) + ")";
+        mismatch += " " + key + " (paper+all " +
+                    kinetune::solvers::FormatOptionValue(a->GetOptions().at(key)) + ", kinetune " +
+                    kinetune::solvers::FormatOptionValue(value) + ")";
       }
     }
     if (!mismatch.empty()) throw std::runtime_error("paper + enhancements != kinetune:" + mismatch);
@@ -189,7 +190,8 @@ int main(int argc, char** argv) {
     md << kt::SettingsMarkdown({variants[0], variants[kinetune_index]});
     out.Write("ablation.md", md.str());
     out.Write("ablation.csv", kt::RunsCsv(grid, records));
-    std::cout << block(0, 1, "paper +") << "\n" << block(kinetune_index, kinetune_index + 1, "kinetune -");
+    std::cout << block(0, 1, "paper +") << "\n"
+              << block(kinetune_index, kinetune_index + 1, "kinetune -");
   } catch (const std::exception& e) {
     std::cerr << "ablation: " << e.what() << "\n";
     return 1;

@@ -24,8 +24,9 @@ const OptionTable<DeOptions>& DeOptions::Table() {
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     solvers::AppendSolverOptionFields(&t);
-    t.push_back(IntegerField<O>("population_size", [](auto& o) -> auto& { return o.population_size; },
-                                Rule::AtLeast(4), "NP"));
+    t.push_back(IntegerField<O>(
+        "population_size", [](auto& o) -> auto& { return o.population_size; }, Rule::AtLeast(4),
+        "NP"));
     t.push_back(RealField<O>("f", [](auto& o) -> auto& { return o.f; }, Rule::GreaterThan(0),
                              "differential weight F"));
     t.push_back(RealField<O>("cr", [](auto& o) -> auto& { return o.cr; }, Rule::Closed(0, 1),
@@ -85,8 +86,9 @@ const OptionTable<PsoOptions>& PsoOptions::Table() {
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     solvers::AppendSolverOptionFields(&t);
-    t.push_back(IntegerField<O>("population_size", [](auto& o) -> auto& { return o.population_size; },
-                                Rule::AtLeast(2), "particles"));
+    t.push_back(IntegerField<O>(
+        "population_size", [](auto& o) -> auto& { return o.population_size; }, Rule::AtLeast(2),
+        "particles"));
     t.push_back(RealField<O>("inertia", [](auto& o) -> auto& { return o.inertia; },
                              Rule::AtLeast(0), "inertia / constriction weight"));
     t.push_back(RealField<O>("c1", [](auto& o) -> auto& { return o.c1; }, Rule::AtLeast(0),
@@ -163,8 +165,9 @@ const OptionTable<GaOptions>& GaOptions::Table() {
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     solvers::AppendSolverOptionFields(&t);
-    t.push_back(IntegerField<O>("population_size", [](auto& o) -> auto& { return o.population_size; },
-                                Rule::AtLeast(4), "individuals (even)"));
+    t.push_back(IntegerField<O>(
+        "population_size", [](auto& o) -> auto& { return o.population_size; }, Rule::AtLeast(4),
+        "individuals (even)"));
     t.push_back(IntegerField<O>("tournament", [](auto& o) -> auto& { return o.tournament; },
                                 Rule::AtLeast(1), "tournament size"));
     t.push_back(RealField<O>("crossover_rate", [](auto& o) -> auto& { return o.crossover_rate; },

@@ -107,8 +107,9 @@ int main(int argc, char** argv) {
       variants.push_back(std::move(v));
     }
     const auto seeds = kt::SeedRange(num_seeds, static_cast<std::uint64_t>(first_seed));
-    const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
-                                     {.threads = threads, .progress = quiet ? nullptr : &std::cerr});
+    const auto records =
+        kt::RunGrid(grid, kt::GridRuns(grid, seeds),
+                    {.threads = threads, .progress = quiet ? nullptr : &std::cerr});
     std::vector<std::string> header{"variant"};
     for (const auto& p : problems) {
       header.push_back(p.name + " median");
@@ -150,7 +151,8 @@ int main(int argc, char** argv) {
       for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
         for (int p = 0; p < static_cast<int>(problems.size()); ++p) {
           std::vector<std::string> row{variants[v].label, problems[p].name};
-          for (std::int64_t e : at) row.push_back(kv::Fmt(kt::MedianBestAt(kt::Cell(records, v, p), e)));
+          for (std::int64_t e : at)
+            row.push_back(kv::Fmt(kt::MedianBestAt(kt::Cell(records, v, p), e)));
           trace.AddRow(row);
         }
       }

@@ -145,15 +145,17 @@ int main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::ostringstream md, csv;
-    md << kt::HeaderMarkdown("The floor of J: designs refined to convergence with the exact gradient",
-                             std::span<char*>(argv, argc), kt::SeedRange(num_seeds), threads);
+    md << kt::HeaderMarkdown(
+        "The floor of J: designs refined to convergence with the exact gradient",
+        std::span<char*>(argv, argc), kt::SeedRange(num_seeds), threads);
     md << "Each start is refined by SPG (projected on the box [-1, 1]^189, Armijo backtracking, "
           "Barzilai-Borwein steps) for at most "
        << iterations
        << " iterations with the exact gradient. The refined value is the floor of the basin the "
           "start lies in (a local minimum of the box-constrained problem, or close to it).\n\n";
     kv::Table t({"starts", "case", "count", "start J median", "refined J median",
-                 "refined J best..worst", "gap median (start - refined)", "weights at the box, median"});
+                 "refined J best..worst", "gap median (start - refined)",
+                 "weights at the box, median"});
     csv << "# kinetune " << kinetune::kVersion << "\nstarts,problem,seed,start_f,refined_f,"
            "spg_iterations,gradient_evaluations,at_bound\n";
     for (int v = 0; v < 2; ++v) {

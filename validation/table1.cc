@@ -81,7 +81,9 @@ int main(int argc, char** argv) {
           "exceed the largest value Rastrigin takes on [-5.12, 5.12]^30 (about 1,210), so the "
           "paper's setting differs from this one at least there.\n\n";
     for (int preset = 0; preset < 2; ++preset) {
-      md << "## " << (preset == 0 ? "Paper preset (Table 3 iterations)" : "Kinetune preset (23,000 evaluations each)")
+      md << "## "
+         << (preset == 0 ? "Paper preset (Table 3 iterations)"
+                         : "Kinetune preset (23,000 evaluations each)")
          << "\n\n";
       kv::Table t({"function", "solver", "paper's Table 1", "median", "best", "worst",
                    "evaluations (median)"});

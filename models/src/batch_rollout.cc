@@ -201,7 +201,8 @@ template <class D, class V = hn::Vec<D>>
 HWY_INLINE V Wrap(D d, V a) {
   const V pi = hn::Set(d, std::numbers::pi);
   const V two_pi = hn::Set(d, 2 * std::numbers::pi);
-  const auto keep = hn::Or(hn::And(hn::Gt(a, hn::Neg(pi)), hn::Le(a, pi)), hn::Not(hn::IsFinite(a)));
+  const auto keep =
+      hn::Or(hn::And(hn::Gt(a, hn::Neg(pi)), hn::Le(a, pi)), hn::Not(hn::IsFinite(a)));
   if (hn::AllTrue(d, keep)) return a;
   const V turns = hn::Ceil(hn::Div(hn::Sub(a, pi), two_pi));
   V wrapped = hn::Sub(a, hn::Mul(two_pi, turns));
@@ -322,7 +323,8 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       double* target = weights + (l / n) * static_cast<size_t>(workspace_size) * n + l % n;
       for (int i = 0; i < workspace_size; ++i) target[static_cast<size_t>(i) * n] = own[i];
     }
-    for (int v = 0; v < kV; ++v) workspace[v] = weights + v * static_cast<size_t>(workspace_size) * n;
+    for (int v = 0; v < kV; ++v)
+      workspace[v] = weights + v * static_cast<size_t>(workspace_size) * n;
   }
   int pick[MlpStructure::kMaxInputs];
   for (int i = 0; i < m; ++i) pick[i] = static_cast<int>(structure.inputs[i]);

@@ -66,6 +66,8 @@ constexpr double kMaxArgument = 700.0;
 
 
 /// 2 / (1 + exp(-d)) - 1.
-[[gnu::always_inline]] inline double BipolarSigmoid(double d) { return 2.0 / (1.0 + ClampedExp(-d)) - 1.0; }
+[[gnu::always_inline]] inline double BipolarSigmoid(double d) {
+  return 2.0 / (1.0 + ClampedExp(-d)) - 1.0;
+}
 
 }  // namespace kinetune::models::internal

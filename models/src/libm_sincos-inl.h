@@ -98,9 +98,10 @@ HWY_INLINE void Compute(D d, V x, const internal::SinCosTable& table, V* sin, V*
                          hn::Mul(k, hn::Set(d, -0x1.f1976b7ed8fbcp-110)));
   const Pair<V> r = FastTwoSum(a1.hi, rest);
   // The reduction's error is about 2^-105 |x|: r must not be too small against x.
-  const auto reduced = hn::And(hn::Le(hn::Abs(x), hn::Set(d, 0x1p19)),
-                               hn::Or(hn::Eq(k, hn::Zero(d)),
-                                      hn::Ge(hn::Abs(r.hi), hn::Mul(hn::Abs(x), hn::Set(d, 0x1p-30)))));
+  const auto reduced =
+      hn::And(hn::Le(hn::Abs(x), hn::Set(d, 0x1p19)),
+              hn::Or(hn::Eq(k, hn::Zero(d)),
+                     hn::Ge(hn::Abs(r.hi), hn::Mul(hn::Abs(x), hn::Set(d, 0x1p-30)))));
   // r = j/64 + (th + tl); th = rh - j/64 is exact (Sterbenz again).
   const V j = hn::Round(hn::Mul(r.hi, hn::Set(d, internal::SinCosTable::kSteps)));
   const V th = hn::Sub(r.hi, hn::Mul(j, hn::Set(d, 1.0 / internal::SinCosTable::kSteps)));
@@ -108,11 +109,13 @@ HWY_INLINE void Compute(D d, V x, const internal::SinCosTable& table, V* sin, V*
   // sin t = th + tl + ts, cos t = 1 + tc; |t| <= 2^-7, so the terms left out are below 2^-70.
   const V s = hn::Mul(th, th);
   const auto poly = [&](double c0, double c1, double c2, double c3) HWY_ATTR {
-    return hn::MulAdd(s, hn::MulAdd(s, hn::MulAdd(s, hn::Set(d, c3), hn::Set(d, c2)), hn::Set(d, c1)),
+    return hn::MulAdd(s,
+                      hn::MulAdd(s, hn::MulAdd(s, hn::Set(d, c3), hn::Set(d, c2)), hn::Set(d, c1)),
                       hn::Set(d, c0));
   };
   const V ts = hn::Mul(hn::Mul(th, s), poly(-1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880));
-  const V tc = hn::Sub(hn::Mul(s, poly(-1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320)), hn::Mul(th, tl));
+  const V tc =
+      hn::Sub(hn::Mul(s, poly(-1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320)), hn::Mul(th, tl));
   const V sin_t_rest = hn::Add(tl, ts);
   // The table's sin and cos of j/64; lanes outside the reduced range read entry 0.
   auto index = hn::ConvertTo(di, j);

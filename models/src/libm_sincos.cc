@@ -31,7 +31,8 @@ std::size_t SinCosArraysImpl(const double* x, std::size_t n, double* sin, double
     hn::Mask<decltype(d)> s_vouched, c_vouched;
     libm_sincos::Compute(d, v, table, &s, &c, &s_vouched, &c_vouched);
     const auto live = hn::FirstN(d, count);
-    vouched += hn::CountTrue(d, hn::And(live, s_vouched)) + hn::CountTrue(d, hn::And(live, c_vouched));
+    vouched +=
+        hn::CountTrue(d, hn::And(live, s_vouched)) + hn::CountTrue(d, hn::And(live, c_vouched));
     libm_sincos::CallLibmWhereNotVouched(d, v, s_vouched, c_vouched, count, &s, &c);
     hn::Store(s, d, s_out);
     hn::Store(c, d, c_out);

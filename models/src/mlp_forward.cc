@@ -60,8 +60,8 @@ namespace {
 // kInputs, kPadded > 0: the sizes are compile-time constants (the paper's 8 inputs and 17
 // nodes, padded to 20), so the compiler unrolls the short loops; 0: they come at run time.
 template <int kInputs, int kPadded>
-[[gnu::always_inline]] inline void Forward(const double* workspace, const double* x, int run_inputs, int hidden,
-                    Activation activation, double* outputs) {
+[[gnu::always_inline]] inline void Forward(const double* workspace, const double* x, int run_inputs,
+                                           int hidden, Activation activation, double* outputs) {
   const int inputs = kInputs > 0 ? kInputs : run_inputs;
   Layout w = LayoutOf(workspace, inputs, hidden);
   const int hp = kPadded > 0 ? kPadded : w.hp;

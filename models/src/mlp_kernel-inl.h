@@ -47,7 +47,9 @@ HWY_INLINE V Exp(D d, V x) {
   const V r2 = hn::Mul(r, r);
   const V r4 = hn::Mul(r2, r2);
   const V r8 = hn::Mul(r4, r4);
-  const auto term = [&](double a, double b) { return hn::Add(hn::Set(d, a), hn::Mul(r, hn::Set(d, b))); };
+  const auto term = [&](double a, double b) {
+    return hn::Add(hn::Set(d, a), hn::Mul(r, hn::Set(d, b)));
+  };
   const V q0 = hn::Add(hn::Set(d, 1.0), r);
   const V q1 = term(1.0 / 2, 1.0 / 6);
   const V q2 = term(1.0 / 24, 1.0 / 120);

@@ -4,10 +4,10 @@
 TrackingProblem.evaluate(x) from Python (argument checks, the GIL released and taken back, the
 float returned) against the same rollouts run back to back in C++: evaluate_batch(X,
 simd=False) over rows that are all x runs the C++ Evaluate in a loop, with one Python call for
-the whole batch (simd=True would put the rows in SIMD lanes: a faster rollout, not the same one). Both
-are timed in interleaved blocks by this thread's CPU clock (time.thread_time: the time other
-jobs on a shared machine take the core away is not counted), and the best block of each kind
-is kept.
+the whole batch (simd=True would put the rows in SIMD lanes: a faster rollout, not the same
+one). Both are timed in interleaved blocks by this thread's CPU clock (time.thread_time: the
+time other jobs on a shared machine take the core away is not counted), and the best block of
+each kind is kept.
 
     PYTHONPATH=build/python /usr/bin/python3 python/bench/evaluate_overhead.py [--quick]
 

@@ -24,7 +24,8 @@ inline std::string ShapeText(const InputArray& a) {
 /// `value` as an InputArray: itself when it already is one (a type check and a reference, no
 /// conversion call: this is most of a call's overhead for a rollout of ~15 us), else converted.
 inline InputArray AsInputArray(pybind11::handle value) {
-  if (pybind11::isinstance<InputArray>(value)) return pybind11::reinterpret_borrow<InputArray>(value);
+  if (pybind11::isinstance<InputArray>(value))
+    return pybind11::reinterpret_borrow<InputArray>(value);
   InputArray a = InputArray::ensure(value);
   if (!a) throw pybind11::error_already_set();
   return a;

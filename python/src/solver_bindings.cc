@@ -158,15 +158,17 @@ py::dict HistoryDict(const solvers::Summary& s) {
 void BindSolvers(py::module_& m) {
   using solvers::Summary;
   py::class_<Summary>(m, "Summary", "What a solver run returns: the best point and its story")
-      .def_property_readonly("x", [](const Summary& s) { return ToArray(s.best_x); },
-                             "The best point ever evaluated")
-      .def_property_readonly("J", [](const Summary& s) { return s.best_f; },
-                             "Its objective value")
+      .def_property_readonly(
+          "x", [](const Summary& s) { return ToArray(s.best_x); }, "The best point ever evaluated")
+      .def_property_readonly(
+          "J", [](const Summary& s) { return s.best_f; }, "Its objective value")
       .def_readonly("evaluations", &Summary::evaluations,
                     "Objective evaluations made, counted by the framework")
       .def_property_readonly(
           "termination",
-          [](const Summary& s) { return std::string(solvers::TerminationReasonName(s.termination)); },
+          [](const Summary& s) {
+            return std::string(solvers::TerminationReasonName(s.termination));
+          },
           "Why the run ended: 'budget_exhausted', 'max_iterations', 'converged', ...")
       .def_readonly("message", &Summary::message)
       .def_property_readonly("history", &HistoryDict,
@@ -202,7 +204,8 @@ void BindSolvers(py::module_& m) {
                              [](const Summary& s) { return ToArray(s.population_f); })
       .def("brief_report", &Summary::BriefReport)
       .def("full_report", &Summary::FullReport)
-      .def("__repr__", [](const Summary& s) { return "kinetune.Summary(" + s.BriefReport() + ")"; });
+      .def("__repr__",
+           [](const Summary& s) { return "kinetune.Summary(" + s.BriefReport() + ")"; });
 
   m.def("solvers", &solvers::SolverNames, "Names of the registered solvers");
   m.def("solver_presets", &solvers::PresetNames,

@@ -31,7 +31,8 @@ bool EndsTheRun(TerminationReason r) {
 // Forwards a stage's iterations as iterations of the composite.
 class StageForwarder final : public Observer {
  public:
-  StageForwarder(SolverContext& context, std::int64_t offset) : context_(context), offset_(offset) {}
+  StageForwarder(SolverContext& context, std::int64_t offset)
+      : context_(context), offset_(offset) {}
   ObserverAction OnIteration(const IterationRecord& record) override {
     return context_.ForwardStageIteration(record, offset_);
   }
@@ -335,9 +336,9 @@ const OptionTable<PolishOptions>& PolishOptions::Table() {
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     AppendSolverOptionFields(&t);
-    t.push_back(RealField<O>("first_share", [](auto& o) -> auto& { return o.first_share; },
-                             Rule::OpenClosed(0, 1),
-                             "share of max_evaluations for the first stage (when a budget is set)"));
+    t.push_back(RealField<O>(
+        "first_share", [](auto& o) -> auto& { return o.first_share; }, Rule::OpenClosed(0, 1),
+        "share of max_evaluations for the first stage (when a budget is set)"));
     return t;
   }();
   return table;
@@ -364,7 +365,8 @@ bool PolishSolver::IsValid(std::string* why) const {
   limits.time_limit_s = options_.stop.time_limit_s;
   if (options_.stop.max_evaluations > 0) {
     limits.max_evaluations = std::max<std::int64_t>(
-        1, static_cast<std::int64_t>(std::floor(options_.first_share * options_.stop.max_evaluations)));
+        1, static_cast<std::int64_t>(
+               std::floor(options_.first_share * options_.stop.max_evaluations)));
   }
   for (const auto* stage : {&first_, &second_}) {
     const std::unique_ptr<Solver> probe = (*stage) ? (*stage)(limits) : nullptr;

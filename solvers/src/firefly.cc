@@ -41,8 +41,9 @@ const OptionTable<FireflyOptions>& FireflyOptions::Table() {
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     AppendSolverOptionFields(&t);
-    t.push_back(IntegerField<O>("population_size", [](auto& o) -> auto& { return o.population_size; },
-                                Rule::AtLeast(2), "number of fireflies S (Table 3: 20)"));
+    t.push_back(IntegerField<O>(
+        "population_size", [](auto& o) -> auto& { return o.population_size; }, Rule::AtLeast(2),
+        "number of fireflies S (Table 3: 20)"));
     t.push_back(RealField<O>("beta0", [](auto& o) -> auto& { return o.beta0; }, Rule::AtLeast(0),
                              "attraction at r = 0 (eq. 28)"));
     t.push_back(RealField<O>("beta_min", [](auto& o) -> auto& { return o.beta_min; },

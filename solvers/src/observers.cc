@@ -31,7 +31,9 @@ ObserverAction ProgressObserver::OnIteration(const IterationRecord& record) {
   return ObserverAction::kContinue;
 }
 
-void ProgressObserver::OnEnd(const Summary& summary) { os_ << "  " << summary.BriefReport() << "\n"; }
+void ProgressObserver::OnEnd(const Summary& summary) {
+  os_ << "  " << summary.BriefReport() << "\n";
+}
 
 void CsvHistoryObserver::OnBegin(const BeginInfo&) {
   os_ << "solver,iteration,evaluations,best_f,elapsed_s\n";

@@ -84,8 +84,8 @@ Summary Solver::Minimize(const Problem& problem, const Start& start,
   }
   if (bounds.Dimension() != dimension) {
     std::ostringstream os;
-    os << "problem '" << problem.Name() << "': Dimension() = " << dimension << " but the bounds have "
-       << bounds.Dimension() << " entries";
+    os << "problem '" << problem.Name() << "': Dimension() = " << dimension
+       << " but the bounds have " << bounds.Dimension() << " entries";
     return Failure(*this, &problem, TerminationReason::kInvalidProblem, os.str());
   }
   if (!CheckStart(start, bounds, &why)) {
@@ -120,7 +120,8 @@ Summary Solver::Minimize(const Problem& problem, const Start& start,
   }
   const std::int64_t max = summary.max_evaluations;
   summary.evaluation_overshoot = max > 0 ? std::max<std::int64_t>(0, summary.evaluations - max) : 0;
-  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (begun) {
     for (Observer* observer : observers) {
       try {

@@ -121,7 +121,8 @@ void SolverContext::EvaluateAhead(std::span<const std::vector<double>> xs, std::
     const int begin = b * block;
     const int count = std::min(block, k - begin);
     problem_.EvaluateBatch(
-        std::span<const double* const>(batch_points_.data() + begin, static_cast<std::size_t>(count)),
+        std::span<const double* const>(batch_points_.data() + begin,
+                                       static_cast<std::size_t>(count)),
         fs.subspan(static_cast<std::size_t>(begin), static_cast<std::size_t>(count)));
   };
   if (num_threads_ > 1 && blocks > 1) {
@@ -168,7 +169,8 @@ std::vector<double> SolverContext::EvaluateInitial(
   const int n = static_cast<int>(population.size());
   std::vector<double> f(n, kInf);
   // Known start values are trusted (a composite's hand-over); the rest are evaluated.
-  const int known = std::min<int>(n, start_.values.empty() ? 0 : static_cast<int>(start_.values.size()));
+  const int known =
+      std::min<int>(n, start_.values.empty() ? 0 : static_cast<int>(start_.values.size()));
   for (int i = 0; i < known; ++i) {
     f[i] = Sanitize(start_.values[i]);
     OfferBest(population[i], f[i]);

@@ -48,7 +48,8 @@ std::string Num(double v) {
 
 std::string Summary::BriefReport() const {
   std::ostringstream os;
-  os << solver << " on " << problem << " (n=" << dimension << "): " << TerminationReasonName(termination);
+  os << solver << " on " << problem << " (n=" << dimension
+     << "): " << TerminationReasonName(termination);
   if (IsFailure(termination)) {
     os << ": " << message;
     return os.str();

@@ -1,10 +1,10 @@
 // The exact continuous-time derivatives through TrackingProblem (integrator "cvode"): the reverse
-// pass and the forward sensitivities of toolbox/problem/rollout_derivatives.h chained through CVODES' step
-// Jacobians. Oracles: central finite differences of J under CVODE itself (the acceptance
-// check, relative error below 1e-5), and the closed-form arc's derivatives (integrator exact_zoh, the
-// same continuous robot solved in closed form) on the same weights. Also: J bit-identical to
-// Evaluate, the residual Jacobian against the gradient and the arc, failures, and concurrent
-// evaluation giving the serial numbers bit for bit.
+// pass and the forward sensitivities of toolbox/problem/rollout_derivatives.h chained through
+// CVODES' step Jacobians. Oracles: central finite differences of J under CVODE itself (the
+// acceptance check, relative error below 1e-5), and the closed-form arc's derivatives (integrator
+// exact_zoh, the same continuous robot solved in closed form) on the same weights. Also: J
+// bit-identical to Evaluate, the residual Jacobian against the gradient and the arc, failures, and
+// concurrent evaluation giving the serial numbers bit for bit.
 
 #include <gtest/gtest.h>
 
@@ -108,7 +108,8 @@ TEST_P(CvodeTrackingGradient, MatchesFiniteDifferencesAndTheArc) {
   for (const Point& p : Points()) {
     const CaseConfig c = Case(GetParam(), p.controller);
     const TrackingProblem problem = ProblemWith(c, cvode);
-    const TrackingProblem arc = ProblemWith(c, std::make_shared<models::ExactZohIntegrator<double>>());
+    const TrackingProblem arc =
+        ProblemWith(c, std::make_shared<models::ExactZohIntegrator<double>>());
     ASSERT_TRUE(problem.HasGradient()) << problem.GradientUnsupportedReason();
     std::vector<double> g(p.w.size()), g_arc(p.w.size());
     const double j = problem.EvaluateWithGradient(p.w, g);
@@ -152,7 +153,8 @@ TEST_P(CvodeTrackingGradient, ResidualJacobianMatchesTheGradientAndTheArc) {
   const auto cvode = std::make_shared<CvodeIntegrator>(Tight());
   const CaseConfig c = Case(GetParam(), "mlp");
   const TrackingProblem problem = ProblemWith(c, cvode);
-  const TrackingProblem arc = ProblemWith(c, std::make_shared<models::ExactZohIntegrator<double>>());
+  const TrackingProblem arc =
+      ProblemWith(c, std::make_shared<models::ExactZohIntegrator<double>>());
   const std::vector<double> w = Points()[2].w;
   const int m = problem.NumResiduals();
   const int n = problem.Dimension();
@@ -170,7 +172,8 @@ TEST_P(CvodeTrackingGradient, ResidualJacobianMatchesTheGradientAndTheArc) {
   // grad J = 2 Jac^T r: the forward pass against the reverse pass.
   std::vector<double> from_jacobian(n, 0.0), g(n);
   for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < n; ++j) from_jacobian[j] += 2 * jac[static_cast<std::size_t>(i) * n + j] * r[i];
+    for (int j = 0; j < n; ++j)
+      from_jacobian[j] += 2 * jac[static_cast<std::size_t>(i) * n + j] * r[i];
   }
   problem.EvaluateWithGradient(w, g);
   EXPECT_LT(RelativeError(from_jacobian, g), 1e-11);

@@ -14,8 +14,12 @@
 namespace kinetune::faults {
 namespace {
 
-std::string ZeroWeights() { return std::string(KINETUNE_SOURCE_DIR) + "/examples/weights/zero.txt"; }
-std::string SmokeStudy() { return std::string(KINETUNE_SOURCE_DIR) + "/examples/studies/smoke.json"; }
+std::string ZeroWeights() {
+  return std::string(KINETUNE_SOURCE_DIR) + "/examples/weights/zero.txt";
+}
+std::string SmokeStudy() {
+  return std::string(KINETUNE_SOURCE_DIR) + "/examples/studies/smoke.json";
+}
 
 class FileFaults : public FaultTest {
  protected:
@@ -95,7 +99,8 @@ TEST_F(FileFaults, NumberTooLargeForADoubleIsBadInput) {
   EXPECT_FALSE(fs::exists(Path("out")));
   EXPECT_FALSE(fs::exists(Path("s")));
   // A results file whose line holds such a number is not a results file: exit 2 as well.
-  Write("results.jsonl", "{\"format\": \"kinetune-study-results-1\"}\n{\"key\": \"a\", \"J\": 1e400}\n");
+  Write("results.jsonl",
+        "{\"format\": \"kinetune-study-results-1\"}\n{\"key\": \"a\", \"J\": 1e400}\n");
   const CliResult r = Kinetune("report " + Path("results.jsonl") + " --output " + Path("r"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("results.jsonl:2: not a JSON line"), std::string::npos) << r.out;
@@ -103,7 +108,8 @@ TEST_F(FileFaults, NumberTooLargeForADoubleIsBadInput) {
   Write("results.jsonl", "{\"format\": \"kinetune-study-results-1\"}\n{\"key\": 5}\n");
   const CliResult k = Kinetune("report " + Path("results.jsonl") + " --output " + Path("r"));
   EXPECT_EQ(k.status, 2) << k.out;
-  EXPECT_NE(k.out.find("results.jsonl:2: a run record needs a \"key\""), std::string::npos) << k.out;
+  EXPECT_NE(k.out.find("results.jsonl:2: a run record needs a \"key\""), std::string::npos)
+      << k.out;
 }
 
 // A path the system refuses (a name longer than NAME_MAX) is bad input, not an escaping
@@ -125,8 +131,10 @@ TEST_F(FileFaults, OutputUnderARegularFileLeavesNothing) {
   EXPECT_NE(r.out.find("cannot create its parent"), std::string::npos) << r.out;
   r = Kinetune("study " + SmokeStudy() + " --quiet --output " + Path("plain/s"));
   EXPECT_EQ(r.status, 2) << r.out;  // checked before the first run, as for a design
-  EXPECT_NE(r.out.find("study output folder '" + Path("plain/s") + "': cannot create it: Not a directory"),
-            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("study output folder '" + Path("plain/s") +
+                       "': cannot create it: Not a directory"),
+            std::string::npos)
+      << r.out;
   r = Kinetune("simulate --case paper-circle --weights " + ZeroWeights() + " --output " +
                Path("plain/x.csv"));
   EXPECT_EQ(r.status, 1) << r.out;
@@ -156,7 +164,8 @@ TEST_F(FileFaults, FullDiskDuringADesignLeavesNoFolder) {
                                   Path("log"), 4096);
   ASSERT_GT(pid, 0);
   EXPECT_EQ(WaitFor(pid, 120), 1) << ReadText(Path("log"));
-  EXPECT_NE(ReadText(Path("log")).find("File too large"), std::string::npos) << ReadText(Path("log"));
+  EXPECT_NE(ReadText(Path("log")).find("File too large"), std::string::npos)
+      << ReadText(Path("log"));
   EXPECT_EQ(Entries(), std::vector<std::string>{"log"});  // no folder, no hidden temporary one
 }
 
@@ -170,7 +179,8 @@ TEST_F(FileFaults, FullDiskDuringAStudyKeepsCompleteRecordsAndResumes) {
                                   Path("log"), 6000);
   ASSERT_GT(pid, 0);
   EXPECT_EQ(WaitFor(pid, 300), 1) << ReadText(Path("log"));
-  EXPECT_NE(ReadText(Path("log")).find("File too large"), std::string::npos) << ReadText(Path("log"));
+  EXPECT_NE(ReadText(Path("log")).find("File too large"), std::string::npos)
+      << ReadText(Path("log"));
   const std::string text = ReadText(Path("cut/results.jsonl"));
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n') << "a torn record is left in the results file";

@@ -25,7 +25,9 @@ class Bowl : public solvers::Problem {
  public:
   std::string Name() const override { return "bowl"; }
   int Dimension() const override { return 3; }
-  Bounds GetBounds() const override { return {std::vector<double>(3, -5), std::vector<double>(3, 5)}; }
+  Bounds GetBounds() const override {
+    return {std::vector<double>(3, -5), std::vector<double>(3, 5)};
+  }
   double Evaluate(std::span<const double> x) const override {
     double f = 0;
     for (double v : x) f += (v - 1) * (v - 1);

@@ -51,7 +51,8 @@ TEST(NumericFaults, PoisonedWeightsScoreInfinityOnEveryIntegrator) {
       const toolbox::TrackingProblem problem(c);
       ASSERT_EQ(problem.Dimension(), kCircleWeights);
       for (const Poison& p : PoisonedWeights()) {
-        EXPECT_EQ(problem.Evaluate(p.weights), kInf) << integrator << " " << preset << " " << p.name;
+        EXPECT_EQ(problem.Evaluate(p.weights), kInf)
+            << integrator << " " << preset << " " << p.name;
       }
     }
   }

@@ -200,7 +200,8 @@ TEST(BatchedForwardSweep, TraceIsWrittenOnlyWithinTheHorizonAndOnlyInLanes) {
   const std::vector<double> law_gains = {1.0, 4.0, 2.0};
   std::vector<RolloutSums> law_sums(1);
   law_sums[0].error_sq = -1.0;
-  const std::vector<BatchLane> law_lane = {{law.get(), law_gains.data(), nullptr, 0, nullptr, true}};
+  const std::vector<BatchLane> law_lane = {
+      {law.get(), law_gains.data(), nullptr, 0, nullptr, true}};
   models::RunRolloutBatch(law_lane, law_sums);
   EXPECT_EQ(law_sums[0].error_sq, -1.0) << "a loop the batch does not cover runs alone";
 

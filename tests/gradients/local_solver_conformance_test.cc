@@ -38,7 +38,9 @@ struct CeresTraits {
   static constexpr const char* kRegistryName = "ceres";
   static constexpr const char* kCapability = "residuals";
   // Without residuals Ceres cannot run.
-  static ChainedRosenbrock WithoutCapability(int n) { return ChainedRosenbrock(n, -2, 2, false, true); }
+  static ChainedRosenbrock WithoutCapability(int n) {
+    return ChainedRosenbrock(n, -2, 2, false, true);
+  }
   // Per Ceres iteration: one residual evaluation with Jacobian (or a rejected trial without) and
   // one exact evaluation of an accepted iterate.
   static constexpr std::int64_t kMaxEvaluationsPerIteration = 3;
@@ -55,7 +57,9 @@ struct IpoptTraits {
   static constexpr const char* kBadField = "tolerance";
   static constexpr const char* kRegistryName = "ipopt";
   static constexpr const char* kCapability = "gradient";
-  static ChainedRosenbrock WithoutCapability(int n) { return ChainedRosenbrock(n, -2, 2, true, false); }
+  static ChainedRosenbrock WithoutCapability(int n) {
+    return ChainedRosenbrock(n, -2, 2, true, false);
+  }
   // An Ipopt iteration may backtrack through many line-search trials.
   static constexpr std::int64_t kMaxEvaluationsPerIteration = 80;
 };
@@ -96,8 +100,8 @@ std::vector<double> RosenbrockStart(int n) {
 
 TYPED_TEST(LocalSolverConformance, ConvergesOnRosenbrock10FromAFixedStart) {
   const ChainedRosenbrock problem(10);
-  const Summary s = TypeParam::Make(TypeParam::Defaults())->Minimize(problem,
-                                                                     Start::Point(RosenbrockStart(10)));
+  const Summary s =
+      TypeParam::Make(TypeParam::Defaults())->Minimize(problem, Start::Point(RosenbrockStart(10)));
   ASSERT_TRUE(s.Ok()) << s.message;
   EXPECT_LT(s.best_f, 1e-12) << s.message;
   for (double v : s.best_x) EXPECT_NEAR(v, 1.0, 1e-5);

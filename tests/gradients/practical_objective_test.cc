@@ -153,7 +153,8 @@ bool SmoothAtStencilScale(const CaseConfig& config, std::span<const double> w, i
 }
 
 // The first `count` draws (seeds first_seed, ...) smooth at the stencil's scale.
-std::vector<std::vector<double>> SmoothDraws(const Variant& v, int count, std::uint64_t first_seed) {
+std::vector<std::vector<double>> SmoothDraws(const Variant& v, int count,
+                                             std::uint64_t first_seed) {
   const int p = TrackingProblem(v.config).Dimension();
   std::vector<std::vector<double>> draws;
   int skipped = 0;

@@ -1,6 +1,6 @@
-// Exact derivatives of the closed loop (toolbox/problem/rollout_derivatives.h) and TrackingProblem's
-// derivative capabilities, checked against central finite differences and against forward-mode
-// automatic differentiation (ceres::Jet through the templated rollout).
+// Exact derivatives of the closed loop (toolbox/problem/rollout_derivatives.h) and
+// TrackingProblem's derivative capabilities, checked against central finite differences and against
+// forward-mode automatic differentiation (ceres::Jet through the templated rollout).
 
 #include <cmath>
 #include <iostream>

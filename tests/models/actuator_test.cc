@@ -134,7 +134,8 @@ TEST(Actuators, InvalidParametersNameTheField) {
   ActuatorParams p;
   p.max_wheel_speed_mps = -1;
   EXPECT_FALSE(p.IsValid(&error));
-  EXPECT_EQ(error, "robot.max_wheel_speed_mps = -1; must be a finite number >= 0 (m/s; 0: no limit)");
+  EXPECT_EQ(error,
+            "robot.max_wheel_speed_mps = -1; must be a finite number >= 0 (m/s; 0: no limit)");
   p = {};
   p.max_wheel_acceleration_mps2 = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(p.IsValid(&error));

@@ -251,7 +251,8 @@ TEST(LinearController, TwistOutputAndSaturation) {
   s.output = ControllerOutput::kTwist;
   const DiffDriveParams robot{0.4, 0.05};
   const std::vector<double> w = {1, 2, 3, -1, 0.5, 4, 0.25, -0.5};
-  const WheelSpeeds<double> free = LinearController<double>(s, robot).Compute(w, {}, TinyLinearInput());
+  const WheelSpeeds<double> free =
+      LinearController<double>(s, robot).Compute(w, {}, TinyLinearInput());
   // V = 1.65, Omega = 0.7: VR = V + Omega L / 2, VL = V - Omega L / 2.
   EXPECT_DOUBLE_EQ(free.right, 1.65 + 0.7 * 0.2);
   EXPECT_DOUBLE_EQ(free.left, 1.65 - 0.7 * 0.2);

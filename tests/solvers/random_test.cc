@@ -16,7 +16,8 @@ TEST(Rng, GivesTheStandardMersenneTwistersSequence) {
     std::mt19937_64 standard(seed);
     Rng ours(seed);
     // Several regenerations of the 312-word state.
-    for (int i = 0; i < 100000; ++i) ASSERT_EQ(ours(), standard()) << "seed " << seed << ", number " << i;
+    for (int i = 0; i < 100000; ++i)
+      ASSERT_EQ(ours(), standard()) << "seed " << seed << ", number " << i;
   }
 }
 

@@ -57,7 +57,8 @@ using Loops = std::vector<std::shared_ptr<const models::ClosedLoop<double>>>;
 
 // Runs every candidate on every loop in one batch, case-major (candidate-major when
 // `interleaved`), and compares each lane with the loop run alone.
-void ExpectBatchMatchesSingle(const Loops& loops, const std::vector<std::vector<double>>& candidates,
+void ExpectBatchMatchesSingle(const Loops& loops,
+                              const std::vector<std::vector<double>>& candidates,
                               const std::string& what, bool interleaved = false) {
   std::vector<BatchLane> lanes;
   for (std::size_t a = 0; a < (interleaved ? candidates.size() : loops.size()); ++a) {
@@ -92,7 +93,8 @@ TEST(BatchRollout, PaperCasesBitIdenticalOnBothIntegrators) {
   for (const char* integrator : {"euler", "exact_zoh"}) {
     for (const char* name : {"paper-circle", "paper-lemniscate"}) {
       const auto loop = BuildClosedLoop<double>(WithStructure(PresetCase(name), integrator));
-      ExpectBatchMatchesSingle({loop}, Candidates(189, 21, 7), std::string(name) + "/" + integrator);
+      ExpectBatchMatchesSingle({loop}, Candidates(189, 21, 7),
+                               std::string(name) + "/" + integrator);
     }
   }
 }
@@ -100,7 +102,8 @@ TEST(BatchRollout, PaperCasesBitIdenticalOnBothIntegrators) {
 TEST(BatchRollout, EveryInstructionSetGivesTheSameBits) {
   // The kernel is compiled for every instruction set Highway targets; each one this machine
   // runs (AVX-512, AVX2, SSE4, ... forced in turn) gives the single rollout's bits.
-  const auto circle = BuildClosedLoop<double>(WithStructure(PresetCase("paper-circle"), "exact_zoh"));
+  const auto circle =
+      BuildClosedLoop<double>(WithStructure(PresetCase("paper-circle"), "exact_zoh"));
   const auto lemniscate = BuildClosedLoop<double>(PresetCase("paper-lemniscate"));
   const auto candidates = Candidates(189, 19, 13);
   std::vector<std::string> isas;
@@ -166,7 +169,8 @@ TEST(BatchRollout, SumsAreTheObjectivesSums) {
   const auto loop = BuildClosedLoop<double>(c);
   const auto w = testing::TestVector();
   const RolloutSums sums = models::RunRolloutSums({loop.get(), w.data()});
-  EXPECT_TRUE(SameBits(ObjectiveOfSums({}, c.timing.horizon, sums), TrackingCost<double>(*loop, w)));
+  EXPECT_TRUE(
+      SameBits(ObjectiveOfSums({}, c.timing.horizon, sums), TrackingCost<double>(*loop, w)));
   ObjectiveTerms terms;
   terms.control_effort_weight = 0.3;
   terms.wheel_rate_weight = 5.0;
@@ -284,7 +288,8 @@ TEST(BatchRollout, PerturbedRobotsOnEveryInstructionSetAndEveryPath) {
     std::vector<RolloutSums> sums(lanes.size());
     models::RunRolloutBatch(lanes, sums);
     for (std::size_t i = 0; i < lanes.size(); ++i) {
-      ExpectSameSums(sums[i], expected[i], models::BatchRolloutIsa() + " lane " + std::to_string(i));
+      ExpectSameSums(sums[i], expected[i],
+                     models::BatchRolloutIsa() + " lane " + std::to_string(i));
     }
   }
   hwy::SetSupportedTargetsForTest(0);
@@ -365,10 +370,12 @@ TEST(TrackingProblemBatch, MultiCaseEvaluateIsTheWeightedMeanOfItsCases) {
   const TrackingProblem problem(cases);
   for (const auto& w : Candidates(problem.Dimension(), 6, 31)) {
     double j = 0;
-    for (const TrackingCase& c : cases) j += c.weight * TrackingObjective<double>(*c.loop, c.terms, w);
+    for (const TrackingCase& c : cases)
+      j += c.weight * TrackingObjective<double>(*c.loop, c.terms, w);
     j /= total;
     const double expected = std::isfinite(j) ? j : std::numeric_limits<double>::infinity();
-    EXPECT_TRUE(SameBits(problem.Evaluate(w), expected)) << problem.Evaluate(w) << " vs " << expected;
+    EXPECT_TRUE(SameBits(problem.Evaluate(w), expected))
+        << problem.Evaluate(w) << " vs " << expected;
   }
   ExpectEvaluateBatchMatches(problem, "suite");
 }

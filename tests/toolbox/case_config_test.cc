@@ -91,7 +91,8 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: horizon = 0; must be an integer between 1 and 10000000 (steps)");
   EXPECT_EQ(with("horizon", 12.5), "case.json: horizon = 12.5; must be an integer");
   std::string integrators;
-  for (const auto& n : models::IntegratorNames()) integrators += (integrators.empty() ? "" : ", ") + n;
+  for (const auto& n : models::IntegratorNames())
+    integrators += (integrators.empty() ? "" : ", ") + n;
   EXPECT_EQ(with("integrator", "rk4"),
             "case.json: integrator = \"rk4\"; must be one of: " + integrators);
   EXPECT_EQ(with("colour", "red"),

@@ -63,7 +63,8 @@ TEST_F(Cli, BenchPrintsSingleAndBatchedSpeedsAsJson) {
   EXPECT_TRUE(j["values_finite"].get<bool>());
   EXPECT_TRUE(j.contains("version"));
   // Bad input: one line and exit 2.
-  for (const char* args : {"bench --batch 0", "bench --case no-such-case", "bench --repetitions 0"}) {
+  for (const char* args :
+       {"bench --batch 0", "bench --case no-such-case", "bench --repetitions 0"}) {
     const Result bad = Kinetune(args);
     EXPECT_EQ(bad.status, 2) << args << ": " << bad.out;
   }

@@ -76,7 +76,8 @@ TEST_F(DesignCli, DesignThenEvaluateReproducesJExactly) {
   EXPECT_EQ(j["case"], "paper-circle");
   EXPECT_EQ(j["max_pos_err"].get<double>(), c["metrics"]["max_pos_err"].get<double>());
   // An explicit --case gives the same J (the recorded case is the preset).
-  const Result e2 = Kinetune("evaluate --case paper-circle --weights " + Path("out/controller.json"));
+  const Result e2 =
+      Kinetune("evaluate --case paper-circle --weights " + Path("out/controller.json"));
   ASSERT_EQ(e2.status, 0) << e2.out;
   EXPECT_EQ(nlohmann::json::parse(e2.out)["J"].get<double>(), c["J"].get<double>());
 }

@@ -128,7 +128,8 @@ TEST(DesignConfig, ExtendsAPreset) {
 TEST(DesignConfig, CaseFilesAreRelativeToTheDesignFile) {
   const auto dir = kinetune::test_support::TestTempPath("kinetune-design-config-test");
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "slow.json") << R"({"extends": "paper-circle", "name": "slow", "dt_s": 0.25})";
+  std::ofstream(dir / "slow.json")
+      << R"({"extends": "paper-circle", "name": "slow", "dt_s": 0.25})";
   std::ofstream(dir / "design.json") << R"({"case": "slow.json"})";
   const DesignConfig d = LoadDesignConfig((dir / "design.json").string());
   EXPECT_EQ(d.cases[0].config.name, "slow");

@@ -43,7 +43,8 @@ TEST(Weights, BadInputNamesTheEntry) {
   EXPECT_EQ(ErrorOf("0.1 0.2 abc 0.4"), "w.txt: entry 2 is \"abc\"; must be a number");
   EXPECT_EQ(ErrorOf("0.1 0.2x"), "w.txt: entry 1 is \"0.2x\"; must be a number");
   EXPECT_EQ(ErrorOf("[0.1, \"a\"]"), "w.txt: weights[1] = \"a\"; must be a number");
-  EXPECT_EQ(ErrorOf("{\"w\": []}"), "w.txt: a JSON object must hold the field \"weights\" (an array)");
+  EXPECT_EQ(ErrorOf("{\"w\": []}"),
+            "w.txt: a JSON object must hold the field \"weights\" (an array)");
   EXPECT_NE(ErrorOf("[0.1,").find("not valid JSON"), std::string::npos);
   EXPECT_THROW(LoadWeightsFile("/nonexistent/w.txt"), ConfigError);
 }

@@ -91,7 +91,8 @@ TEST(ReferenceVectors, OptionVariants) {
     CaseConfig moved = c;
     moved.initial_pose.x = std::nextafter(std::nextafter(c.initial_pose.x, 2.0), 2.0);
     moved.initial_pose.x = std::nextafter(std::nextafter(moved.initial_pose.x, 2.0), 2.0);
-    const double sensitivity = std::abs(TrackingCost<double>(*BuildClosedLoop<double>(moved), w) - j);
+    const double sensitivity =
+        std::abs(TrackingCost<double>(*BuildClosedLoop<double>(moved), w) - j);
     const double expected = Value(entry["J"]);
     EXPECT_NEAR(j, expected, std::max(1e-12 * expected, 10 * sensitivity))
         << label << " (sensitivity to a 4-ulp start: " << sensitivity << ")";

@@ -22,7 +22,8 @@ double BruteForceRankSumP(const std::vector<double>& a, const std::vector<double
     double u = 0;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
-        if (in_a[i] && !in_a[j]) u += pooled[i] > pooled[j] ? 1 : (pooled[i] == pooled[j] ? 0.5 : 0);
+        if (in_a[i] && !in_a[j])
+          u += pooled[i] > pooled[j] ? 1 : (pooled[i] == pooled[j] ? 0.5 : 0);
     return u;
   };
   std::vector<bool> mask(n, false);

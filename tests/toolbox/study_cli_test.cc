@@ -24,10 +24,13 @@ namespace {
 
 using nlohmann::json;
 
-std::string StudyFile() { return std::string(KINETUNE_SOURCE_DIR) + "/examples/studies/smoke.json"; }
+std::string StudyFile() {
+  return std::string(KINETUNE_SOURCE_DIR) + "/examples/studies/smoke.json";
+}
 
 int RunCli(const std::string& args) {
-  const int status = std::system((std::string(KINETUNE_CLI) + " " + args + " >/dev/null 2>&1").c_str());
+  const int status =
+      std::system((std::string(KINETUNE_CLI) + " " + args + " >/dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -140,7 +143,8 @@ TEST_F(StudyCli, ASuiteIsOneProblemWithTheDesignsObjective) {
 #ifdef KINETUNE_WITH_MPI
 TEST_F(StudyCli, MpiRanksGiveTheThreadResults) {
   if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not found";
-  ASSERT_EQ(RunCli("study " + StudyFile() + " --jobs 1 --no-report --output " + Path("threads")), 0);
+  ASSERT_EQ(RunCli("study " + StudyFile() + " --jobs 1 --no-report --output " + Path("threads")),
+            0);
   // As root (CI) OpenMPI needs its explicit consent.
   const std::string mpirun =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe ";

@@ -34,7 +34,8 @@ using nlohmann::json;
 json TinyStudy() {
   return json::parse(R"({
     "name": "tiny", "seed": 7, "seeds": 2, "budget": 120,
-    "cases": ["paper-circle", {"extends": "paper-lemniscate", "name": "short-lemniscate", "horizon": 40}],
+    "cases": ["paper-circle",
+              {"extends": "paper-lemniscate", "name": "short-lemniscate", "horizon": 40}],
     "solvers": [
       {"label": "abc", "name": "abc", "options": {"preset": "kinetune"}},
       {"label": "cfa", "name": "cfa", "options": {"preset": "kinetune"}, "budget": 100}
@@ -64,8 +65,9 @@ std::map<std::string, json> Comparable(const std::string& path) {
 // Two solvers on two benchmarks: small and fast, but stochastic, so seeds matter.
 Grid SmallGrid() {
   Grid g;
-  g.variants = {{"abc", "abc", {{"preset", std::string("kinetune")}, {"max_evaluations", 300.0}}, ""},
-                {"cfa", "cfa", {{"preset", std::string("kinetune")}, {"max_evaluations", 200.0}}, ""}};
+  g.variants = {
+      {"abc", "abc", {{"preset", std::string("kinetune")}, {"max_evaluations", 300.0}}, ""},
+      {"cfa", "cfa", {{"preset", std::string("kinetune")}, {"max_evaluations", 200.0}}, ""}};
   for (const auto& [name, n] : {std::pair<std::string, int>{"sphere", 4}, {"rastrigin", 3}}) {
     std::string error;
     std::shared_ptr<const solvers::Problem> p = solvers::MakeBenchmark(name, n, &error);
@@ -262,13 +264,17 @@ class StudyTest : public ::testing::Test {
 TEST_F(StudyTest, BadStudiesNameTheField) {
   json j = TinyStudy();
   j["budget"] = 0;
-  EXPECT_EQ(ErrorOf(j), "study.json: budget = 0; must be an integer >= 1 (objective evaluations per run)");
+  EXPECT_EQ(ErrorOf(j),
+            "study.json: budget = 0; must be an integer >= 1 (objective evaluations per run)");
   j = TinyStudy();
   j["solvers"][1]["label"] = "abc";
-  EXPECT_EQ(ErrorOf(j), "study.json: solvers[1].label = \"abc\" is used twice; every solver entry needs its own label");
+  EXPECT_EQ(ErrorOf(j),
+            "study.json: solvers[1].label = \"abc\" is used twice; every solver entry needs its "
+            "own label");
   j = TinyStudy();
   j["solvers"][0]["name"] = "simplex";
-  EXPECT_NE(ErrorOf(j).find("unknown solver 'simplex'; valid solvers:"), std::string::npos) << ErrorOf(j);
+  EXPECT_NE(ErrorOf(j).find("unknown solver 'simplex'; valid solvers:"), std::string::npos)
+      << ErrorOf(j);
   j = TinyStudy();
   j["solvers"][0]["options"]["populaton"] = 3;
   EXPECT_NE(ErrorOf(j).find("populaton"), std::string::npos) << ErrorOf(j);

@@ -23,8 +23,9 @@ int RunBenchCommand(const BenchArgs& args) {
   toolbox::RolloutSpeedOptions options;
   if (!args.batch.empty()) options.batch_sizes = args.batch;
   options.repetitions = args.repetitions;
-  std::cout << toolbox::MeasureRolloutSpeed(toolbox::LoadCaseConfig(args.case_name), options).dump(2)
-            << "\n";
+  std::cout
+      << toolbox::MeasureRolloutSpeed(toolbox::LoadCaseConfig(args.case_name), options).dump(2)
+      << "\n";
   return 0;
 }
 

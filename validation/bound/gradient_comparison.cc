@@ -68,7 +68,8 @@ std::string Terminations(const std::vector<const kt::GridRecord*>& cell) {
   std::map<std::string, int> counts;
   for (const kt::GridRecord* r : cell) ++counts[r->termination];
   std::string out;
-  for (const auto& [name, n] : counts) out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  for (const auto& [name, n] : counts)
+    out += (out.empty() ? "" : ", ") + name + " " + std::to_string(n);
   return out;
 }
 
@@ -91,21 +92,22 @@ struct CellStats {
   double median_derivatives = 0;
 };
 
-CellStats StatsOf(const std::vector<kt::GridRecord>& records, const std::vector<kt::SolverVariant>& variants,
-                  int v, int p) {
+CellStats StatsOf(const std::vector<kt::GridRecord>& records,
+                  const std::vector<kt::SolverVariant>& variants, int v, int p) {
   CellStats c;
   const auto cell = kt::Cell(records, v, p);
   c.stats = kt::Summarize(cell);
   const bool composite = variants[v].solver.find("_then_") != std::string::npos;
   std::vector<double> d;
-  for (const kt::GridRecord* r : cell) d.push_back(static_cast<double>(DerivativeEvaluations(*r, composite)));
+  for (const kt::GridRecord* r : cell)
+    d.push_back(static_cast<double>(DerivativeEvaluations(*r, composite)));
   c.median_derivatives = kt::Median(d);
   return c;
 }
 
 void AddRows(kv::Table* table, const std::string& case_name, double bound,
-             const std::vector<kt::GridRecord>& records, const std::vector<kt::SolverVariant>& variants,
-             int p) {
+             const std::vector<kt::GridRecord>& records,
+             const std::vector<kt::SolverVariant>& variants, int p) {
   for (int v = 0; v < static_cast<int>(variants.size()); ++v) {
     const CellStats c = StatsOf(records, variants, v, p);
     const kt::CellStats& s = c.stats;
@@ -150,7 +152,8 @@ std::string GnuplotScript(const std::vector<kt::SolverVariant>& variants,
   gp << "# Best J against wall time, seed 1 of each solver (gradient_comparison).\n"
      << "set datafile separator ','\nset terminal pngcairo size 1400,560\n"
      << "set output '" << png << "'\nset multiplot layout 1," << cases.size() << "\n"
-     << "set termoption noenhanced\nset logscale xy\nset xlabel 'wall time (s)'\nset ylabel 'best J'\n"
+     << "set termoption noenhanced\nset logscale xy\nset xlabel 'wall time (s)'\n"
+     << "set ylabel 'best J'\n"
      << "set key top right font ',9'\nset grid\n";
   for (std::size_t c = 0; c < cases.size(); ++c) {
     gp << "set title '" << cases[c] << "'\nset yrange [" << 0.8 * bounds[c] << ":10]\n";
@@ -208,7 +211,8 @@ int main(int argc, char** argv) {
   app.add_option("--multi-starts", ms_starts,
                  "starts of the multi-start Ceres (chosen so that its wall time is CFA-ABC's)")
       ->capture_default_str();
-  app.add_option("--bound-starts", bound_starts, "starts of the open-loop bound")->capture_default_str();
+  app.add_option("--bound-starts", bound_starts, "starts of the open-loop bound")
+      ->capture_default_str();
   app.add_flag("--sweep", sweep, "the settings study instead (gradient-settings.md)");
   app.add_flag("!--no-plot", plot, "skip the convergence histories and the PNG");
   app.add_option("--out-dir", out_dir, "where the results are written")->capture_default_str();
@@ -266,30 +270,94 @@ int main(int argc, char** argv) {
     if (sweep) {
       // The settings the defaults were chosen from: start distribution, trust region,
       // iteration caps, Ipopt's L-BFGS memory and tolerance.
-      const kt::Grid grid = {{
-          {"ceres LM; start 0.1; 100 it", "ceres", {{"start_scale", 0.1}, {"max_iterations", 100.0}}, "adapter defaults"},
-          {"ceres LM; start 1 (whole box)", "ceres", {{"start_scale", 1.0}, {"max_iterations", iters}}, ""},
-          {"ceres LM; start 0.01", "ceres", {{"start_scale", 0.01}, {"max_iterations", iters}}, ""},
-          {"ceres LM; start 0.1", "ceres", {{"start_scale", 0.1}, {"max_iterations", iters}}, ""},
-          {"ceres LM; start 0.1; radius 1", "ceres", {{"start_scale", 0.1}, {"max_iterations", iters}, {"initial_trust_region_radius", 1.0}}, "initial trust region 1 instead of 1e4"},
-          {"ceres LM; start 0.1; radius 1; Cholesky", "ceres", {{"start_scale", 0.1}, {"max_iterations", iters}, {"initial_trust_region_radius", 1.0}, {"linear_solver", std::string("dense_normal_cholesky")}}, ""},
-          {"ceres dogleg; start 0.1", "ceres", {{"start_scale", 0.1}, {"max_iterations", iters}, {"trust_region", std::string("dogleg")}}, ""},
-          {"ceres LM; start 0.1; 1000 it", "ceres", {{"start_scale", 0.1}, {"max_iterations", 1000.0}}, ""},
-          {"ceres LM; start 0.1; ftol 1e-6", "ceres", {{"start_scale", 0.1}, {"max_iterations", iters}, {"function_tolerance", 1e-6}}, "Ceres' own default tolerance"},
-          {"ipopt m=6; start 0.1", "ipopt", {{"start_scale", 0.1}, {"max_iterations", 3 * iters}}, "adapter default memory"},
-          {"ipopt m=20; start 0.1", "ipopt", {{"start_scale", 0.1}, {"max_iterations", 3 * iters}, {"limited_memory_history", 20.0}}, ""},
-          {"ipopt m=6; start 0.01", "ipopt", {{"start_scale", 0.01}, {"max_iterations", 3 * iters}}, ""},
-          {"ipopt m=6; start 0.1; tol 1e-6", "ipopt", {{"start_scale", 0.1}, {"max_iterations", 3 * iters}, {"tolerance", 1e-6}}, ""},
-          // The short hybrid of the lemniscate target: CFA-ABC's share, Ceres' iterations and
-          // its initial trust region (after CFA-ABC the start is good: 1e4 wastes iterations
-          // on rejected steps).
-          ShortHybrid(1000, 20, 1e4), ShortHybrid(1000, 15, 1e4), ShortHybrid(1000, 15, 100),
-          ShortHybrid(1000, 15, 10), ShortHybrid(1000, 15, 1), ShortHybrid(1000, 12, 10),
-          ShortHybrid(1000, 10, 10), ShortHybrid(700, 12, 10), ShortHybrid(2000, 10, 10),
-          // Ipopt as the polish (examples/designs/paper-lemniscate-ipopt.json): its memory.
-          {"CFA-ABC kinetune then ipopt m=6", "cfa_abc_then_ipopt", {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}}, ""},
-          {"CFA-ABC kinetune then ipopt m=20", "cfa_abc_then_ipopt", {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}, {"ipopt.limited_memory_history", 20.0}}, ""},
-      }, problems};
+      const kt::Grid grid = {
+          {
+              {"ceres LM; start 0.1; 100 it",
+               "ceres",
+               {{"start_scale", 0.1}, {"max_iterations", 100.0}},
+               "adapter defaults"},
+              {"ceres LM; start 1 (whole box)",
+               "ceres",
+               {{"start_scale", 1.0}, {"max_iterations", iters}},
+               ""},
+              {"ceres LM; start 0.01",
+               "ceres",
+               {{"start_scale", 0.01}, {"max_iterations", iters}},
+               ""},
+              {"ceres LM; start 0.1",
+               "ceres",
+               {{"start_scale", 0.1}, {"max_iterations", iters}},
+               ""},
+              {"ceres LM; start 0.1; radius 1",
+               "ceres",
+               {{"start_scale", 0.1},
+                {"max_iterations", iters},
+                {"initial_trust_region_radius", 1.0}},
+               "initial trust region 1 instead of 1e4"},
+              {"ceres LM; start 0.1; radius 1; Cholesky",
+               "ceres",
+               {{"start_scale", 0.1},
+                {"max_iterations", iters},
+                {"initial_trust_region_radius", 1.0},
+                {"linear_solver", std::string("dense_normal_cholesky")}},
+               ""},
+              {"ceres dogleg; start 0.1",
+               "ceres",
+               {{"start_scale", 0.1},
+                {"max_iterations", iters},
+                {"trust_region", std::string("dogleg")}},
+               ""},
+              {"ceres LM; start 0.1; 1000 it",
+               "ceres",
+               {{"start_scale", 0.1}, {"max_iterations", 1000.0}},
+               ""},
+              {"ceres LM; start 0.1; ftol 1e-6",
+               "ceres",
+               {{"start_scale", 0.1}, {"max_iterations", iters}, {"function_tolerance", 1e-6}},
+               "Ceres' own default tolerance"},
+              {"ipopt m=6; start 0.1",
+               "ipopt",
+               {{"start_scale", 0.1}, {"max_iterations", 3 * iters}},
+               "adapter default memory"},
+              {"ipopt m=20; start 0.1",
+               "ipopt",
+               {{"start_scale", 0.1},
+                {"max_iterations", 3 * iters},
+                {"limited_memory_history", 20.0}},
+               ""},
+              {"ipopt m=6; start 0.01",
+               "ipopt",
+               {{"start_scale", 0.01}, {"max_iterations", 3 * iters}},
+               ""},
+              {"ipopt m=6; start 0.1; tol 1e-6",
+               "ipopt",
+               {{"start_scale", 0.1}, {"max_iterations", 3 * iters}, {"tolerance", 1e-6}},
+               ""},
+              // The short hybrid of the lemniscate target: CFA-ABC's share, Ceres' iterations and
+              // its initial trust region (after CFA-ABC the start is good: 1e4 wastes iterations
+              // on rejected steps).
+              ShortHybrid(1000, 20, 1e4),
+              ShortHybrid(1000, 15, 1e4),
+              ShortHybrid(1000, 15, 100),
+              ShortHybrid(1000, 15, 10),
+              ShortHybrid(1000, 15, 1),
+              ShortHybrid(1000, 12, 10),
+              ShortHybrid(1000, 10, 10),
+              ShortHybrid(700, 12, 10),
+              ShortHybrid(2000, 10, 10),
+              // Ipopt as the polish (examples/designs/paper-lemniscate-ipopt.json): its memory.
+              {"CFA-ABC kinetune then ipopt m=6",
+               "cfa_abc_then_ipopt",
+               {{"preset", std::string("kinetune")}, {"ipopt.max_iterations", 3 * iters}},
+               ""},
+              {"CFA-ABC kinetune then ipopt m=20",
+               "cfa_abc_then_ipopt",
+               {{"preset", std::string("kinetune")},
+                {"ipopt.max_iterations", 3 * iters},
+                {"ipopt.limited_memory_history", 20.0}},
+               ""},
+          },
+          problems};
       const auto& variants = grid.variants;
       const auto records = kt::RunGrid(grid, kt::GridRuns(grid, seeds),
                                        {.threads = threads, .progress = &std::cerr});
@@ -354,7 +422,8 @@ int main(int argc, char** argv) {
       std::string which;
       for (int v = 2; v < static_cast<int>(variants.size()); ++v) {
         const kt::CellStats s = kt::Summarize(kt::Cell(records, v, 0));
-        if (s.min / bounds[0] < best_ratio) best_ratio = s.min / bounds[0], which = variants[v].label;
+        if (s.min / bounds[0] < best_ratio)
+          best_ratio = s.min / bounds[0], which = variants[v].label;
       }
       targets.AddRow({"circle: a gradient fit within 2% of the open-loop bound",
                       "best " + which + " J / bound = " + kv::Fmt(best_ratio, 4),
@@ -366,7 +435,8 @@ int main(int argc, char** argv) {
       // The fastest gradient row whose median beats both presets' medians.
       std::string best_line = "no gradient row has a median J below both presets' medians";
       double best_wall = INFINITY;
-      auto consider = [&](const std::vector<kt::GridRecord>& recs, const std::vector<kt::SolverVariant>& vars) {
+      auto consider = [&](const std::vector<kt::GridRecord>& recs,
+                          const std::vector<kt::SolverVariant>& vars) {
         for (int v = 0; v < static_cast<int>(vars.size()); ++v) {
           if (vars[v].solver == "cfa_abc") continue;
           const kt::CellStats s = kt::Summarize(kt::Cell(recs, v, 1));
@@ -374,7 +444,8 @@ int main(int argc, char** argv) {
           best_wall = s.median_wall_s;
           std::ostringstream os;
           os << vars[v].label << ": median J " << kv::Fmt(s.median, 4) << " in "
-             << kv::Fmt(s.median_wall_s, 3) << " s = " << kv::Fmt(s.median_wall_s / paper.median_wall_s, 3)
+             << kv::Fmt(s.median_wall_s, 3)
+             << " s = " << kv::Fmt(s.median_wall_s / paper.median_wall_s, 3)
              << " x the paper preset's, " << kv::Fmt(s.median_wall_s / kin.median_wall_s, 3)
              << " x the kinetune preset's wall time";
           best_line = os.str();

@@ -59,7 +59,8 @@ using toolbox::TrackingProblem;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::vector<std::string> kCases = {"paper-circle", "paper-lemniscate"};
 const std::vector<double> kKanayamaGains = {1.0, 4.0, 2.0};
-// Four sampling periods from the paper's 0.5 s down to 0.05 s, then two finer ones to see the asymptotic regime.
+// Four sampling periods from the paper's 0.5 s down to 0.05 s, then two finer ones to see the
+// asymptotic regime.
 const std::vector<double> kDts = {0.5, 0.25, 0.1, 0.05, 0.025, 0.01};
 constexpr std::size_t kIssueDts = 4;
 
@@ -206,7 +207,8 @@ struct Design {
 
 // A design run of the grid engine gets the run's seed and parallel = false besides these.
 toolbox::SolverVariant DesignVariant(const std::string& solver) {
-  if (solver == kGradient) return {solver, solver, {{"ceres.max_iterations", kCeresIterations}}, ""};
+  if (solver == kGradient)
+    return {solver, solver, {{"ceres.max_iterations", kCeresIterations}}, ""};
   return {solver, solver, {{"preset", std::string("kinetune")}}, ""};
 }
 
@@ -726,7 +728,8 @@ int Run(const StudyOptions& o) {
         }
         if (je.empty()) continue;
         md << "- " << case_name << ": a controller designed on "
-           << (on == std::string("euler") ? "the paper's Euler model" : "the continuous model (cvode)")
+           << (on == std::string("euler") ? "the paper's Euler model"
+                                          : "the continuous model (cvode)")
            << " by " << SolverLabel(solver_name) << " (median of " << je.size()
            << (je.size() == 1 ? " design" : " designs")
            << ") scores J_euler = " << Num(toolbox::Median(je))
@@ -783,10 +786,9 @@ int Run(const StudyOptions& o) {
      << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Design& d : designs) {
     md << "| " << d.case_name << " | " << d.solver << " | " << d.designed_on << " | " << d.seed
-       << " | "
-       << Num(d.best_f, 5) << " | " << d.evaluations << " | " << Num(d.wall_s, 3) << " | "
-       << d.termination << " | " << Num(d.j_euler, 5) << " | " << Num(d.j_exact, 5) << " | " << Num(d.j_cvode, 5) << " | "
-       << Num(d.j_cvode - d.j_exact, 2) << " |\n";
+       << " | " << Num(d.best_f, 5) << " | " << d.evaluations << " | " << Num(d.wall_s, 3) << " | "
+       << d.termination << " | " << Num(d.j_euler, 5) << " | " << Num(d.j_exact, 5) << " | "
+       << Num(d.j_cvode, 5) << " | " << Num(d.j_cvode - d.j_exact, 2) << " |\n";
   }
 
   // Trajectory figures: Kanayama, the seed-1 Euler design, the seed-1 continuous design.
@@ -829,7 +831,8 @@ int Run(const StudyOptions& o) {
   }
   std::vector<std::string> pngs;
   for (const PathFigure& f : figures) pngs.push_back(f.png);
-  const std::string paths_warning = RunGnuplot(o, out, "cvode-paths.gp", PathsScript(figures), pngs);
+  const std::string paths_warning =
+      RunGnuplot(o, out, "cvode-paths.gp", PathsScript(figures), pngs);
   md << "\n## Trajectories\n\nThe robot under the three integrators (red: the paper's Euler "
         "model the controller sees in design; blue and green: the continuous robot, closed form "
         "and CVODE, on top of each other).\n\n";
@@ -837,7 +840,8 @@ int Run(const StudyOptions& o) {
   if (!paths_warning.empty()) md << "Figures: " << paths_warning << "\n\n";
   md << "## Settings\n\n"
      << SolverSettings(kDerivativeFree) << "\n"
-     << (gradient ? SolverSettings(kGradient) : std::string("(no Ceres adapter: no gradient designs)\n"))
+     << (gradient ? SolverSettings(kGradient)
+                  : std::string("(no Ceres adapter: no gradient designs)\n"))
      << "\nCVODE of the designs on cvode and of J_cvode: " << OptionsText(CvodeOptions{})
      << ".\n\nDesign time " << Num(design_s, 3) << " s in all.\n";
   out.Write("cvode-headline.md", md.str());

@@ -179,7 +179,9 @@ bool CeresOptions::IsValid(std::string* why) const {
   return true;
 }
 
-OptionMap CeresSolver::GetOptions() const { return GetOptionFields(options_, CeresOptions::Table()); }
+OptionMap CeresSolver::GetOptions() const {
+  return GetOptionFields(options_, CeresOptions::Table());
+}
 
 void CeresSolver::Run(SolverContext& context) const {
   if (options_.starts > 1 || options_.restarts == LocalRestarts::kFillBudget) {

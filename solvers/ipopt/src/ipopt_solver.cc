@@ -134,8 +134,8 @@ class Nlp final : public Ipopt::TNLP {
         MaybeOffer(x);
       }
       std::copy(gradient_.begin(), gradient_.end(), grad_f);
-      return std::isfinite(f) &&
-             std::all_of(gradient_.begin(), gradient_.end(), [](double v) { return std::isfinite(v); });
+      return std::isfinite(f) && std::all_of(gradient_.begin(), gradient_.end(),
+                                             [](double v) { return std::isfinite(v); });
     });
   }
 
@@ -314,7 +314,9 @@ bool IpoptOptions::IsValid(std::string* why) const {
   return CheckLocalRestarts("IpoptOptions", restarts, stop, why);
 }
 
-OptionMap IpoptSolver::GetOptions() const { return GetOptionFields(options_, IpoptOptions::Table()); }
+OptionMap IpoptSolver::GetOptions() const {
+  return GetOptionFields(options_, IpoptOptions::Table());
+}
 
 void IpoptSolver::Run(SolverContext& context) const {
   if (options_.starts > 1 || options_.restarts == LocalRestarts::kFillBudget) {

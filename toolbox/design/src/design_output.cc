@@ -247,29 +247,30 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
     const std::string none = paper > 0 ? " — |" : "";
     md << "| metric | this design |" << (paper > 0 ? " paper |" : "") << "\n"
        << "|---|---|" << (paper > 0 ? "---|" : "") << "\n"
-       << "| J (eq. 38) | " << Fixed(m.J) << " |"
-       << (paper > 0 ? " " + Fixed(paper) + " |" : "") << "\n"
+       << "| J (eq. 38) | " << Fixed(m.J) << " |" << (paper > 0 ? " " + Fixed(paper) + " |" : "")
+       << "\n"
        << "| mean ex^2 (m^2) | " << Fixed(m.mse_ex) << " |" << none << "\n"
        << "| mean ey^2 (m^2) | " << Fixed(m.mse_ey) << " |" << none << "\n"
        << "| mean eth^2 (rad^2) | " << Fixed(m.mse_eth) << " |" << none << "\n"
        << "| max position error (m) | " << Fixed(m.max_pos_err) << " |" << none << "\n"
        << "| position error at k = N-1 (m) | " << Fixed(m.final_err_pos) << " |" << none << "\n"
-       << "| control effort, mean VR^2 + VL^2 (m^2/s^2) | " << Fixed(m.effort_mean_sq_wheel)
-       << " |" << none << "\n"
+       << "| control effort, mean VR^2 + VL^2 (m^2/s^2) | " << Fixed(m.effort_mean_sq_wheel) << " |"
+       << none << "\n"
        << "| largest wheel speed (m/s) | " << Fixed(m.max_wheel_speed) << " |" << none << "\n"
        << "| largest wheel acceleration (m/s^2) | " << Fixed(m.max_wheel_acceleration) << " |"
        << none << "\n"
-       << "| wheel-speed rate RMS, step to step (m/s) | " << Fixed(m.wheel_rate_rms) << " |"
-       << none << "\n"
+       << "| wheel-speed rate RMS, step to step (m/s) | " << Fixed(m.wheel_rate_rms) << " |" << none
+       << "\n"
        << "| mean linear speed (m/s) | " << Fixed(m.mean_linear_speed) << " |" << none << "\n"
        << "| open-loop bound | "
-       << (c.open_loop_bound ? Fixed(*c.open_loop_bound) + " (gap " + Gap(m.J, *c.open_loop_bound) + ")"
-                             : std::string("-"))
+       << (c.open_loop_bound
+               ? Fixed(*c.open_loop_bound) + " (gap " + Gap(m.J, *c.open_loop_bound) + ")"
+               : std::string("-"))
        << " |" << none << "\n"
-       << "\nCase: integrator `" << c.config.integrator << "`, dt = "
-       << Fixed(c.config.timing.dt_s) << " s, N = " << c.config.timing.horizon
-       << " samples, reference lead " << c.config.timing.reference_lead << ", controller `"
-       << c.config.controller.type << "` (full config in controller.json).";
+       << "\nCase: integrator `" << c.config.integrator << "`, dt = " << Fixed(c.config.timing.dt_s)
+       << " s, N = " << c.config.timing.horizon << " samples, reference lead "
+       << c.config.timing.reference_lead << ", controller `" << c.config.controller.type
+       << "` (full config in controller.json).";
     if (!c.bound_note.empty()) md << " Open-loop bound: " << c.bound_note << ".";
     md << "\n\n";
   }

@@ -92,10 +92,11 @@ std::string OutputStageCode(models::ControllerOutput output, const models::DiffD
   } else if (output == models::ControllerOutput::kFeedforwardTwist) {
     law->reads[static_cast<int>(ControllerSignal::kReferenceSpeed)] = true;
     law->reads[static_cast<int>(ControllerSignal::kReferenceTurnRate)] = true;
-    out = dialect.Fill(kFeedforwardTwist,
-                       {{"half_axle", half_axle},
-                        {"v_ref", SignalExpression(ControllerSignal::kReferenceSpeed, dialect)},
-                        {"w_ref", SignalExpression(ControllerSignal::kReferenceTurnRate, dialect)}});
+    out =
+        dialect.Fill(kFeedforwardTwist,
+                     {{"half_axle", half_axle},
+                      {"v_ref", SignalExpression(ControllerSignal::kReferenceSpeed, dialect)},
+                      {"w_ref", SignalExpression(ControllerSignal::kReferenceTurnRate, dialect)}});
   }
   if (limit_mps > 0) {
     out += dialect.Fill(R"(  /* Saturation: |VR|, |VL| <= @limit@ m/s. */

@@ -371,7 +371,8 @@ std::string CppClass(const ControlLawCode& law, const CodeDialect& d) {
             "    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, v_ref_ahead, "
             "w_ref_ahead, vr,\n"
             "                           vl);\n  }"
-          : "  void Step(double ex, double ey, double eth, double v_ref, double w_ref, double *vr,\n"
+          : "  void Step(double ex, double ey, double eth, double v_ref, double w_ref, "
+            "double *vr,\n"
             "            double *vl) {\n"
             "    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, vr, vl);\n  }";
   return d.Fill(kCppClass, {{"step", step}});

@@ -36,9 +36,10 @@ OpenLoopProblem::OpenLoopProblem(const CaseConfig& config, double wheel_speed_bo
                                 "' has no derivatives here; use euler or exact_zoh");
   }
   // A saturating controller can reach no wheel speed beyond its limit.
-  const double limit = config.controller.type == "mlp"      ? config.controller.mlp.wheel_speed_limit_mps
-                       : config.controller.type == "linear" ? config.controller.linear.wheel_speed_limit_mps
-                                                            : 0.0;
+  const double limit = config.controller.type == "mlp" ? config.controller.mlp.wheel_speed_limit_mps
+                       : config.controller.type == "linear"
+                           ? config.controller.linear.wheel_speed_limit_mps
+                           : 0.0;
   if (limit > 0) bound_ = limit;
   if (!(bound_ > 0) || !std::isfinite(bound_)) {
     throw std::invalid_argument("OpenLoopProblem: the wheel-speed bound must be finite and > 0");

@@ -367,7 +367,8 @@ bool TrackingProblem::EvaluateConstraints(std::span<const double> x, std::span<d
   if (values.size() != static_cast<std::size_t>(num_constraints_) ||
       (!jacobian.empty() && jacobian.size() != values.size() * n)) {
     throw std::invalid_argument("TrackingProblem::EvaluateConstraints: values must have " +
-                                std::to_string(num_constraints_) + " entries and the Jacobian 0 or " +
+                                std::to_string(num_constraints_) +
+                                " entries and the Jacobian 0 or " +
                                 std::to_string(num_constraints_ * n));
   }
   if (!AllFinite(x)) return false;

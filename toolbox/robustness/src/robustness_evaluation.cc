@@ -104,8 +104,8 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
     path.runs.resize(static_cast<std::size_t>(options.samples));
     result.paths.push_back(std::move(path));
     // The controller is built from the case's own (nominal) robot, as the design built it.
-    models.push_back({nullptr, MakeController<double>(c), models::MakeIntegrator<double>(c.integrator),
-                      SampleCaseReference(c)});
+    models.push_back({nullptr, MakeController<double>(c),
+                      models::MakeIntegrator<double>(c.integrator), SampleCaseReference(c)});
     max_horizon = std::max(max_horizon, c.timing.horizon);
   }
   RobustnessOptions unperturbed = options;

@@ -196,7 +196,8 @@ std::string RobustnessMarkdown(const RobustnessResult& result, const std::string
      << Percent(result.overall.diverged_fraction) << " | "
      << Percent(result.overall.left_tube_fraction) << " |\n\n";
   if (nominal_left > 0) {
-    md << "(†) " << nominal_left << " path(s) where the unperturbed run itself leaves the tube.\n\n";
+    md << "(†) " << nominal_left
+       << " path(s) where the unperturbed run itself leaves the tube.\n\n";
   }
   for (const std::string& f : figures) {
     if (f.size() > 4 && f.substr(f.size() - 4) == ".png") md << "![" << f << "](" << f << ")\n\n";

@@ -35,7 +35,8 @@ std::string Format(double v) {
 }
 
 // Best-so-far J at evaluation counts `grid` from a run's history [[evaluations, best_f]...].
-std::vector<double> BestSoFarOnGrid(const nlohmann::json& history, const std::vector<double>& grid) {
+std::vector<double> BestSoFarOnGrid(const nlohmann::json& history,
+                                    const std::vector<double>& grid) {
   std::vector<double> out(grid.size(), kInf);
   std::size_t h = 0;
   double best = kInf;
@@ -101,7 +102,8 @@ std::string Slug(const std::string& text) {
 
 // gnuplot reads the data files written next to the script; returns "" or a warning.
 std::string RunGnuplot(const std::string& folder, const std::string& script_name) {
-  const std::string command = "cd '" + folder + "' && gnuplot '" + script_name + "' >/dev/null 2>&1";
+  const std::string command =
+      "cd '" + folder + "' && gnuplot '" + script_name + "' >/dev/null 2>&1";
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
     return "gnuplot is not installed: figures were not drawn (apt-get install gnuplot-nox)";
   }
@@ -118,7 +120,8 @@ StudyStatistics ComputeStudyStatistics(const std::vector<nlohmann::json>& record
     cells[{r.value("case", ""), r.value("integrator", ""), r.value("label", "")}].push_back(&r);
   }
   StudyStatistics stats;
-  std::map<std::pair<std::string, std::string>, std::vector<std::pair<std::string, std::vector<double>>>>
+  std::map<std::pair<std::string, std::string>,
+           std::vector<std::pair<std::string, std::vector<double>>>>
       groups;
   for (const auto& [key, runs] : cells) {
     CellStatistics c;
@@ -130,7 +133,8 @@ StudyStatistics ComputeStudyStatistics(const std::vector<nlohmann::json>& record
       wall.push_back(r->value("wall_time_s", 0.0));
     }
     c.runs = static_cast<int>(j.size());
-    c.finite_runs = static_cast<int>(std::count_if(j.begin(), j.end(), [](double v) { return std::isfinite(v); }));
+    c.finite_runs = static_cast<int>(
+        std::count_if(j.begin(), j.end(), [](double v) { return std::isfinite(v); }));
     static_cast<OrderStatistics&>(c) = Describe(j);
     auto t = targets.find(c.case_name);
     c.target = t != targets.end() ? t->second : PaperTarget(c.case_name);
@@ -265,7 +269,8 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
   std::ostringstream csv;
   csv << "case,integrator,solver,runs,finite_runs,median,q25,q75,best,worst,target,success_rate,"
          "budget,median_evaluations,under_budget,median_wall_time_s";
-  for (double fraction : kAnytimeFractions) csv << ",median_J_at_" << std::lround(100 * fraction) << "pct";
+  for (double fraction : kAnytimeFractions)
+    csv << ",median_J_at_" << std::lround(100 * fraction) << "pct";
   csv << "\n";
   auto budget_text = [](const CellStatistics& c) {
     std::string text = c.budget > 0 ? FormatCount(static_cast<double>(c.budget)) : "";
@@ -362,7 +367,8 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
   WriteFileAtomically((std::filesystem::path(folder) / "statistics.csv").string(), csv.str());
 
   // Figures: per (case, integrator) a convergence plot, an ECDF and a box plot.
-  std::map<std::pair<std::string, std::string>, std::map<std::string, std::vector<const nlohmann::json*>>>
+  std::map<std::pair<std::string, std::string>,
+           std::map<std::string, std::vector<const nlohmann::json*>>>
       groups;
   for (const auto& r : records) {
     groups[{r.value("case", ""), r.value("integrator", "")}][r.value("label", "")].push_back(&r);
@@ -375,7 +381,8 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
     const std::string stem = Slug(group.first + "-" + group.second);
     double max_evaluations = 1;
     for (const auto& [label, runs] : labels) {
-      for (const auto* r : runs) max_evaluations = std::max(max_evaluations, r->value("evaluations", 0.0));
+      for (const auto* r : runs)
+        max_evaluations = std::max(max_evaluations, r->value("evaluations", 0.0));
     }
     std::vector<double> grid;
     for (int g = 0; g <= 100; ++g) grid.push_back(max_evaluations * g / 100.0);
@@ -408,39 +415,48 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
         ecdf << final_j[i] << " " << static_cast<double>(i + 1) / final_j.size() << "\n";
         box << index << " " << final_j[i] << "\n";
       }
-      WriteFileAtomically((std::filesystem::path(folder) / (data + "-final.dat")).string(), ecdf.str());
-      WriteFileAtomically((std::filesystem::path(folder) / (data + "-box.dat")).string(), box.str());
+      WriteFileAtomically((std::filesystem::path(folder) / (data + "-final.dat")).string(),
+                          ecdf.str());
+      WriteFileAtomically((std::filesystem::path(folder) / (data + "-box.dat")).string(),
+                          box.str());
       const std::string sep = convergence_plot.empty() ? "" : ", ";
-      convergence_plot += sep + "'" + data + "-convergence.dat' using 1:3:4 with filledcurves fs transparent solid 0.2 lc " +
-                          std::to_string(index) + " notitle, '" + data +
-                          "-convergence.dat' using 1:2 with lines lw 2 lc " +
-                          std::to_string(index) + " title " + GpQuote(label);
+      convergence_plot +=
+          sep + "'" + data +
+          "-convergence.dat' using 1:3:4 with filledcurves fs transparent solid 0.2 lc " +
+          std::to_string(index) + " notitle, '" + data +
+          "-convergence.dat' using 1:2 with lines lw 2 lc " + std::to_string(index) + " title " +
+          GpQuote(label);
       ecdf_plot += sep + "'" + data + "-final.dat' using 1:2 with steps lw 2 lc " +
                    std::to_string(index) + " title " + GpQuote(label);
       box_plot += sep + "'" + data + "-box.dat' using 1:2 with boxplot lc " +
                   std::to_string(index) + " title " + GpQuote(label);
     }
-    for (const std::string terminal : {"pngcairo size 900,560 noenhanced", "svg size 900,560 noenhanced"}) {
+    for (const std::string terminal :
+         {"pngcairo size 900,560 noenhanced", "svg size 900,560 noenhanced"}) {
       const std::string ext = terminal.rfind("png", 0) == 0 ? "png" : "svg";
       gp << "set terminal " << terminal << "\n"
          << "set output '" << stem << "-convergence." << ext << "'\n"
-         << "set title " << GpQuote("Best-so-far J (median, IQR band): " + group.first + ", " + group.second)
+         << "set title "
+         << GpQuote("Best-so-far J (median, IQR band): " + group.first + ", " + group.second)
          << "\nset xlabel 'objective evaluations'\nset ylabel 'J'\nset logscale y\n"
          << "plot " << convergence_plot << "\n"
          << "set output '" << stem << "-ecdf." << ext << "'\n"
          << "set title " << GpQuote("ECDF of final J: " + group.first + ", " + group.second) << "\n"
-         << "set xlabel 'final J'\nset ylabel 'fraction of runs'\nunset logscale y\nset logscale x\n"
+         << "set xlabel 'final J'\nset ylabel 'fraction of runs'\n"
+         << "unset logscale y\nset logscale x\n"
          << "plot " << ecdf_plot << "\nunset logscale x\n"
          << "set output '" << stem << "-box." << ext << "'\n"
          << "set title " << GpQuote("Final J: " + group.first + ", " + group.second) << "\n"
          << "set xlabel 'solver'\nset ylabel 'final J'\nset logscale y\nset xtics ()\n"
          << "set style fill solid 0.3\nset boxwidth 0.5\nset style boxplot outliers pointtype 7\n";
       int tic = 0;
-      for (const auto& entry : labels) gp << "set xtics add (" << GpQuote(entry.first) << " " << ++tic << ")\n";
+      for (const auto& entry : labels)
+        gp << "set xtics add (" << GpQuote(entry.first) << " " << ++tic << ")\n";
       gp << "set xrange [0.5:" << tic + 0.5 << "]\nplot " << box_plot
          << "\nunset logscale y\nset xtics auto\nset autoscale x\nunset output\n";
     }
-    figures.push_back({stem + "-convergence", "Best-so-far J vs evaluations, " + group.first + ", " + group.second});
+    figures.push_back({stem + "-convergence",
+                       "Best-so-far J vs evaluations, " + group.first + ", " + group.second});
     figures.push_back({stem + "-ecdf", "ECDF of final J, " + group.first + ", " + group.second});
     figures.push_back({stem + "-box", "Final J, " + group.first + ", " + group.second});
   }
@@ -466,7 +482,8 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
                << " problems): solved with the fewest evaluations (rho(1)), solved at all "
                   "(rho at the largest ratio), and solved within 10/25/50/100% of the largest "
                   "budget.\n\n| solver | rho(1) | solved |";
-    for (double fraction : kAnytimeFractions) profile_md << " d(" << std::lround(100 * fraction) << "%) |";
+    for (double fraction : kAnytimeFractions)
+      profile_md << " d(" << std::lround(100 * fraction) << "%) |";
     profile_md << "\n|---|---|---|---|---|---|---|\n";
     for (int sv = 0; sv < static_cast<int>(t.solvers.size()); ++sv) {
       const std::string data = stem + "-" + Slug(t.solvers[sv]);
@@ -483,8 +500,10 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
       dat << "0 " << DataProfile(t, sv, 0) << "\n";
       for (double c : costs) dat << c << " " << DataProfile(t, sv, c) << "\n";
       dat << max_budget << " " << DataProfile(t, sv, max_budget) << "\n";
-      WriteFileAtomically((std::filesystem::path(folder) / (data + "-performance.dat")).string(), perf.str());
-      WriteFileAtomically((std::filesystem::path(folder) / (data + "-data.dat")).string(), dat.str());
+      WriteFileAtomically((std::filesystem::path(folder) / (data + "-performance.dat")).string(),
+                          perf.str());
+      WriteFileAtomically((std::filesystem::path(folder) / (data + "-data.dat")).string(),
+                          dat.str());
       const std::string sep = performance_plot.empty() ? "" : ", ";
       performance_plot += sep + "'" + data + "-performance.dat' using 1:2 with steps lw 2 lc " +
                           std::to_string(sv + 1) + " title " + GpQuote(t.solvers[sv]);
@@ -497,23 +516,29 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
       }
       profile_md << "\n";
     }
-    for (const std::string terminal : {"pngcairo size 900,560 noenhanced", "svg size 900,560 noenhanced"}) {
+    for (const std::string terminal :
+         {"pngcairo size 900,560 noenhanced", "svg size 900,560 noenhanced"}) {
       const std::string ext = terminal.rfind("png", 0) == 0 ? "png" : "svg";
       gp << "set terminal " << terminal << "\n"
          << "set output '" << stem << "-performance." << ext << "'\n"
-         << "set title " << GpQuote(std::string("Performance profile (Dolan-More), tolerance ") + tol + ", " +
-                                    std::to_string(t.problems.size()) + " problems") << "\n"
+         << "set title "
+         << GpQuote(std::string("Performance profile (Dolan-More), tolerance ") + tol + ", " +
+                    std::to_string(t.problems.size()) + " problems")
+         << "\n"
          << "set xlabel 'tau: evaluations / fewest evaluations of any solver (log2)'\n"
          << "set ylabel 'fraction of problems solved'\nset logscale x 2\nset yrange [0:1.05]\n"
          << "set xrange [1:" << max_ratio << "]\n"
          << "plot " << performance_plot << "\nunset logscale x\n"
          << "set output '" << stem << "-data." << ext << "'\n"
-         << "set title " << GpQuote(std::string("Data profile (More-Wild), tolerance ") + tol + ", " +
-                                    std::to_string(t.problems.size()) + " problems") << "\n"
+         << "set title "
+         << GpQuote(std::string("Data profile (More-Wild), tolerance ") + tol + ", " +
+                    std::to_string(t.problems.size()) + " problems")
+         << "\n"
          << "set xlabel 'objective evaluations'\nset xrange [0:" << max_budget << "]\n"
          << "plot " << data_plot << "\nset autoscale x\nset autoscale y\nunset output\n";
     }
-    figures.push_back({stem + "-performance", std::string("Performance profile, tolerance ") + tol});
+    figures.push_back(
+        {stem + "-performance", std::string("Performance profile, tolerance ") + tol});
     figures.push_back({stem + "-data", std::string("Data profile, tolerance ") + tol});
   }
   WriteFileAtomically((std::filesystem::path(folder) / "study.gp").string(), gp.str());
@@ -524,7 +549,8 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
           "passes J <= f_L + tolerance (f_0 - f_L) (More and Wild 2009), f_0 the median first "
           "best-so-far J of the case's runs, f_L the case's open-loop bound (J minimised over the "
           "wheel speeds themselves: no controller scores lower), or the lowest J any run found "
-          "where the bound was not computed. Performance profile (Dolan and More 2002): the fraction of problems a solver "
+          "where the bound was not computed. Performance profile (Dolan and More 2002): the "
+          "fraction of problems a solver "
           "solves within a factor tau of the fewest evaluations any solver needed; data "
           "profile: the fraction solved within a number of evaluations.\n"
        << profile_md.str();
@@ -532,7 +558,8 @@ std::string WriteStudyReport(const std::string& results_path, const std::string&
   md << "\n## Figures\n\n";
   if (!warning.empty()) md << "> " << warning << "\n\n";
   for (const auto& [stem, caption] : figures) {
-    md << "![" << caption << "](" << stem << ".png)\n\n" << caption << " ([SVG](" << stem << ".svg))\n\n";
+    md << "![" << caption << "](" << stem << ".png)\n\n"
+       << caption << " ([SVG](" << stem << ".svg))\n\n";
   }
   const std::string report = (std::filesystem::path(folder) / "report.md").string();
   WriteFileAtomically(report, md.str());

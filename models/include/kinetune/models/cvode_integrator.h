@@ -117,11 +117,11 @@ class CvodeIntegrator final : public Integrator<double>, private IntegratorDeriv
   /// problem with respect to (theta_k, V, Omega) (analytic sensitivity right-hand side,
   /// staggered corrector, sensitivities in the error test with the same rtol and atol). This
   /// is the step derivative a gradient of the continuous-time objective chains through the
-  /// controller: toolbox/problem/rollout_derivatives.h does it for TrackingProblem's gradient and residual
-  /// Jacobian (integrator "cvode"), cvode_jet_integrator.h for ceres::Jet scalars. Same failure contract
-  /// as Advance (the Jacobian is then NaN, too); `jacobian` may be null. Sensitivity
-  /// workspaces are pooled apart from the plain ones; a sample with its Jacobian costs about
-  /// 3.5-3.8 plain ones (bench/cvode_bench).
+  /// controller: toolbox/problem/rollout_derivatives.h does it for TrackingProblem's gradient and
+  /// residual Jacobian (integrator "cvode"), cvode_jet_integrator.h for ceres::Jet scalars. Same
+  /// failure contract as Advance (the Jacobian is then NaN, too); `jacobian` may be null.
+  /// Sensitivity workspaces are pooled apart from the plain ones; a sample with its Jacobian costs
+  /// about 3.5-3.8 plain ones (bench/cvode_bench).
   Pose<double> AdvanceWithJacobian(const Pose<double>& pose, const Twist<double>& twist,
                                    double dt_s, StepJacobian* jacobian) const;
 

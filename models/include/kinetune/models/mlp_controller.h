@@ -51,7 +51,9 @@ class MlpController final : public Controller<T> {
  public:
   /// Throws std::invalid_argument when the structure or the robot is invalid.
   MlpController(MlpStructure structure, DiffDriveParams robot)
-      : structure_(std::move(structure)), robot_(robot), derivatives_(Checked(structure_, robot_)) {}
+      : structure_(std::move(structure)),
+        robot_(robot),
+        derivatives_(Checked(structure_, robot_)) {}
 
   std::string_view Name() const override { return "mlp"; }
   int NumParameters() const override { return structure_.NumParameters(); }

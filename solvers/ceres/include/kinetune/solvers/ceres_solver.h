@@ -71,16 +71,16 @@ struct CeresOptions : SolverOptions {
 
 /// Ceres' summary is mapped into the Summary (LocalOutcome, local_solver.h): CONVERGENCE (a
 /// tolerance met) ends with kConverged, the message "converged (ceres CONVERGENCE): ..." and
-/// counter "converged" = 1 (kTargetReached stays reserved for target_f); NO_CONVERGENCE with kMaxIterations or kTimeLimit; FAILURE after
-/// consecutive invalid steps (trial points with non-finite residuals) is a stall ("stalled" = 1:
-/// kMaxIterations if the run improved on its start, kProblemError otherwise); any other FAILURE
-/// (e.g. residuals not finite at the start although the objective is) gives kProblemError with
-/// Ceres' message. The best point is kept in every case. A problem without residuals gives
-/// kInvalidProblem ("ceres needs residuals; problem 'X' provides none"), as does one with
-/// constraints unless ignore_constraints. Counters: the evaluations by kind (local_solver.h),
-/// "successful_steps", "unsuccessful_steps", "invalid_steps", "non_finite_evaluations" (trial
-/// points whose residuals were not finite: with bounds Ceres backtracks from them in its
-/// projected line search), "linear_solves", and Ceres' own
+/// counter "converged" = 1 (kTargetReached stays reserved for target_f); NO_CONVERGENCE with
+/// kMaxIterations or kTimeLimit; FAILURE after consecutive invalid steps (trial points with
+/// non-finite residuals) is a stall ("stalled" = 1: kMaxIterations if the run improved on its
+/// start, kProblemError otherwise); any other FAILURE (e.g. residuals not finite at the start
+/// although the objective is) gives kProblemError with Ceres' message. The best point is kept in
+/// every case. A problem without residuals gives kInvalidProblem ("ceres needs residuals; problem
+/// 'X' provides none"), as does one with constraints unless ignore_constraints. Counters: the
+/// evaluations by kind (local_solver.h), "successful_steps", "unsuccessful_steps", "invalid_steps",
+/// "non_finite_evaluations" (trial points whose residuals were not finite: with bounds Ceres
+/// backtracks from them in its projected line search), "linear_solves", and Ceres' own
 /// "ceres.residual_evaluations" / "ceres.jacobian_evaluations". With starts > 1 the run is a
 /// multi-start (composite.h).
 class CeresSolver final : public Solver {

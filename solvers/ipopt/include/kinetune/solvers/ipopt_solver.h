@@ -50,8 +50,9 @@ struct IpoptOptions : SolverOptions {
 
 /// Ipopt's return status is mapped into the Summary (LocalOutcome, local_solver.h):
 /// Solve_Succeeded and Solved_To_Acceptable_Level end with kConverged, the message
-/// "converged (ipopt ...)" and counter "converged" = 1; Search_Direction_Becomes_Too_Small, Error_In_Step_Computation (typically a line search
-/// failing at a jump of the objective) and Restoration_Failed (with a feasible point) are stalls
+/// "converged (ipopt ...)" and counter "converged" = 1; Search_Direction_Becomes_Too_Small,
+/// Error_In_Step_Computation (typically a line search failing at a jump of the objective) and
+/// Restoration_Failed (with a feasible point) are stalls
 /// ("stalled" = 1; kMaxIterations if the run improved on its start, kProblemError otherwise);
 /// Maximum_Iterations_Exceeded gives kMaxIterations, Maximum_CpuTime_Exceeded kTimeLimit,
 /// Invalid_Option kInvalidOptions, and every other status (Infeasible_Problem_Detected,

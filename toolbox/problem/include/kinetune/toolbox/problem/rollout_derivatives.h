@@ -21,8 +21,8 @@
 //     -dq[k]/dw: 3N x P numbers, written once.
 //
 // Both passes compute the rollout's values with the same floating-point operations, in the
-// same order, as ClosedLoop<double>::Run (each model's Forward repeats its own), so J, the residuals
-// and the wheel speeds are bit-identical to the plain rollout's (tested).
+// same order, as ClosedLoop<double>::Run (each model's Forward repeats its own), so J, the
+// residuals and the wheel speeds are bit-identical to the plain rollout's (tested).
 //
 // The loop only chains steps: each model differentiates its own step beside its forward code
 // (models::ControllerDerivatives, models::IntegratorDerivatives; the kinks' conventions are

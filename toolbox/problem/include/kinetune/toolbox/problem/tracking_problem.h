@@ -107,9 +107,10 @@ class TrackingProblem final : public solvers::Problem {
   /// of 2 x lanes at a time, and each reverse pass replays its case's trace: the same bits
   /// (so do the residuals' and the constraints' passes).
   /// Thread-safe; allocation-free once the calling thread's workspace (and, with cvode, the
-  /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
-  /// is not finite, returns +infinity with the gradient zeroed. Throws std::invalid_argument on
-  /// wrong sizes and std::logic_error when !HasGradient().
+  /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity
+  /// (non-finite x, overflowing rollout) or the gradient is not finite, returns +infinity with the
+  /// gradient zeroed. Throws std::invalid_argument on wrong sizes and std::logic_error when
+  /// !HasGradient().
   double EvaluateWithGradient(std::span<const double> x,
                               std::span<double> gradient) const override;
 
