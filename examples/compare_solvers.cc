@@ -4,7 +4,7 @@
 //
 //   compare_solvers [BUDGET] [SEED] [CASE]
 //
-// BUDGET defaults to 5000 objective evaluations (local solvers check it after each iteration),
+// BUDGET defaults to 5000 objective evaluations (a ceiling for every solver),
 // SEED to 1, CASE to paper-circle. Solvers of optional components (Ceres, Ipopt, pagmo) that
 // were not built are skipped.
 

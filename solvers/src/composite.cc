@@ -115,8 +115,18 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
 
   const StopCriteria& stop = o.stop;
   std::int64_t share = 0;
+  // The starts the budget can fund: all of them, unless it leaves fewer evaluations than there
+  // are starts (each then gets one; the rest are not run, or the budget would be overshot).
+  int funded = starts;
   if (stop.max_evaluations > 0) {
-    share = std::max<std::int64_t>(1, (stop.max_evaluations - initial) / starts);
+    const std::int64_t left = stop.max_evaluations - initial;
+    share = std::max<std::int64_t>(1, left / starts);
+    funded = static_cast<int>(std::clamp<std::int64_t>(left, 0, starts));
+    if (funded == 0) {
+      context.Stop(TerminationReason::kBudgetExhausted,
+                   std::to_string(initial) + " evaluations, budget " +
+                       std::to_string(stop.max_evaluations) + ": spent on the starting points");
+    }
   }
   const int threads = o.stage_thread_safe ? ResolveThreads(o) : 1;
   std::unique_ptr<ThreadPool> pool;
@@ -185,8 +195,8 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
       stop_now = true;
     }
   };
-  for (int begin = 0; begin < starts && !stop_now; begin += threads) {
-    const int end = std::min(starts, begin + threads);
+  for (int begin = 0; begin < funded && !stop_now; begin += threads) {
+    const int end = std::min(funded, begin + threads);
     std::vector<Summary> runs(end - begin);
     StageLimits limits;
     limits.max_evaluations = share;
@@ -281,8 +291,9 @@ void RunMultiStart(SolverContext& context, const MultiStartOptions& o, const Sta
   }
   // Every start ran: the composite's natural end; "converged" only if every run was.
   std::ostringstream os;
-  os << starts << " starts (" << converged << " converged, " << failed
-     << " ended in failure); best from " << best_message;
+  os << starts << " starts (" << converged << " converged, " << failed << " ended in failure";
+  if (funded < starts) os << ", " << starts - funded << " without budget";
+  os << "); best from " << best_message;
   context.Stop(converged == starts ? TerminationReason::kConverged
                                    : TerminationReason::kMaxIterations,
                os.str());

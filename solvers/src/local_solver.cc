@@ -86,9 +86,11 @@ bool LocalSolverRun::BeginConstrained(
   const std::vector<double>& values = context_.start().values;
   if (!context_.start().points.empty() && !values.empty()) {
     *f0 = values.front();
-  } else {
+  } else if (Admit(&LocalEvaluationCounts::objective)) {
     *f0 = context_.problem().Evaluate(*x0);
-    ++counts_.objective;
+  } else {
+    *f0 = std::numeric_limits<double>::infinity();
+    return false;
   }
   if (std::isnan(*f0)) *f0 = std::numeric_limits<double>::infinity();
   last_iterate_f_ = *f0;
@@ -100,10 +102,23 @@ bool LocalSolverRun::BeginConstrained(
   return true;
 }
 
+bool LocalSolverRun::Admit(std::int64_t LocalEvaluationCounts::*kind) {
+  const std::int64_t budget = context_.options().stop.max_evaluations;
+  if (budget > 0 && Evaluations() >= budget) {
+    std::ostringstream os;
+    os << Evaluations() << " evaluations, budget " << budget
+       << " (the local solver's next evaluation was refused)";
+    context_.Stop(TerminationReason::kBudgetExhausted, os.str());
+    return false;
+  }
+  ++(counts_.*kind);
+  return true;
+}
+
 double LocalSolverRun::EvaluateAndOffer(std::span<const double> x) {
+  if (!Admit(&LocalEvaluationCounts::objective)) return std::numeric_limits<double>::infinity();
   double f = context_.problem().Evaluate(x);
   if (std::isnan(f)) f = std::numeric_limits<double>::infinity();
-  ++counts_.objective;
   Offer(x, f);
   return f;
 }
@@ -136,7 +151,7 @@ bool LocalSolverRun::EndIteration(double iterate_f) {
     context_.Stop(TerminationReason::kTargetReached, os.str());
   } else if (s.max_evaluations > 0 && Evaluations() >= s.max_evaluations) {
     os << Evaluations() << " evaluations, budget " << s.max_evaluations
-       << " (checked after each iteration of the local solver)";
+       << " (spent by the end of an iteration of the local solver)";
     context_.Stop(TerminationReason::kBudgetExhausted, os.str());
   } else if (s.max_iterations > 0 && context_.iteration() >= s.max_iterations) {
     os << context_.iteration() << " iterations, max_iterations " << s.max_iterations;

@@ -4,6 +4,7 @@
 set(gradient_test_sources
   batched_forward_sweep_test.cc
   budget_binds_test.cc
+  budget_ceiling_test.cc
   derivative_allocation_test.cc
   local_solver_conformance_test.cc
   open_loop_bound_test.cc

@@ -54,7 +54,7 @@ TEST(BudgetBindsLocal, FillBudgetRestartsUntilTheBudgetIsSpent) {
     ASSERT_NE(solver, nullptr) << error;
     const Summary s = solver->Minimize(problem);
     EXPECT_EQ(s.termination, TerminationReason::kBudgetExhausted) << s.message;
-    EXPECT_GE(s.evaluations, 800);
+    EXPECT_EQ(s.evaluations, 800);  // a ceiling, spent
     EXPECT_GE(s.counters.at("restarts"), 1);
     std::cout << "[" << name << "] fill_budget: " << s.evaluations << " evaluations, "
               << s.counters.at("restarts") << " restarts, " << s.wall_time_s << " s\n";

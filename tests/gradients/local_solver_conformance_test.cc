@@ -41,9 +41,6 @@ struct CeresTraits {
   static ChainedRosenbrock WithoutCapability(int n) {
     return ChainedRosenbrock(n, -2, 2, false, true);
   }
-  // Per Ceres iteration: one residual evaluation with Jacobian (or a rejected trial without) and
-  // one exact evaluation of an accepted iterate.
-  static constexpr std::int64_t kMaxEvaluationsPerIteration = 3;
 };
 #endif
 
@@ -60,8 +57,6 @@ struct IpoptTraits {
   static ChainedRosenbrock WithoutCapability(int n) {
     return ChainedRosenbrock(n, -2, 2, true, false);
   }
-  // An Ipopt iteration may backtrack through many line-search trials.
-  static constexpr std::int64_t kMaxEvaluationsPerIteration = 80;
 };
 #endif
 
@@ -196,7 +191,10 @@ TYPED_TEST(LocalSolverConformance, ObserverStopIsHonoured) {
   EXPECT_EQ(u.iterations, 1);
 }
 
-TYPED_TEST(LocalSolverConformance, EvaluationBudgetIsCheckedEachIteration) {
+// A Ceres iteration costs up to three evaluations (a trial, a Jacobian, the exact objective of
+// an accepted iterate), an Ipopt iteration as many as its line search tries: the budget is a
+// ceiling all the same, the evaluation it has no room for refused inside the iteration.
+TYPED_TEST(LocalSolverConformance, EvaluationBudgetIsACeiling) {
   const ChainedRosenbrock inner(10);
   for (std::int64_t budget : {5, 20, 60}) {
     const Spy problem(inner);
@@ -206,9 +204,8 @@ TYPED_TEST(LocalSolverConformance, EvaluationBudgetIsCheckedEachIteration) {
     ASSERT_TRUE(s.Ok()) << s.message;
     EXPECT_EQ(s.termination, TerminationReason::kBudgetExhausted) << s.message;
     EXPECT_EQ(s.evaluations, problem.Total());
-    EXPECT_GE(s.evaluations, budget);
-    EXPECT_EQ(s.evaluation_overshoot, s.evaluations - budget);
-    EXPECT_LE(s.evaluation_overshoot, TypeParam::kMaxEvaluationsPerIteration) << budget;
+    EXPECT_EQ(s.evaluations, budget);
+    EXPECT_EQ(s.evaluation_overshoot, 0) << budget;
   }
 }
 

@@ -23,9 +23,8 @@ namespace {
 // One residual block: all of the problem's residuals, one parameter block: all of x.
 class ResidualBlock final : public ceres::CostFunction {
  public:
-  ResidualBlock(const Problem& problem, int num_residuals, int dimension,
-                LocalEvaluationCounts* counts)
-      : problem_(problem), m_(num_residuals), n_(dimension), counts_(counts) {
+  ResidualBlock(const Problem& problem, int num_residuals, int dimension, LocalSolverRun* run)
+      : problem_(problem), m_(num_residuals), n_(dimension), run_(run) {
     set_num_residuals(num_residuals);
     mutable_parameter_block_sizes()->push_back(dimension);
   }
@@ -38,7 +37,12 @@ class ResidualBlock final : public ceres::CostFunction {
     const std::span<double> jac =
         with_jacobian ? std::span<double>(jacobians[0], static_cast<std::size_t>(m_) * n_)
                       : std::span<double>();
-    ++(with_jacobian ? counts_->jacobian : counts_->residual);
+    // Past the budget the evaluation fails: a trial point Ceres takes as a step of infinite
+    // cost, a Jacobian as the end of the run; the callback ends it at the next iteration.
+    if (!run_->Admit(with_jacobian ? &LocalEvaluationCounts::jacobian
+                                   : &LocalEvaluationCounts::residual)) {
+      return false;
+    }
     try {
       if (!problem_.EvaluateResiduals(x, r, jac)) {
         ++non_finite_;
@@ -67,7 +71,7 @@ class ResidualBlock final : public ceres::CostFunction {
   const Problem& problem_;
   const int m_;
   const int n_;
-  LocalEvaluationCounts* counts_;
+  LocalSolverRun* run_;
   mutable std::exception_ptr error_;
   mutable std::int64_t non_finite_ = 0;
 };
@@ -232,7 +236,7 @@ void CeresSolver::RunSingle(SolverContext& context) const {
   double f0 = 0.0;
   if (!run.Begin(&x, &f0, o.start_scale)) return;
 
-  ResidualBlock block(problem, m, n, &run.counts());
+  ResidualBlock block(problem, m, n, &run);
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem ceres_problem(problem_options);

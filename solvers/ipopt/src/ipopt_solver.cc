@@ -113,8 +113,10 @@ class Nlp final : public Ipopt::TNLP {
     return Guard([&] {
       if (new_x) NewPoint(x);
       if (!have_f_) {
+        // Past the budget an evaluation fails (Ipopt cuts its step back); the intermediate
+        // callback then ends the run.
+        if (!run_.Admit(&LocalEvaluationCounts::objective)) return false;
         f_ = problem_.Evaluate(std::span<const double>(x, n_));
-        ++run_.counts().objective;
         have_f_ = true;
         MaybeOffer(x);
       }
@@ -126,8 +128,8 @@ class Nlp final : public Ipopt::TNLP {
   bool eval_grad_f(Index, const Number* x, bool new_x, Number* grad_f) override {
     return Guard([&] {
       if (new_x) NewPoint(x);
+      if (!run_.Admit(&LocalEvaluationCounts::gradient)) return false;
       const double f = problem_.EvaluateWithGradient(std::span<const double>(x, n_), gradient_);
-      ++run_.counts().gradient;
       if (!have_f_) {
         f_ = std::isnan(f) ? std::numeric_limits<double>::infinity() : f;
         have_f_ = true;
@@ -143,8 +145,8 @@ class Nlp final : public Ipopt::TNLP {
     return Guard([&] {
       if (new_x) NewPoint(x);
       if (!have_g_) {
+        if (!run_.Admit(&LocalEvaluationCounts::constraint)) return false;
         const bool ok = problem_.EvaluateConstraints(std::span<const double>(x, n_), values_, {});
-        ++run_.counts().constraint;
         if (!ok) return false;
         SetViolation();
         MaybeOffer(x);
@@ -167,9 +169,9 @@ class Nlp final : public Ipopt::TNLP {
     }
     return Guard([&] {
       if (new_x) NewPoint(x);
+      if (!run_.Admit(&LocalEvaluationCounts::constraint_jacobian)) return false;
       const bool ok =
           problem_.EvaluateConstraints(std::span<const double>(x, n_), values_, jacobian_);
-      ++run_.counts().constraint_jacobian;
       if (!ok) return false;
       if (!have_g_) {
         SetViolation();
@@ -369,8 +371,8 @@ void IpoptSolver::RunSingle(SolverContext& context) const {
     std::vector<double> values(cb.lower.size());
     const double tolerance = o.constraint_tolerance;
     auto feasible = [&](std::span<const double> x) {
+      if (!run.Admit(&LocalEvaluationCounts::constraint)) return start_feasible = false;
       const bool ok = problem.EvaluateConstraints(x, values, {});
-      ++run.counts().constraint;
       for (std::size_t j = 0; ok && j < values.size(); ++j) {
         if (!(values[j] >= cb.lower[j] - tolerance && values[j] <= cb.upper[j] + tolerance)) {
           start_feasible = false;

@@ -7,10 +7,13 @@
 //     is one closed-loop rollout or a few), and is also counted by kind in Summary::counters;
 //   - the best point is exact: each iterate the library reports is evaluated with
 //     Problem::Evaluate (counted) before it is offered as the best, so best_f == Evaluate(best_x);
+//   - max_evaluations is a ceiling: the adapter asks Admit before each evaluation, and the
+//     evaluation the budget has no room for is refused (the library's callback reports a
+//     failed evaluation without evaluating) and ends the run with kBudgetExhausted, wherever
+//     in its iteration the library asked for it;
 //   - the observers see every iteration of the library (OnIteration, Stop honoured), and the
 //     common stop rules (max_evaluations, max_iterations, target_f, time_limit_s) are applied
-//     at the end of each library iteration: max_evaluations may be overshot by the evaluations
-//     of one library iteration (reported as Summary::evaluation_overshoot).
+//     at the end of each library iteration.
 
 #include <cstdint>
 #include <functional>
@@ -89,10 +92,15 @@ class LocalSolverRun {
   bool BeginConstrained(std::vector<double>* x0, double* f0, double start_scale,
                         const std::function<bool(std::span<const double>)>& feasible);
 
-  LocalEvaluationCounts& counts() { return counts_; }
   const LocalEvaluationCounts& counts() const { return counts_; }
+  /// Before each evaluation the library asks for: counts it in `kind` (a field of counts())
+  /// and returns true when the budget has room for it; otherwise stops the context
+  /// (kBudgetExhausted, unless it is stopped already) and returns false, and the caller must
+  /// not evaluate: the library is told the evaluation failed. max_evaluations is so a ceiling.
+  bool Admit(std::int64_t LocalEvaluationCounts::*kind);
 
-  /// Evaluates x exactly (counted as an objective evaluation) and offers it as the best.
+  /// Evaluates x exactly (counted as an objective evaluation) and offers it as the best;
+  /// +infinity, x not offered, when the budget has no room for it (Admit).
   double EvaluateAndOffer(std::span<const double> x);
   /// Offers (x, f) as the best point (kept when strictly better); f must be Evaluate(x).
   void Offer(std::span<const double> x, double f);
