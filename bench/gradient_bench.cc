@@ -1,4 +1,4 @@
-// Cost of the exact derivatives of J (issue 4) against one rollout, both paper cases, both
+// Cost of the exact derivatives of J against one rollout, both paper cases, both
 // integrators, the test weight vector w[i] = 0.5 sin(0.37 i + 0.1):
 //   rollout        TrackingProblem::Evaluate (the vectorised double rollout)
 //   gradient       TrackingProblem::EvaluateWithGradient (the reverse pass: J and dJ/dw)
@@ -10,7 +10,7 @@
 //                  chosen over)
 //   by_case        (the general design's suite only) the reverse pass case by case, every
 //                  forward sweep computed alone: what `gradient` was before the sweeps ran in
-//                  SIMD lanes (issue 16), its baseline in the same run; res_by_case the same
+//                  SIMD lanes, its baseline in the same run; res_by_case the same
 //                  for the residuals
 // `general_suite` is the built-in design general's training suite (its cases and structure):
 // there Evaluate and the gradient run the cases' rollouts side by side in SIMD lanes.
@@ -68,7 +68,8 @@ void BM_Rollout(benchmark::State& state, const std::string& preset, const std::s
   for (auto _ : state) benchmark::DoNotOptimize(problem.Evaluate(w));
 }
 
-void BM_Gradient(benchmark::State& state, const std::string& preset, const std::string& integrator) {
+void BM_Gradient(benchmark::State& state, const std::string& preset,
+                 const std::string& integrator) {
   const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> g(w.size());
@@ -78,7 +79,8 @@ void BM_Gradient(benchmark::State& state, const std::string& preset, const std::
   }
 }
 
-// Each case's derivative passes on their own, as TrackingProblem ran them before issue 16.
+// Each case's derivative passes on their own, each with its own forward sweep (no shared
+// SIMD-lane trace): TrackingProblem's former way, kept as the baseline.
 std::vector<kinetune::toolbox::RolloutDerivatives> CaseDerivatives(const TrackingProblem& problem) {
   std::vector<kinetune::toolbox::RolloutDerivatives> derivatives;
   for (const auto& c : problem.cases()) derivatives.emplace_back(c.loop, c.terms);
@@ -132,7 +134,8 @@ void BM_Residuals(benchmark::State& state, const std::string& preset,
   }
 }
 
-void BM_Jacobian(benchmark::State& state, const std::string& preset, const std::string& integrator) {
+void BM_Jacobian(benchmark::State& state, const std::string& preset,
+                 const std::string& integrator) {
   const TrackingProblem problem = MakeProblem(preset, integrator);
   const auto w = TestVector(problem.Dimension());
   std::vector<double> r(problem.NumResiduals());
@@ -154,7 +157,9 @@ void JetBench(benchmark::State& state, const std::string& preset, const std::str
   }
 }
 
-void BM_Jets8(benchmark::State& s, const std::string& p, const std::string& i) { JetBench<8>(s, p, i); }
+void BM_Jets8(benchmark::State& s, const std::string& p, const std::string& i) {
+  JetBench<8>(s, p, i);
+}
 void BM_Jets16(benchmark::State& s, const std::string& p, const std::string& i) {
   JetBench<16>(s, p, i);
 }

@@ -1,4 +1,4 @@
-// The derivative passes' forward sweeps in SIMD lanes (issue 16): a rollout run by
+// The derivative passes' forward sweeps in SIMD lanes: a rollout run by
 // models::RunRolloutBatch keeps a trace (the heading's sin and cos, the network's hidden values
 // and outputs), and RolloutDerivatives replays it instead of computing those again. The oracle
 // is the same pass without a trace: the objective, the gradient, the residuals, the wheel
@@ -200,7 +200,8 @@ TEST(BatchedForwardSweep, TraceIsWrittenOnlyWithinTheHorizonAndOnlyInLanes) {
   const std::vector<double> law_gains = {1.0, 4.0, 2.0};
   std::vector<RolloutSums> law_sums(1);
   law_sums[0].error_sq = -1.0;
-  const std::vector<BatchLane> law_lane = {{law.get(), law_gains.data(), nullptr, 0, nullptr, true}};
+  const std::vector<BatchLane> law_lane = {
+      {law.get(), law_gains.data(), nullptr, 0, nullptr, true}};
   models::RunRolloutBatch(law_lane, law_sums);
   EXPECT_EQ(law_sums[0].error_sq, -1.0) << "a loop the batch does not cover runs alone";
 

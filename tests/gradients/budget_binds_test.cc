@@ -1,4 +1,4 @@
-// A budget binds for the local solvers and the hybrids (issue 15): with only a budget, Ceres and
+// A budget binds for the local solvers and the hybrids: with only a budget, Ceres and
 // Ipopt run until they converge (a reason they state) instead of stopping at their default
 // iteration caps; "restarts": "fill_budget" spends the rest in restarts from new seeded points;
 // the hybrids spend their first stage's share of the budget.
@@ -54,7 +54,7 @@ TEST(BudgetBindsLocal, FillBudgetRestartsUntilTheBudgetIsSpent) {
     ASSERT_NE(solver, nullptr) << error;
     const Summary s = solver->Minimize(problem);
     EXPECT_EQ(s.termination, TerminationReason::kBudgetExhausted) << s.message;
-    EXPECT_GE(s.evaluations, 800);
+    EXPECT_EQ(s.evaluations, 800);  // a ceiling, spent
     EXPECT_GE(s.counters.at("restarts"), 1);
     std::cout << "[" << name << "] fill_budget: " << s.evaluations << " evaluations, "
               << s.counters.at("restarts") << " restarts, " << s.wall_time_s << " s\n";

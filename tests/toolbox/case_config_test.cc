@@ -91,7 +91,8 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: horizon = 0; must be an integer between 1 and 10000000 (steps)");
   EXPECT_EQ(with("horizon", 12.5), "case.json: horizon = 12.5; must be an integer");
   std::string integrators;
-  for (const auto& n : models::IntegratorNames()) integrators += (integrators.empty() ? "" : ", ") + n;
+  for (const auto& n : models::IntegratorNames())
+    integrators += (integrators.empty() ? "" : ", ") + n;
   EXPECT_EQ(with("integrator", "rk4"),
             "case.json: integrator = \"rk4\"; must be one of: " + integrators);
   EXPECT_EQ(with("colour", "red"),
@@ -130,7 +131,8 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: controller.activation = \"relu\"; must be one of: bipolar_sigmoid, "
             "tanh, logistic");
   EXPECT_EQ(with("controller", json{{"type", "pid"}}),
-            "case.json: controller.type = \"pid\"; must be one of: mlp, linear, kanayama");
+            "case.json: controller.type = \"pid\"; must be one of: mlp, linear, kanayama, "
+            "kanayama_residual");
   EXPECT_EQ(with("controller", json{{"weight_bound", -1}}),
             "case.json: controller.weight_bound = -1; must be a finite number > 0");
   EXPECT_EQ(with("initial_pose", json{{"x_m", "left"}}),

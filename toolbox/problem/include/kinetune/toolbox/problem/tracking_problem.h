@@ -71,7 +71,10 @@ class TrackingProblem final : public solvers::Problem {
   /// All cases must share one controller dimension; weights finite and > 0; the constraint
   /// limit finite and >= 0; a perturbation sized for its case's horizon. Throws
   /// std::invalid_argument otherwise.
-  explicit TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options = {});
+  /// `name` is what Name() says (progress lines, Summary::problem, messages); empty: the cases'
+  /// names joined by '+'. A problem of many cases says what they are (SuiteLabel).
+  explicit TrackingProblem(std::vector<TrackingCase> cases, TrackingProblemOptions options = {},
+                           std::string name = {});
   /// One case, built from its config.
   explicit TrackingProblem(const CaseConfig& config, TrackingProblemOptions options = {});
 
@@ -104,9 +107,10 @@ class TrackingProblem final : public solvers::Problem {
   /// of 2 x lanes at a time, and each reverse pass replays its case's trace: the same bits
   /// (so do the residuals' and the constraints' passes).
   /// Thread-safe; allocation-free once the calling thread's workspace (and, with cvode, the
-  /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity (non-finite x, overflowing rollout) or the gradient
-  /// is not finite, returns +infinity with the gradient zeroed. Throws std::invalid_argument on
-  /// wrong sizes and std::logic_error when !HasGradient().
+  /// integrator's sensitivity workspace for that thread) has grown. Where Evaluate gives +infinity
+  /// (non-finite x, overflowing rollout) or the gradient is not finite, returns +infinity with the
+  /// gradient zeroed. Throws std::invalid_argument on wrong sizes and std::logic_error when
+  /// !HasGradient().
   double EvaluateWithGradient(std::span<const double> x,
                               std::span<double> gradient) const override;
 
@@ -149,6 +153,7 @@ class TrackingProblem final : public solvers::Problem {
                   const double** traces) const;
 
   std::vector<TrackingCase> cases_;
+  std::string name_;
   TrackingProblemOptions options_;
   int dimension_ = 0;
   double total_weight_ = 0;
