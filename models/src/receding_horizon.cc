@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "kinetune/models/cholesky_solve.h"
 #include "kinetune/models/euler_integrator.h"
 #include "kinetune/models/tracking_error.h"
 
@@ -140,6 +140,8 @@ double MinimiseHorizon(const HorizonProblem& problem, int max_iterations, std::s
   double cost = Evaluate(problem, u, &jtr, &jtj);
   double damping = 1e-3;
   Values trial{};
+  Values step;
+  std::array<double, kMaxVariables * kMaxVariables> a;
   std::array<int, kMaxVariables> free{};
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     // A command held at a bound by a gradient pointing out of the box stays there.
@@ -155,22 +157,21 @@ double MinimiseHorizon(const HorizonProblem& problem, int max_iterations, std::s
     bool improved = false;
     double decrease = 0.0;
     while (damping < 1e12) {
-      Matrix a(num_free, num_free);
-      Vector b(num_free);
+      // The damped system over the free commands, row-major with stride num_free, solved by
+      // cholesky_solve.h's loops: the exported horizon (horizon_code.cc) runs the same ones.
       for (int i = 0; i < num_free; ++i) {
-        for (int j = 0; j < num_free; ++j) a(i, j) = jtj(free[i], free[j]);
-        a(i, i) += damping * (jtj(free[i], free[i]) + 1e-9);
-        b(i) = -jtr(free[i]);
+        double* const row = a.data() + i * num_free;
+        for (int j = 0; j < num_free; ++j) row[j] = jtj(free[i], free[j]);
+        row[i] += damping * (jtj(free[i], free[i]) + 1e-9);
+        step[i] = -jtr(free[i]);
       }
-      const Eigen::LLT<Matrix> llt(a);
-      if (llt.info() != Eigen::Success) {
+      if (!CholeskySolve(a.data(), num_free, num_free, step.data())) {
         damping *= 10;
         continue;
       }
-      const Vector step = llt.solve(b);
       std::copy(u.begin(), u.begin() + n, trial.begin());
       for (int i = 0; i < num_free; ++i) {
-        trial[free[i]] = std::clamp(u[free[i]] + step(i), -limit, limit);
+        trial[free[i]] = std::clamp(u[free[i]] + step[i], -limit, limit);
       }
       const double c = Evaluate(problem, std::span<const double>(trial.data(), n), nullptr,
                                 nullptr);
