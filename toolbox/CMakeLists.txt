@@ -51,8 +51,8 @@ kinetune_toolbox_room(design
 # export: a designed controller as self-contained C99 or C++17 code (`kinetune export`).
 kinetune_toolbox_room(export
   SOURCES code_dialect.cc control_law_code.cc controller_files.cc export_folder.cc
-          export_options.cc export_source.cc kanayama_law_code.cc linear_law_code.cc
-          mlp_law_code.cc
+          export_options.cc export_source.cc horizon_code.cc kanayama_law_code.cc
+          linear_law_code.cc mlp_law_code.cc
   DEPENDS kinetune::toolbox_design)
 
 kinetune_toolbox_room(study

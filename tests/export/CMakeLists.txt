@@ -22,7 +22,8 @@ foreach(pair "GCC;GXX" "CLANG;CLANGXX")
 endforeach()
 
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
-set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama)
+set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama
+    mlp-horizon kanayama-horizon)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
@@ -31,6 +32,13 @@ set(export_linear DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear.json)
 set(export_linear-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-preview.json)
 set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
     CASE=${PROJECT_SOURCE_DIR}/examples/cases/paper-lemniscate-kanayama.json)
+# Under a receding horizon (issue 32): the `general` recipe's network (feedforward twist, wheel
+# limit, 20 steps ahead) on the circle, and Kanayama's law on the lemniscate.
+set(export_mlp-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-horizon.json)
+set(export_kanayama-horizon WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
+    CASE=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon-case.json
+    CAPPED_CASE=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon-3-iterations-case.json
+    ITERATION_CAP=3)
 foreach(kind ${export_kinds})
   set(definitions)
   foreach(d ${export_${kind}})
@@ -40,6 +48,7 @@ foreach(kind ${export_kinds})
            COMMAND ${CMAKE_COMMAND} -DKINETUNE=$<TARGET_FILE:kinetune>
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${kind}
                    -DDRIVER=${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_driver.c
+                   -DHORIZON_DRIVER=${CMAKE_CURRENT_SOURCE_DIR}/horizon_driver.c
                    "-DCOMPILERS_C=${c_compilers}" "-DCOMPILERS_CXX=${cxx_compilers}"
                    -DFLOAT_TOLERANCE=inf ${definitions}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/export_check.cmake)

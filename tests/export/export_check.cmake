@@ -1,13 +1,21 @@
 # One controller kind through `kinetune export`, end to end:
 #   cmake -DKINETUNE=<cli> -DWORK=<folder> -DDRIVER=<closed_loop_driver.c>
+#         -DHORIZON_DRIVER=<horizon_driver.c>
 #         -DCOMPILERS_C=<gcc;clang> -DCOMPILERS_CXX=<g++;clang++> -DFLOAT_TOLERANCE=<t>
-#         (-DDESIGN=<design.json> | -DWEIGHTS=<weights file> -DCASE=<case>) -P export_check.cmake
+#         (-DDESIGN=<design.json> | -DWEIGHTS=<weights file> -DCASE=<case>)
+#         [-DCAPPED_CASE=<case> -DITERATION_CAP=<n>] -P export_check.cmake
 # Gets a controller (a `kinetune design` on a budget of 300 evaluations, or shipped weights with
 # their case), writes its closed loop with `kinetune simulate`, then, for c and cpp in double
 # and float: exports it, compiles the export with the closed-loop driver under every compiler
 # (-std=c99 or -std=c++17, -Wall -Wextra -Werror -pedantic), and runs the driver, which drives
 # the robot with the export and compares its wheel speeds with the simulation's at every step:
 # within 1e-12 relative in double, FLOAT_TOLERANCE in float ("inf": printed, not asserted).
+# A case with a receding horizon exports kt_horizon.* too (issue 32): its closed loop is
+# horizon_driver.c's, which runs the robot under kt_horizon_step, computes its own J and
+# compares it with `kinetune evaluate`'s (1e-12 relative) and the wheel speeds with the
+# simulation's (bit for bit: tolerance 0) in double; in float both are printed, not asserted.
+# With CAPPED_CASE (CASE with receding_horizon.max_iterations = ITERATION_CAP), the double
+# exports run again with ITERATION_CAP given at run time, against the capped case's simulation.
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
@@ -30,6 +38,9 @@ else()
   set(case_args --case ${CASE})
 endif()
 run(${KINETUNE} simulate --weights ${controller} ${case_args} --output ${WORK}/simulate.csv)
+run(${KINETUNE} evaluate --weights ${controller} ${case_args})
+string(REGEX MATCH "\"J\": ([^,\n]+)" j_line "${run_output}")
+set(evaluated_j ${CMAKE_MATCH_1})
 
 set(flags_c -std=c99 -Wall -Wextra -Werror -pedantic -O2)
 set(flags_cxx -std=c++17 -Wall -Wextra -Werror -pedantic -O2)
@@ -56,18 +67,47 @@ foreach(language c cpp)
       string(REGEX MATCH "[0-9]+" preview_steps "${preview_line}")
       set(preview -DPREVIEW_STEPS=${preview_steps})
     endif()
+    # With a receding horizon: the horizon's driver, the horizon's source, its tolerances.
+    set(driver ${DRIVER})
+    set(sources ${folder}/kt_controller.c)
+    set(arguments ${tolerance})
+    if(EXISTS ${folder}/kt_horizon.h OR EXISTS ${folder}/kt_horizon.hpp)
+      set(driver ${HORIZON_DRIVER})
+      list(APPEND sources ${folder}/kt_horizon.c)
+      if(precision STREQUAL "double")
+        set(arguments ${evaluated_j} 0 1e-12)
+      else()
+        set(arguments ${evaluated_j} inf inf)
+      endif()
+    endif()
     foreach(compiler ${compilers})
       get_filename_component(name ${compiler} NAME)
       set(program ${WORK}/drive-${language}-${precision}-${name})
       if(language STREQUAL "c")
-        run(${compiler} ${flags_c} ${preview} -I${folder} ${folder}/kt_controller.c ${DRIVER} -lm
-            -o ${program})
+        run(${compiler} ${flags_c} ${preview} -I${folder} ${sources} ${driver} -lm -o ${program})
       else()
-        run(${compiler} ${flags_cxx} ${preview} -I${folder} -x c++ ${DRIVER} -o ${program})
+        run(${compiler} ${flags_cxx} ${preview} -I${folder} -x c++ ${driver} -o ${program})
       endif()
-      run(${program} ${WORK}/simulate.csv ${tolerance})
+      run(${program} ${WORK}/simulate.csv ${arguments})
+      if(precision STREQUAL "double")
+        list(APPEND capped_programs ${program})
+      endif()
       string(STRIP "${run_output}" result)
       message(STATUS "${language} ${precision} (${name}): ${result}")
     endforeach()
   endforeach()
 endforeach()
+
+if(DEFINED CAPPED_CASE)
+  # The run-time cap is the design's max_iterations: the same commands bit for bit.
+  run(${KINETUNE} simulate --weights ${controller} --case ${CAPPED_CASE}
+      --output ${WORK}/simulate-capped.csv)
+  run(${KINETUNE} evaluate --weights ${controller} --case ${CAPPED_CASE})
+  string(REGEX MATCH "\"J\": ([^,\n]+)" j_line "${run_output}")
+  foreach(program_path IN LISTS capped_programs)
+    run(${program_path} ${WORK}/simulate-capped.csv ${CMAKE_MATCH_1} 0 1e-12 ${ITERATION_CAP})
+    string(STRIP "${run_output}" result)
+    get_filename_component(name ${program_path} NAME)
+    message(STATUS "${name}, cap ${ITERATION_CAP} at run time: ${result}")
+  endforeach()
+endif()

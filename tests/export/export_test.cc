@@ -204,6 +204,54 @@ TEST(ExportedFiles, KeepOnlyTheStateTheControllerReads) {
   EXPECT_NE(kanayama.find("static const kt_real kt_kx = 1.0;"), std::string::npos);
 }
 
+// A case with a receding horizon exports it beside the controller (issue 32): its own files,
+// nothing allocated, no state of its own (every static is a constant or a function), the
+// capacity and iteration cap of the case.
+TEST(ExportedFiles, TheHorizonComesWithTheControllerAndKeepsNoStateOfItsOwn) {
+  CaseConfig config = PresetCase("paper-circle");
+  config.actuators.max_wheel_speed_mps = 0.5;
+  config.controller.receding_horizon = {.steps = 12, .rate_weight = 2.0, .max_iterations = 7};
+  for (ExportLanguage language : {ExportLanguage::kC, ExportLanguage::kCpp}) {
+    for (ExportPrecision precision : {ExportPrecision::kDouble, ExportPrecision::kFloat}) {
+      ExportSource source;
+      source.config = config;
+      source.cases = {config.name};
+      source.parameters = std::vector<double>(189, 0.25);
+      source.file = "weights.txt";
+      std::vector<std::string> names;
+      std::string horizon;
+      for (const ExportedFile& f : ControllerFiles(source, {language, precision})) {
+        names.push_back(f.name);
+        if (f.name.starts_with("kt_horizon")) horizon += f.text;
+      }
+      EXPECT_EQ(names, language == ExportLanguage::kC
+                           ? (std::vector<std::string>{"kt_controller.h", "kt_controller.c",
+                                                       "kt_horizon.h", "kt_horizon.c"})
+                           : (std::vector<std::string>{"kt_controller.hpp", "kt_horizon.hpp"}));
+      for (const char* banned : {"malloc", "calloc", "realloc", "free(", "new ", "alloca("}) {
+        EXPECT_EQ(horizon.find(banned), std::string::npos) << banned;
+      }
+      for (std::size_t at = 0; (at = horizon.find("static ", at)) != std::string::npos; ++at) {
+        const std::string line = horizon.substr(at, horizon.find('\n', at) - at);
+        EXPECT_TRUE(line.starts_with("static const ") || line.find('(') != std::string::npos)
+            << line;
+      }
+      std::vector<std::string> includes;
+      for (std::size_t at = 0; (at = horizon.find("#include ", at)) != std::string::npos; ++at) {
+        includes.push_back(horizon.substr(at + 9, horizon.find('\n', at) - at - 9));
+      }
+      EXPECT_EQ(includes, language == ExportLanguage::kC
+                              ? (std::vector<std::string>{"\"kt_controller.h\"",
+                                                          "\"kt_horizon.h\"", "<math.h>"})
+                              : (std::vector<std::string>{"<cmath>", "\"kt_controller.hpp\""}));
+      EXPECT_NE(horizon.find("KT_HORIZON_STEPS = 12,"), std::string::npos);
+      EXPECT_NE(horizon.find("KT_HORIZON_MAX_ITERATIONS = 7 "), std::string::npos);
+      const std::string limit = precision == ExportPrecision::kFloat ? "0.5f;" : "0.5;";
+      EXPECT_NE(horizon.find("kt_real kt_horizon_limit = " + limit), std::string::npos);
+    }
+  }
+}
+
 TEST_F(ExportCli, TheCommentSaysWhereTheControllerCameFrom) {
   ASSERT_EQ(Kinetune("export " + ControllerJson(std::vector<double>(189, 0.1)) +
                      " --language cpp -o " + Path("out"))

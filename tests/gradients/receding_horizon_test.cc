@@ -3,7 +3,8 @@
 // optimiser against its start and against the open-loop bound (an independent problem and
 // solver: with a horizon as long as the case, the receding horizon is the open-loop optimum),
 // and the toolbox around it (config fields and errors, no derivatives or SIMD lanes, the same
-// value however a problem evaluates it, a design that trains without it, the exporter).
+// value however a problem evaluates it, a design that trains without it, the exporter that
+// writes it beside the controller).
 
 #include <cmath>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/design/design.h"
+#include "kinetune/toolbox/export/controller_files.h"
 #include "kinetune/toolbox/export/export_source.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
@@ -268,7 +270,8 @@ TEST(RecedingHorizon, DesignTrainsTheControllerAloneAndReportsItUnderTheHorizon)
                              .Evaluate(r.summary.best_x));
 }
 
-TEST(RecedingHorizon, ExporterRefusesAControllerItWouldRunWithoutItsHorizon) {
+TEST(RecedingHorizon, ExporterWritesTheHorizonWithTheController) {
+  // The exported code carries the horizon (issue 32; its closed loop is tests/export's).
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / "kinetune-receding-horizon-export";
   std::filesystem::create_directories(dir);
@@ -278,13 +281,17 @@ TEST(RecedingHorizon, ExporterRefusesAControllerItWouldRunWithoutItsHorizon) {
   const nlohmann::json record = {{"case", c.ToJson()}, {"weights", std::vector<double>(n, 0.0)}};
   const std::string file = (dir / "controller.json").string();
   std::ofstream(file) << record.dump();
-  try {
-    toolbox::LoadExportSource(file, "");
-    FAIL() << "exported a controller with a receding horizon";
-  } catch (const toolbox::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("receding_horizon"), std::string::npos) << e.what();
-  }
+  const toolbox::ExportSource source = toolbox::LoadExportSource(file, "");
   std::filesystem::remove_all(dir);
+  EXPECT_TRUE(source.config.controller.receding_horizon.Enabled());
+  std::vector<std::string> names;
+  for (const toolbox::ExportedFile& f :
+       toolbox::ControllerFiles(source, {toolbox::ExportLanguage::kC,
+                                         toolbox::ExportPrecision::kDouble})) {
+    names.push_back(f.name);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"kt_controller.h", "kt_controller.c",
+                                             "kt_horizon.h", "kt_horizon.c"}));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "kinetune/toolbox/export/control_law_code.h"
+#include "kinetune/toolbox/export/horizon_code.h"
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/io/version.h"
 
@@ -404,8 +405,13 @@ std::vector<ExportedFile> ControllerFiles(const ExportSource& source,
     }
   }
   const ControlLawCode law = LawCodeFor(source.config, source.parameters, dialect);
-  return options.language == ExportLanguage::kCpp ? CppFiles(source, law, dialect)
-                                                  : CFiles(source, law, dialect);
+  std::vector<ExportedFile> files = options.language == ExportLanguage::kCpp
+                                        ? CppFiles(source, law, dialect)
+                                        : CFiles(source, law, dialect);
+  if (source.config.controller.receding_horizon.Enabled()) {
+    for (ExportedFile& f : HorizonFiles(source, law, dialect)) files.push_back(std::move(f));
+  }
+  return files;
 }
 
 }  // namespace kinetune::toolbox

@@ -51,12 +51,6 @@ ExportSource LoadExportSource(const std::string& file, const std::string& case_n
   }
   for (const WeightedCase& c : cases) source.cases.push_back(c.config.name);
   source.config = cases.front().config;
-  if (source.config.controller.receding_horizon.Enabled()) {
-    throw ConfigError(file + ": case '" + source.config.name +
-                      "' has controller.receding_horizon; the exported code has no optimiser, "
-                      "so it would run the controller alone: pass --case with a case file "
-                      "whose controller has no receding_horizon to export that");
-  }
   source.parameters = LoadWeightsFile(file);
   const int needed = MakeController<double>(source.config)->NumParameters();
   if (static_cast<int>(source.parameters.size()) != needed) {
