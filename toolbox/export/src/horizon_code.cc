@@ -65,6 +65,8 @@ constexpr const char* kInterface =
 @typedef_result@struct kt_horizon_result {
   int steps;      /* h of this step: min(count, KT_HORIZON_STEPS) */
   int iterations; /* Levenberg-Marquardt iterations, both starts together */
+  int solves;     /* damped linear systems solved (an iteration retries with more damping
+                     until a step lowers the cost): the step's time is about proportional */
   int fell_back;  /* 1: it applied the controller's own command (clipped to the wheel box) */
 };
 )";
@@ -276,11 +278,11 @@ constexpr const char* kHelpers =
 /* Minimises the cost over the wheel box from u (clipped into it first), in place, with at most
    max_iterations Levenberg-Marquardt steps on the free commands (a command held at a bound by
    a gradient pointing out of the box stays there). Returns the cost of the result, never above
-   the clipped start's; adds the iterations to *iterations and the accepted steps to
+   the clipped start's; adds its iterations and solves to *result and its accepted steps to
    *accepted. */
 @helper@kt_real kt_horizon_minimise(kt_horizon_state *s, const kt_reference_sample *next, int h,
                                    const kt_real *pose, int max_iterations, kt_real *u,
-                                   int *iterations, int *accepted) {
+                                   kt_horizon_result *result, int *accepted) {
   const int n = 2 * h;
   const kt_real limit = kt_horizon_limit;
   kt_real cost;
@@ -306,7 +308,7 @@ constexpr const char* kHelpers =
     if (num_free == 0 || largest <= @stationary@ * (@one@ < cost ? cost : @one@)) {
       break;
     }
-    ++*iterations;
+    ++result->iterations;
     while (damping < @damping_end@) {
       kt_real c;
       for (i = 0; i < num_free; ++i) {
@@ -317,6 +319,7 @@ constexpr const char* kHelpers =
         s->a[i][i] += damping * (s->jtj[fi][fi] + @diagonal_floor@);
         s->b[i] = -s->jtr[fi];
       }
+      ++result->solves;
       if (!kt_horizon_cholesky_solve(s, num_free)) {
         damping *= @ten@;
         continue;
@@ -385,6 +388,7 @@ constexpr const char* kStep =
   }
   result->steps = h;
   result->iterations = 0;
+  result->solves = 0;
   result->fell_back = 1;
   /* The controller's own command: its start and fallback. */
   kt_tracking_error(now->x, now->y, now->theta, x, y, theta, &ex, &ey, &eth);
@@ -426,16 +430,14 @@ constexpr const char* kStep =
   }
   /* Both starts minimised; the better one's first command is applied. */
   best = s->own;
-  own_cost = kt_horizon_minimise(s, next, h, pose, max_iterations, s->own, &result->iterations,
-                                 &accepted);
+  own_cost = kt_horizon_minimise(s, next, h, pose, max_iterations, s->own, result, &accepted);
   result->fell_back = accepted == 0;
   if (s->shifted_steps >= h) {
     kt_real cost;
     for (i = 0; i < n; ++i) {
       s->previous[i] = s->shifted[i];
     }
-    cost = kt_horizon_minimise(s, next, h, pose, max_iterations, s->previous, &result->iterations,
-                               &ignored);
+    cost = kt_horizon_minimise(s, next, h, pose, max_iterations, s->previous, result, &ignored);
     if (cost < own_cost) {
       best = s->previous;
       result->fell_back = 0;
