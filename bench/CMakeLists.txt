@@ -44,6 +44,28 @@ target_include_directories(export_bench PRIVATE ${export_c} ${export_cpp})
 target_compile_definitions(export_bench PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(export_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)
 
+# The exported receding horizon's step (issue 32): the distribution of its time and iterations
+# over the 48 training cases of `kinetune design general`, under its seed-1 weights
+# (bench/general-seed1.json), the C
+# export (double) compiled here as C and checked against the toolbox bit for bit.
+# Run: build/bench/horizon_bench [REPETITIONS]
+set(horizon_controller ${CMAKE_CURRENT_SOURCE_DIR}/general-seed1.json)
+set(export_horizon ${CMAKE_CURRENT_BINARY_DIR}/export-horizon-c-double)
+add_custom_command(
+  OUTPUT ${export_horizon}/kt_controller.c ${export_horizon}/kt_controller.h
+         ${export_horizon}/kt_horizon.c ${export_horizon}/kt_horizon.h
+  COMMAND kinetune export ${horizon_controller} --language c --output ${export_horizon} --force
+  DEPENDS kinetune ${horizon_controller}
+  COMMENT "kinetune export (c, double) of the general design under its horizon for horizon_bench")
+add_executable(horizon_bench horizon_bench.cc ${export_horizon}/kt_controller.c
+               ${export_horizon}/kt_horizon.c)
+target_include_directories(horizon_bench PRIVATE ${export_horizon})
+target_compile_definitions(horizon_bench PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(horizon_bench PRIVATE kinetune::toolbox kinetune_warnings)
+if(TARGET kinetune::solvers_ceres)
+  target_link_libraries(horizon_bench PRIVATE kinetune::solvers_ceres)  # the design names Ceres
+endif()
+
 # The robustness Monte Carlo's perturbed runs one by one vs in SIMD lanes (issue 16), and the
 # whole evaluation. Run: build/bench/robustness_bench
 add_executable(robustness_bench robustness_bench.cc)
