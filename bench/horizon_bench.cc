@@ -140,29 +140,28 @@ int main(int argc, char** argv) {
     RunCase(c.config, weights, repetitions, cap, &stats);
   }
   const std::size_t steps = stats.iterations.size();
-  std::printf("exported receding horizon (C, double, h = %d, at most %d iterations per start) "
-              "of %s\non the %zu training cases of design %s: %zu steps, each timed as the fastest "
-              "of %d runs\n",
-              KT_HORIZON_STEPS, cap, file.c_str(), design.cases.size(),
-              design.name.c_str(),
-              steps, repetitions);
+  std::printf(
+      "exported receding horizon (C, double, h = %d, at most %d iterations per start) "
+      "of %s\non the %zu training cases of design %s: %zu steps, each timed as the fastest "
+      "of %d runs\n",
+      KT_HORIZON_STEPS, cap, file.c_str(), design.cases.size(), design.name.c_str(), steps,
+      repetitions);
   std::printf("%-26s %12s %12s %12s\n", "", "median", "99th pct", "worst");
   std::printf("%-26s %12.1f %12.1f %12.1f\n", "horizon step (us)",
               Quantile(stats.horizon_ns, 0.5) / 1e3, Quantile(stats.horizon_ns, 0.99) / 1e3,
               Quantile(stats.horizon_ns, 1.0) / 1e3);
-  std::printf("%-26s %12d %12d %12d\n", "iterations (both starts)",
-              Quantile(stats.iterations, 0.5), Quantile(stats.iterations, 0.99),
-              Quantile(stats.iterations, 1.0));
-  std::printf("%-26s %12d %12d %12d\n", "damped solves",
-              Quantile(stats.solves, 0.5), Quantile(stats.solves, 0.99),
-              Quantile(stats.solves, 1.0));
+  std::printf("%-26s %12d %12d %12d\n", "iterations (both starts)", Quantile(stats.iterations, 0.5),
+              Quantile(stats.iterations, 0.99), Quantile(stats.iterations, 1.0));
+  std::printf("%-26s %12d %12d %12d\n", "damped solves", Quantile(stats.solves, 0.5),
+              Quantile(stats.solves, 0.99), Quantile(stats.solves, 1.0));
   std::printf("%-26s %12.3f %12.3f %12.3f\n", "controller step alone (us)",
               Quantile(stats.controller_ns, 0.5) / 1e3, Quantile(stats.controller_ns, 0.99) / 1e3,
               Quantile(stats.controller_ns, 1.0) / 1e3);
   std::printf("slowest single run of a horizon step (us): %.1f\n", stats.slowest_run_ns / 1e3);
-  std::printf("fallbacks to the controller's command: %d of %zu steps; largest relative "
-              "deviation from the toolbox's wheel speeds: %.3e\n",
-              stats.fallbacks, steps, stats.worst_deviation);
+  std::printf(
+      "fallbacks to the controller's command: %d of %zu steps; largest relative "
+      "deviation from the toolbox's wheel speeds: %.3e\n",
+      stats.fallbacks, steps, stats.worst_deviation);
   // With the design's cap the export must be the toolbox, bit for bit.
   return cap < KT_HORIZON_MAX_ITERATIONS || stats.worst_deviation == 0 ? 0 : 1;
 }

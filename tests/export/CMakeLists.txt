@@ -23,7 +23,7 @@ endforeach()
 
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
 set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama
-    mlp-horizon kanayama-horizon)
+    mlp-horizon kanayama-horizon linear-horizon)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
@@ -32,11 +32,13 @@ set(export_linear DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear.json)
 set(export_linear-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-preview.json)
 set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
     CASE=${PROJECT_SOURCE_DIR}/examples/cases/paper-lemniscate-kanayama.json)
-# Under a receding horizon (issue 32): the `general` recipe's network (feedforward twist, wheel
-# limit, 20 steps ahead) on the circle, and Kanayama's law on the lemniscate.
+# Under a receding horizon (issue 32), each a 300-evaluation design: the `general` recipe's
+# network (feedforward twist, wheel limit, 20 steps ahead) on the circle, and Kanayama's law on
+# the lemniscate, which also runs its export with a lower iteration cap given at run time, and a
+# linear law that reads its previous wheel speeds and previews the reference.
 set(export_mlp-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-horizon.json)
-set(export_kanayama-horizon WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
-    CASE=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon-case.json
+set(export_linear-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-horizon.json)
+set(export_kanayama-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon.json
     CAPPED_CASE=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon-3-iterations-case.json
     ITERATION_CAP=3)
 foreach(kind ${export_kinds})

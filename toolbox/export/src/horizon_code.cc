@@ -394,10 +394,10 @@ constexpr const char* kStep =
   kt_tracking_error(now->x, now->y, now->theta, x, y, theta, &ex, &ey, &eth);
   kt_controller_step(&s->controller, ex, ey, eth, now->v, now->w@now_ahead@, &vr_own, &vl_own);
   if (h == 0) {
-    /* No pose the design's J counts lies ahead: the controller's command as it is. */
+    /* No pose the design's J counts lies ahead: the controller's command as it is@robot_box@. */
     s->vr_applied = @vr_own@;
     s->vl_applied = @vl_own@;
-    *vr = vr_own;
+@robot_clip@    *vr = vr_own;
     *vl = vl_own;
     return;
   }
@@ -548,23 +548,21 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
                            : "kt_horizon_reset(&state) called"}});
 }
 
-std::string Interface(const ExportSource& source, const ControlLawCode& law,
-                      const CodeDialect& d) {
+std::string Interface(const ExportSource& source, const ControlLawCode& law, const CodeDialect& d) {
   const models::RecedingHorizonParams& rh = source.config.controller.receding_horizon;
   const bool c = !d.IsCpp();
-  return d.Fill(kInterface,
-                {{"steps", std::to_string(rh.steps)},
-                 {"variables", std::to_string(2 * rh.steps)},
-                 {"max_iterations", std::to_string(rh.max_iterations)},
-                 {"typedef_sample", c ? "typedef struct kt_reference_sample kt_reference_sample;\n"
-                                      : ""},
-                 {"typedef_state", c ? "typedef struct kt_horizon_state kt_horizon_state;\n" : ""},
-                 {"typedef_result", c ? "typedef struct kt_horizon_result kt_horizon_result;\n"
-                                      : ""},
-                 {"sample_ahead",
-                  ReadsPreview(law) ? "\n  double v_ahead, w_ahead; /* the twist KT_PREVIEW_STEPS "
-                                      "periods later */"
-                                    : ""}});
+  return d.Fill(
+      kInterface,
+      {{"steps", std::to_string(rh.steps)},
+       {"variables", std::to_string(2 * rh.steps)},
+       {"max_iterations", std::to_string(rh.max_iterations)},
+       {"typedef_sample", c ? "typedef struct kt_reference_sample kt_reference_sample;\n" : ""},
+       {"typedef_state", c ? "typedef struct kt_horizon_state kt_horizon_state;\n" : ""},
+       {"typedef_result", c ? "typedef struct kt_horizon_result kt_horizon_result;\n" : ""},
+       {"sample_ahead", ReadsPreview(law)
+                            ? "\n  double v_ahead, w_ahead; /* the twist KT_PREVIEW_STEPS "
+                              "periods later */"
+                            : ""}});
 }
 
 std::string StepCommentText(const ControlLawCode& law, const CodeDialect& d) {
@@ -578,8 +576,9 @@ std::string StepCommentText(const ControlLawCode& law, const CodeDialect& d) {
 std::string Definitions(const ExportSource& source, const ControlLawCode& law,
                         const CodeDialect& d) {
   const CaseConfig& config = source.config;
-  const double limit =
-      config.actuators.max_wheel_speed_mps > 0 ? config.actuators.max_wheel_speed_mps : 5.0;
+  const double robot_limit = config.actuators.max_wheel_speed_mps;
+  const double limit = robot_limit > 0 ? robot_limit : 5.0;
+  const CodeDialect doubles({ExportLanguage::kC, ExportPrecision::kDouble});
   CodeDialect::Values values = {
       {"axle", d.Real(config.robot.axle_length_m)},
       {"dt", d.Real(config.timing.dt_s)},
@@ -613,6 +612,15 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
       {"vl_own", d.FromDouble("vl_own")},
       {"vr_j", d.FromDouble("vr_j")},
       {"vl_j", d.FromDouble("vl_j")},
+      // The robot's limit as its actuators apply it (models/actuator.h): the horizon's commands
+      // are inside it already, the controller's own command at h = 0 need not be.
+      {"robot_box", robot_limit > 0 ? ",\n       within the robot's wheel-speed limit" : ""},
+      {"robot_clip",
+       robot_limit > 0
+           ? doubles.Fill("    vr_own = vr_own > @l@ ? @l@ : (vr_own < -@l@ ? -@l@ : vr_own);\n"
+                          "    vl_own = vl_own > @l@ ? @l@ : (vl_own < -@l@ ? -@l@ : vl_own);\n",
+                          {{"l", doubles.Real(robot_limit)}})
+           : ""},
       {"now_ahead", ReadsPreview(law) ? ", now->v_ahead, now->w_ahead" : ""},
       {"r_ahead", ReadsPreview(law) ? ", r->v_ahead, r->w_ahead" : ""},
       // The controller's previous wheel speeds: in its rollout the clipped command before,
