@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "kinetune/models/batch_rollout.h"
+#include "kinetune/models/cholesky_solve.h"
 #include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/tracking_error.h"
 #include "kinetune/toolbox/config/case_builder.h"
@@ -137,6 +138,39 @@ TEST(RecedingHorizon, OptimiserLowersTheCostWithinTheBoxToAStationaryPoint) {
       }
     }
   }
+}
+
+// The horizon's linear solve (cholesky_solve.h), which the exported horizon repeats: it solves
+// a positive definite system to rounding, and refuses one that is not (or holds a NaN).
+TEST(RecedingHorizon, CholeskySolveSolvesPositiveDefiniteSystemsAndRefusesOthers) {
+  constexpr int kN = 2 * models::RecedingHorizonParams::kMaxSteps;
+  constexpr int kStride = kN + 3;  // a row stride beyond n is honoured
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> g(kN * kN), a(kN * kStride, 0.0), b(kN);
+  for (double& v : g) v = unit(rng);
+  for (int i = 0; i < kN; ++i) {  // A = G G^T + 0.1 I
+    for (int j = 0; j < kN; ++j) {
+      double sum = i == j ? 0.1 : 0.0;
+      for (int k = 0; k < kN; ++k) sum += g[i * kN + k] * g[j * kN + k];
+      a[i * kStride + j] = sum;
+    }
+    b[i] = unit(rng);
+  }
+  std::vector<double> factor = a, x = b;
+  ASSERT_TRUE(models::CholeskySolve(factor.data(), kN, kStride, x.data()));
+  double worst = 0, scale = 0;
+  for (int i = 0; i < kN; ++i) {
+    double ax = 0;
+    for (int j = 0; j < kN; ++j) ax += a[i * kStride + j] * x[j];
+    worst = std::max(worst, std::abs(ax - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  EXPECT_LT(worst, 1e-12 * scale) << worst;
+  std::vector<double> indefinite = {1.0, 2.0, 2.0, 1.0}, rhs = {1.0, 1.0};
+  EXPECT_FALSE(models::CholeskySolve(indefinite.data(), 2, 2, rhs.data()));
+  std::vector<double> not_a_number = {std::nan(""), 0.0, 0.0, 1.0};
+  EXPECT_FALSE(models::CholeskySolve(not_a_number.data(), 2, 2, rhs.data()));
 }
 
 toolbox::CaseConfig ShortCase(int horizon) {
