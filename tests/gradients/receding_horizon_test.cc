@@ -3,7 +3,8 @@
 // optimiser against its start and against the open-loop bound (an independent problem and
 // solver: with a horizon as long as the case, the receding horizon is the open-loop optimum),
 // and the toolbox around it (config fields and errors, no derivatives or SIMD lanes, the same
-// value however a problem evaluates it, a design that trains without it, the exporter).
+// value however a problem evaluates it, a design that trains without it, the exporter that
+// writes it beside the controller).
 
 #include <cmath>
 #include <filesystem>
@@ -16,12 +17,14 @@
 #include <gtest/gtest.h>
 
 #include "kinetune/models/batch_rollout.h"
+#include "kinetune/models/cholesky_solve.h"
 #include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/tracking_error.h"
 #include "kinetune/toolbox/config/loop_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
 #include "kinetune/toolbox/config/general_design.h"
 #include "kinetune/toolbox/design/design.h"
+#include "kinetune/toolbox/export/controller_files.h"
 #include "kinetune/toolbox/export/export_source.h"
 #include "kinetune/toolbox/problem/open_loop_bound.h"
 #include "kinetune/toolbox/problem/tracking_metrics.h"
@@ -135,6 +138,39 @@ TEST(RecedingHorizon, OptimiserLowersTheCostWithinTheBoxToAStationaryPoint) {
       }
     }
   }
+}
+
+// The horizon's linear solve (cholesky_solve.h), which the exported horizon repeats: it solves
+// a positive definite system to rounding, and refuses one that is not (or holds a NaN).
+TEST(RecedingHorizon, CholeskySolveSolvesPositiveDefiniteSystemsAndRefusesOthers) {
+  constexpr int kN = 2 * models::RecedingHorizonParams::kMaxSteps;
+  constexpr int kStride = kN + 3;  // a row stride beyond n is honoured
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> g(kN * kN), a(kN * kStride, 0.0), b(kN);
+  for (double& v : g) v = unit(rng);
+  for (int i = 0; i < kN; ++i) {  // A = G G^T + 0.1 I
+    for (int j = 0; j < kN; ++j) {
+      double sum = i == j ? 0.1 : 0.0;
+      for (int k = 0; k < kN; ++k) sum += g[i * kN + k] * g[j * kN + k];
+      a[i * kStride + j] = sum;
+    }
+    b[i] = unit(rng);
+  }
+  std::vector<double> factor = a, x = b;
+  ASSERT_TRUE(models::CholeskySolve(factor.data(), kN, kStride, x.data()));
+  double worst = 0, scale = 0;
+  for (int i = 0; i < kN; ++i) {
+    double ax = 0;
+    for (int j = 0; j < kN; ++j) ax += a[i * kStride + j] * x[j];
+    worst = std::max(worst, std::abs(ax - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  EXPECT_LT(worst, 1e-12 * scale) << worst;
+  std::vector<double> indefinite = {1.0, 2.0, 2.0, 1.0}, rhs = {1.0, 1.0};
+  EXPECT_FALSE(models::CholeskySolve(indefinite.data(), 2, 2, rhs.data()));
+  std::vector<double> not_a_number = {std::nan(""), 0.0, 0.0, 1.0};
+  EXPECT_FALSE(models::CholeskySolve(not_a_number.data(), 2, 2, rhs.data()));
 }
 
 toolbox::CaseConfig ShortCase(int horizon) {
@@ -268,7 +304,8 @@ TEST(RecedingHorizon, DesignTrainsTheControllerAloneAndReportsItUnderTheHorizon)
                              .Evaluate(r.summary.best_x));
 }
 
-TEST(RecedingHorizon, ExporterRefusesAControllerItWouldRunWithoutItsHorizon) {
+TEST(RecedingHorizon, ExporterWritesTheHorizonWithTheController) {
+  // The exported code carries the horizon (its closed loop is tests/export's).
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / "kinetune-receding-horizon-export";
   std::filesystem::create_directories(dir);
@@ -278,13 +315,17 @@ TEST(RecedingHorizon, ExporterRefusesAControllerItWouldRunWithoutItsHorizon) {
   const nlohmann::json record = {{"case", c.ToJson()}, {"weights", std::vector<double>(n, 0.0)}};
   const std::string file = (dir / "controller.json").string();
   std::ofstream(file) << record.dump();
-  try {
-    toolbox::LoadExportSource(file, "");
-    FAIL() << "exported a controller with a receding horizon";
-  } catch (const toolbox::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("receding_horizon"), std::string::npos) << e.what();
-  }
+  const toolbox::ExportSource source = toolbox::LoadExportSource(file, "");
   std::filesystem::remove_all(dir);
+  EXPECT_TRUE(source.config.controller.receding_horizon.Enabled());
+  std::vector<std::string> names;
+  for (const toolbox::ExportedFile& f :
+       toolbox::ControllerFiles(source, {toolbox::ExportLanguage::kC,
+                                         toolbox::ExportPrecision::kDouble})) {
+    names.push_back(f.name);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"kt_controller.h", "kt_controller.c",
+                                             "kt_horizon.h", "kt_horizon.c"}));
 }
 
 }  // namespace
