@@ -9,7 +9,10 @@
 //   q[k+1] = integrator(q[k], twist(VR, VL)[k], dt)
 // Run(params, perturbation, on_step) runs the same loop on a real robot that differs from the
 // model (perturbation.h: measured-pose noise, wheel-speed gains and noise), for robustness
-// evaluation; without one the loop is exactly the above. With a receding horizon
+// evaluation; without one the loop is exactly the above. Run(params, plant, on_step) runs it
+// on a physics plant (plant.h; T = double only): the plant's step replaces "twist + integrator"
+// (q[k+1] is the pose it measures, (VR, VL)[k] the wheel speeds its wheels made), the rest of
+// the loop is the same code. With a receding horizon
 // (receding_horizon.h; T = double only) c[k] is the first command of the horizon's optimum,
 // started from the controller's own commands.
 // Parameters (robot, controller structure, reference samples) are immutable and shared;
@@ -30,6 +33,7 @@
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/integrator.h"
 #include "kinetune/models/perturbation.h"
+#include "kinetune/models/plant.h"
 #include "kinetune/models/receding_horizon.h"
 #include "kinetune/models/trajectory.h"
 #include "kinetune/models/tracking_error.h"
@@ -115,7 +119,7 @@ class ClosedLoop {
   /// after each control is chosen and applied. Returns the final pose q[N].
   template <typename OnStep>
   Pose<T> Run(std::span<const T> params, OnStep&& on_step) const {
-    return RunWith(params, nullptr, on_step);
+    return RunWith(params, nullptr, nullptr, on_step);
   }
 
   /// Run on a real robot that differs from the model as `perturbation` says (perturbation.h);
@@ -127,13 +131,24 @@ class ClosedLoop {
               OnStep&& on_step) const {
     std::string error;
     if (!perturbation.IsValid(timing_.horizon, &error)) throw std::invalid_argument(error);
-    return RunWith(params, &perturbation, on_step);
+    return RunWith(params, &perturbation, nullptr, on_step);
+  }
+
+  /// Run on the physics plant `plant` (plant.h), first reset to the initial pose: each period
+  /// the plant gets the actuators' (VR, VL)[k] as its servo targets and returns the pose it
+  /// measures at the next control instant. The StepRecords hold the wheel speeds the wheels
+  /// made and their twist; on_step of step k sees that step's extras in plant.Last().
+  template <typename OnStep>
+    requires std::is_same_v<T, double>
+  Pose<T> Run(std::span<const T> params, PlantSession& plant, OnStep&& on_step) const {
+    plant.Reset(initial_pose_);
+    return RunWith(params, nullptr, &plant, on_step);
   }
 
  private:
   template <typename OnStep>
   Pose<T> RunWith(std::span<const T> params, const LoopPerturbation* perturbation,
-                  OnStep& on_step) const {
+                  PlantSession* plant, OnStep& on_step) const {
     const int workspace_size = controller_->WorkspaceSize();
     if constexpr (std::is_arithmetic_v<T>) {
       if (workspace_size > 0) {
@@ -142,16 +157,17 @@ class ClosedLoop {
         std::array<T, Controller<T>::kMaxWorkspace> workspace;
         const std::span<T> used(workspace.data(), static_cast<std::size_t>(workspace_size));
         controller_->Prepare(params, used);
-        return RunSteps(params, used, perturbation, on_step);
+        return RunSteps(params, used, perturbation, plant, on_step);
       }
     }
-    return RunSteps(params, std::span<const T>(), perturbation, on_step);
+    return RunSteps(params, std::span<const T>(), perturbation, plant, on_step);
   }
 
-  // `perturbation` null: the nominal loop, exactly the paper's arithmetic.
+  // `perturbation` and `plant` null: the nominal loop, exactly the paper's arithmetic.
   template <typename OnStep>
   Pose<T> RunSteps(std::span<const T> params, std::span<const T> workspace,
-                   const LoopPerturbation* perturbation, OnStep& on_step) const {
+                   const LoopPerturbation* perturbation, [[maybe_unused]] PlantSession* plant,
+                   OnStep& on_step) const {
     Pose<T> q{T(initial_pose_.x), T(initial_pose_.y), T(initial_pose_.theta)};
     ControllerInput<T> input;
     input.previous_wheels = {T(0.0), T(0.0)};
@@ -187,9 +203,24 @@ class ClosedLoop {
       WheelSpeeds<T> wheels =
           ApplyActuators(actuators_, timing_.dt_s, command, &actuator_state, nullptr);
       if (perturbation != nullptr) wheels = RealWheelSpeeds(*perturbation, k, wheels);
+      [[maybe_unused]] const PlantStep* measured = nullptr;
+      if constexpr (std::is_same_v<T, double>) {
+        if (plant != nullptr) {
+          measured = &plant->Step(wheels, timing_.dt_s);
+          wheels = measured->wheels;
+        }
+      }
       const Twist<T> twist = ToTwist(wheels, robot_);
       on_step(StepRecord<T>{k, q, r, error, input.error, wheels, twist, command});
-      q = integrator_->Advance(q, trig, twist, timing_.dt_s);
+      if constexpr (std::is_same_v<T, double>) {
+        if (measured != nullptr) {
+          q = measured->pose;
+        } else {
+          q = integrator_->Advance(q, trig, twist, timing_.dt_s);
+        }
+      } else {
+        q = integrator_->Advance(q, trig, twist, timing_.dt_s);
+      }
       input.previous_error = input.error;
       input.previous_wheels = command;
     }
