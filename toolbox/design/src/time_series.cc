@@ -12,11 +12,16 @@ TimeSeries Simulate(const models::ClosedLoop<double>& loop, std::span<const doub
   const double dt = loop.timing().dt_s;
   const auto& robot = loop.robot();
   series.final_pose = loop.Run(params, [&](const models::StepRecord<double>& s) {
-    series.rows.push_back({s.k, s.k * dt, s.pose, s.reference.pose, s.error, s.error_robot,
-                           s.wheels, models::ToWheelAngularSpeeds(s.wheels, robot), s.twist,
-                           s.reference.twist, s.command});
+    series.rows.push_back(ToRow(s, dt, robot));
   });
   return series;
+}
+
+TimeSeriesRow ToRow(const models::StepRecord<double>& s, double dt_s,
+                    const models::DiffDriveParams& robot) {
+  return {s.k, s.k * dt_s, s.pose, s.reference.pose, s.error, s.error_robot,
+          s.wheels, models::ToWheelAngularSpeeds(s.wheels, robot), s.twist,
+          s.reference.twist, s.command};
 }
 
 namespace {

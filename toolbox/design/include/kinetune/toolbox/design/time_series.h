@@ -34,6 +34,10 @@ struct TimeSeries {
 
 TimeSeries Simulate(const models::ClosedLoop<double>& loop, std::span<const double> params);
 
+/// The row of step record `s` (Simulate's, and that of a rollout run elsewhere: on a plant).
+TimeSeriesRow ToRow(const models::StepRecord<double>& s, double dt_s,
+                    const models::DiffDriveParams& robot);
+
 /// CSV with a header line; the final pose q[N] is the last row, its controls left empty.
 std::string ToCsv(const TimeSeries& series, double dt_s);
 

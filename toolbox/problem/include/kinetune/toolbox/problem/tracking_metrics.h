@@ -82,6 +82,26 @@ struct TrackingMetrics {
   models::Pose<double> q_final;      ///< q[N], the pose after the last control
 };
 
+/// The metrics' running sums over a rollout's StepRecords, for ComputeMetrics and for callers
+/// that run the loop themselves (on a physics plant, models/plant.h).
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(int horizon, double dt_s) : n_(horizon), dt_s_(dt_s) {}
+  void Add(const models::StepRecord<double>& s);
+  /// The metrics of the records added; `objective` is J plus `terms` from the same sums, in
+  /// TrackingObjective's order.
+  TrackingMetrics Finish(const models::Pose<double>& q_final, const ObjectiveTerms& terms) const;
+
+ private:
+  int n_;
+  double dt_s_;
+  TrackingMetrics m_;
+  double sum_sq_ = 0;  // summed exactly as TrackingCost sums it, so both give the same J
+  double sum_du2_ = 0;
+  double max_step_ = 0;
+  models::WheelSpeeds<double> previous_{0.0, 0.0};
+};
+
 /// All metrics of one rollout with parameters `params`; `terms` enter `objective` only.
 TrackingMetrics ComputeMetrics(const models::ClosedLoop<double>& loop,
                                std::span<const double> params, const ObjectiveTerms& terms = {});
