@@ -57,6 +57,27 @@ if(KINETUNE_WITH_PAGMO)
     set(KINETUNE_WITH_PAGMO OFF)
   endif()
 endif()
+# The robot as a physics plant (toolbox/plant, issue 30): Debian's libmujoco-dev (MuJoCo 2.2).
+option(KINETUNE_WITH_MUJOCO "Build the MuJoCo physics plant (kinetune evaluate --plant)" ON)
+if(KINETUNE_WITH_MUJOCO)
+  find_package(mujoco QUIET)
+  if(NOT mujoco_FOUND)
+    message(STATUS "kinetune: MuJoCo not found; the physics plant (--plant) is not built")
+    set(KINETUNE_WITH_MUJOCO OFF)
+  else()
+    # Debian's mujoco config names /usr/include/libqhull_r/, which only libqhull-dev installs,
+    # and CMake refuses a missing include folder; MuJoCo's own headers do not need it.
+    get_target_property(mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+    set(mujoco_existing_includes)
+    foreach(dir IN LISTS mujoco_includes)
+      if(EXISTS ${dir})
+        list(APPEND mujoco_existing_includes ${dir})
+      endif()
+    endforeach()
+    set_target_properties(mujoco::mujoco PROPERTIES
+                          INTERFACE_INCLUDE_DIRECTORIES "${mujoco_existing_includes}")
+  endif()
+endif()
 # Studies across machines: `mpirun -n P kinetune study STUDY` (OpenMPI from Debian).
 option(KINETUNE_WITH_MPI "Spread studies over MPI ranks" ON)
 if(KINETUNE_WITH_MPI)
@@ -67,7 +88,8 @@ if(KINETUNE_WITH_MPI)
   endif()
 endif()
 message(STATUS "kinetune: cvode=${KINETUNE_WITH_CVODE} ceres=${KINETUNE_WITH_CERES} "
-               "ipopt=${KINETUNE_WITH_IPOPT} pagmo=${KINETUNE_WITH_PAGMO} mpi=${KINETUNE_WITH_MPI}")
+               "ipopt=${KINETUNE_WITH_IPOPT} pagmo=${KINETUNE_WITH_PAGMO} mpi=${KINETUNE_WITH_MPI} "
+               "mujoco=${KINETUNE_WITH_MUJOCO}")
 
 # Compile options of our own targets only, never of the consumers of the package: warnings,
 # and no FMA contraction, so that a result does not depend on which instruction set the

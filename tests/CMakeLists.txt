@@ -16,7 +16,7 @@ add_subdirectory(models)
 add_subdirectory(toolbox)
 add_subdirectory(solvers)
 # Rooms of optional components add their own test folders.
-foreach(optional gradients cvode pagmo)
+foreach(optional gradients cvode pagmo plant)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional}/CMakeLists.txt)
     add_subdirectory(${optional})
   endif()

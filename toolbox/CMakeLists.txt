@@ -72,6 +72,20 @@ kinetune_toolbox_room(robustness
           robustness_output.cc robustness_statistics.cc
   DEPENDS kinetune::toolbox_study)
 
+# plant: the robot as a MuJoCo physics plant in the closed loop (issue 30; models/plant.h is
+# the interface). Optional, and like the optional solver adapters a build-tree library, not part
+# of the installed package; MuJoCo is private to it (only mujoco_plant.cc includes it).
+if(KINETUNE_WITH_MUJOCO)
+  add_library(kinetune_toolbox_plant plant/src/case_plant.cc plant/src/mujoco_plant.cc
+              plant/src/plant_config.cc plant/src/plant_rollout.cc plant/src/robot_mjcf.cc)
+  add_library(kinetune::toolbox_plant ALIAS kinetune_toolbox_plant)
+  target_include_directories(kinetune_toolbox_plant PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/plant/include>)
+  target_link_libraries(kinetune_toolbox_plant PUBLIC kinetune::toolbox_design
+                        PRIVATE mujoco::mujoco kinetune_warnings)
+  target_compile_definitions(kinetune_toolbox_plant PUBLIC KINETUNE_WITH_MUJOCO)
+endif()
+
 add_library(kinetune_toolbox INTERFACE)
 add_library(kinetune::toolbox ALIAS kinetune_toolbox)
 set_target_properties(kinetune_toolbox PROPERTIES EXPORT_NAME toolbox)
