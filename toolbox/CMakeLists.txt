@@ -94,10 +94,13 @@ target_link_libraries(kinetune_toolbox INTERFACE kinetune::toolbox_study kinetun
 set_property(GLOBAL APPEND PROPERTY KINETUNE_TOOLBOX_ROOMS kinetune_toolbox)
 
 add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc
-  cli/suite_command.cc cli/robustness_command.cc cli/bench_command.cc)
+  cli/suite_command.cc cli/robustness_command.cc cli/bench_command.cc cli/plant_command.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+if(TARGET kinetune::toolbox_plant)
+  target_link_libraries(kinetune PRIVATE kinetune::toolbox_plant)
+endif()
 # The gradient-based solvers join the CLI's registry when they were built.
 foreach(adapter ceres ipopt)
   if(TARGET kinetune::solvers_${adapter})

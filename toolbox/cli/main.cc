@@ -9,6 +9,8 @@
 //                                                   J and side metrics as one JSON object (the
 //                                                   case may come from a controller.json)
 //   kinetune simulate --case CASE --weights FILE --output FILE.csv
+//   (evaluate and simulate: --plant mujoco|mujoco-stiff|PLANT.json|ROBOT.xml runs the loop on
+//    the MuJoCo physics plant instead of the model; toolbox/plant)
 //   kinetune export CONTROLLER.json --language c|cpp [--precision double|float] --output DIR
 //                   [--case CASE] [--force]
 //                                                   the controller as self-contained C or C++
@@ -38,6 +40,7 @@
 #include "bench_command.h"
 #include "suite_command.h"
 #include "robustness_command.h"
+#include "plant_command.h"
 #include "kinetune/toolbox/io/atomic_file.h"
 #include "kinetune/toolbox/config/case_builder.h"
 #include "kinetune/toolbox/config/case_config.h"
@@ -68,6 +71,7 @@ struct RolloutArgs {
   std::string weights_file;
   std::string integrator;  // empty: the case's own
   std::string suite;       // evaluate: a suite's generated cases instead of --case
+  std::string plant;       // empty: the model; else the physics plant (plant_command.h)
 };
 
 void AddRolloutOptions(CLI::App* command, RolloutArgs& args) {
@@ -81,6 +85,10 @@ void AddRolloutOptions(CLI::App* command, RolloutArgs& args) {
       ->required();
   command->add_option("--integrator", args.integrator, "override the case's integrator")
       ->check(CLI::IsMember(models::IntegratorNames()));
+  command->add_option("--plant", args.plant,
+                      "run on the MuJoCo physics plant instead of the model: mujoco (the "
+                      "realistic robot), mujoco-stiff (its stiff limit), a plant JSON file or "
+                      "the robot's MJCF file (.xml)");
 }
 
 struct LoadedRollout {
@@ -129,19 +137,48 @@ LoadedRollout Load(const RolloutArgs& args) {
 // JSON has no NaN or infinity; a diverged rollout reports null for those fields.
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
 
+cli::PlantRun PlantRunOf(const RolloutArgs& args, const LoadedRollout& r) {
+  if (!args.integrator.empty()) {
+    throw ConfigError("--integrator and --plant: the plant replaces the integrator; give one");
+  }
+  return {args.plant, r.cases, r.loops, r.weights};
+}
+
+std::string CaseNames(const LoadedRollout& r) {
+  std::string case_names;
+  for (const auto& c : r.cases) case_names += (case_names.empty() ? "" : "+") + c.config.name;
+  if (!r.suite.empty()) {
+    case_names = "suite " + r.suite + " (" + std::to_string(r.cases.size()) + " cases)";
+  }
+  return case_names;
+}
+
+// evaluate --plant: the same JSON, J and the side metrics measured on the plant, and the
+// plant's own metrics.
+int EvaluateOnPlant(const RolloutArgs& args, const LoadedRollout& r, bool gradient) {
+  if (gradient) throw ConfigError("--gradient and --plant: the plant offers no gradient");
+  const nlohmann::json plant = cli::EvaluateOnPlant(PlantRunOf(args, r));
+  nlohmann::json out;
+  out["kinetune_version"] = kinetune::kVersion;
+  out["case"] = CaseNames(r);
+  out["controller"] = r.cases.front().config.controller.type;
+  out["weights_file"] = args.weights_file;
+  out.update(plant);
+  if (r.cases.size() == 1) out["config"] = r.cases.front().config.ToJson();
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
 int Evaluate(const RolloutArgs& args, bool gradient) {
   const LoadedRollout r = Load(args);
+  if (!args.plant.empty()) return EvaluateOnPlant(args, r, gradient);
   std::vector<toolbox::TrackingCase> tracking;
   for (std::size_t i = 0; i < r.cases.size(); ++i) {
     tracking.push_back({r.cases[i].config.name, r.loops[i], r.cases[i].weight,
                         r.cases[i].config.objective_terms});
   }
   toolbox::TrackingProblem problem(std::move(tracking));
-  std::string case_names;
-  for (const auto& c : r.cases) case_names += (case_names.empty() ? "" : "+") + c.config.name;
-  if (!r.suite.empty()) {
-    case_names = "suite " + r.suite + " (" + std::to_string(r.cases.size()) + " cases)";
-  }
+  const std::string case_names = CaseNames(r);
   if (gradient && !problem.HasGradient()) {
     throw ConfigError("--gradient: the objective of case " + case_names +
                       " offers no gradient in this build");
@@ -207,6 +244,13 @@ int Simulate(const RolloutArgs& args, const std::string& output) {
   if (r.cases.size() != 1) {
     throw ConfigError("simulate: '" + args.weights_file + "' records " +
                       std::to_string(r.cases.size()) + " cases; pick one with --case");
+  }
+  if (!args.plant.empty()) {
+    const std::string csv = cli::SimulateOnPlantCsv(PlantRunOf(args, r));
+    toolbox::WriteFileAtomically(output, csv);
+    std::cerr << "kinetune: wrote " << r.cases.front().config.timing.horizon + 1
+              << " rows (on the plant " << args.plant << ") to " << output << "\n";
+    return 0;
   }
   const toolbox::TimeSeries series = toolbox::Simulate(*r.loops.front(), r.weights);
   toolbox::WriteFileAtomically(output,
