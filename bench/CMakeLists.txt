@@ -48,3 +48,12 @@ target_link_libraries(export_bench PRIVATE kinetune::toolbox benchmark::benchmar
 # whole evaluation. Run: build/bench/robustness_bench
 add_executable(robustness_bench robustness_bench.cc)
 target_link_libraries(robustness_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)
+
+# A closed-loop rollout on the MuJoCo plant, per control step and per physics step (issue 30).
+# Run: build/bench/plant_bench
+if(TARGET kinetune::toolbox_plant)
+  add_executable(plant_bench plant_bench.cc)
+  target_compile_definitions(plant_bench PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(plant_bench PRIVATE kinetune::toolbox_plant benchmark::benchmark
+                        kinetune_warnings)
+endif()
