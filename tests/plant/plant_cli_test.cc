@@ -12,6 +12,7 @@
 
 #include "common/cli_runner.h"
 #include "common/temp_path.h"
+#include "kinetune/toolbox/plant/robot_mjcf.h"
 
 namespace kinetune {
 namespace {
@@ -67,6 +68,14 @@ TEST(PlantCli, APlantFileAndAnMjcfFileAreRead) {
   const test_support::CliResult r = RunKinetune("evaluate " + kKanayama + " --plant " + plant);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["plant_config"]["tyre_friction"], 0.8);
+  // The generated robot as the user's own MJCF file: the same J, bit for bit.
+  const std::string xml = Write("robot", ".xml",
+                                toolbox::RobotMjcf(models::DiffDriveParams{},
+                                                   toolbox::PresetPlant("mujoco")));
+  const test_support::CliResult user = RunKinetune("evaluate " + kKanayama + " --plant " + xml);
+  ASSERT_EQ(user.status, 0) << user.out;
+  const test_support::CliResult preset = RunKinetune("evaluate " + kKanayama + " --plant mujoco");
+  EXPECT_EQ(nlohmann::json::parse(user.out)["J"], nlohmann::json::parse(preset.out)["J"]);
 }
 
 TEST(PlantCli, SimulateWritesTheSeriesWithActualWheelsAndTorques) {
