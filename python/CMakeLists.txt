@@ -34,7 +34,7 @@ message(STATUS "kinetune: Python module for ${Python_EXECUTABLE} (Python ${Pytho
 # position-independent (it changes no result: FMA contraction stays off, see the top level).
 get_property(toolbox_rooms GLOBAL PROPERTY KINETUNE_TOOLBOX_ROOMS)
 foreach(lib kinetune_models kinetune_solvers kinetune_solvers_ceres kinetune_solvers_ipopt
-            kinetune_solvers_pagmo ${toolbox_rooms})
+            kinetune_solvers_pagmo kinetune_toolbox_plant ${toolbox_rooms})
   if(TARGET ${lib})
     get_target_property(lib_type ${lib} TYPE)
     if(lib_type STREQUAL "STATIC_LIBRARY")
@@ -56,6 +56,10 @@ target_link_libraries(kinetune_python PRIVATE kinetune::toolbox kinetune_warning
 set_target_properties(kinetune_python PROPERTIES
   OUTPUT_NAME kinetune
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# The physics plant (toolbox/plant) when MuJoCo was found: simulate(..., plant=...).
+if(TARGET kinetune::toolbox_plant)
+  target_link_libraries(kinetune_python PRIVATE kinetune::toolbox_plant)
+endif()
 # The optional solvers join the module's registry when they were built, as in the CLI.
 foreach(adapter ceres ipopt pagmo)
   if(TARGET kinetune::solvers_${adapter})

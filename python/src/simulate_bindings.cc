@@ -1,4 +1,5 @@
-// kinetune.simulate and kinetune.load_weights: what `kinetune simulate` writes, as arrays.
+// kinetune.simulate and kinetune.load_weights: what `kinetune simulate` writes, as arrays
+// (with plant=..., what `kinetune simulate --plant` writes).
 
 #include <charconv>
 #include <filesystem>
@@ -19,13 +20,19 @@
 #include "kinetune/toolbox/io/weights_io.h"
 #include "python_cases.h"
 #include "time_series_arrays.h"
+#ifdef KINETUNE_WITH_MUJOCO
+#include "kinetune/toolbox/plant/case_plant.h"
+#include "kinetune/toolbox/plant/plant_rollout.h"
+#endif
 
 namespace py = pybind11;
 
 namespace kinetune::python {
 
-py::dict TimeSeriesArrays(const toolbox::TimeSeries& series, double dt_s) {
-  const std::string csv = toolbox::ToCsv(series, dt_s);
+namespace {
+
+// The columns of a time series CSV (ToCsv's), read back from its text.
+py::dict CsvArrays(const std::string& csv) {
   std::vector<std::string_view> lines;
   for (std::size_t begin = 0; begin < csv.size();) {
     const std::size_t end = csv.find('\n', begin);
@@ -66,10 +73,16 @@ py::dict TimeSeriesArrays(const toolbox::TimeSeries& series, double dt_s) {
   return out;
 }
 
+}  // namespace
+
+py::dict TimeSeriesArrays(const toolbox::TimeSeries& series, double dt_s) {
+  return CsvArrays(toolbox::ToCsv(series, dt_s));
+}
+
 namespace {
 
 py::dict Simulate(py::handle case_value, const InputArray& weights,
-                  std::optional<std::string> integrator) {
+                  std::optional<std::string> integrator, std::optional<std::string> plant) {
   toolbox::CaseConfig config = CaseFromPython(case_value);
   if (integrator) config.integrator = *integrator;
   const auto loop = toolbox::BuildClosedLoop<double>(config);
@@ -80,6 +93,24 @@ py::dict Simulate(py::handle case_value, const InputArray& weights,
                           config.name + "'); got shape " + ShapeText(weights));
   }
   const std::span<const double> w(weights.data(), static_cast<std::size_t>(weights.size()));
+  if (plant) {
+    if (integrator) {
+      throw py::value_error("integrator and plant: the plant replaces the integrator");
+    }
+#ifdef KINETUNE_WITH_MUJOCO
+    const toolbox::MujocoPlant made =
+        toolbox::MakeCasePlant(config, toolbox::LoadPlantConfig(*plant));
+    const auto session = made.NewSession();
+    std::string csv;
+    {
+      py::gil_scoped_release release;
+      csv = toolbox::ToCsv(toolbox::SimulateOnPlant(*loop, w, *session), config.timing.dt_s);
+    }
+    return CsvArrays(csv);
+#else
+    throw py::value_error("plant: this kinetune was built without MuJoCo");
+#endif
+  }
   toolbox::TimeSeries series;
   {
     py::gil_scoped_release release;
@@ -92,10 +123,13 @@ py::dict Simulate(py::handle case_value, const InputArray& weights,
 
 void BindSimulate(py::module_& m) {
   m.def("simulate", &Simulate, py::arg("case"), py::arg("weights"), py::kw_only(),
-        py::arg("integrator") = py::none(),
+        py::arg("integrator") = py::none(), py::arg("plant") = py::none(),
         "The closed-loop rollout of `case` under controller parameters `weights`, as a dict of "
         "arrays: the columns of `kinetune simulate`'s CSV (k, t_s, x_m, ...), read back from "
-        "the same text: N + 1 rows, the last the final pose, NaN where the CSV is empty.");
+        "the same text: N + 1 rows, the last the final pose, NaN where the CSV is empty. "
+        "plant: run on the MuJoCo physics plant instead of the model, as `kinetune simulate "
+        "--plant` (\"mujoco\", \"mujoco-stiff\", a plant JSON or MJCF file): the wheel "
+        "columns are what the wheels made, and the plant's columns follow (torque_r_nm, ...).");
   m.def(
       "load_weights",
       [](const std::filesystem::path& path) {

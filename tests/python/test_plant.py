@@ -1,0 +1,50 @@
+"""kinetune.simulate(..., plant=...): what `kinetune simulate --plant` writes, as arrays."""
+import csv
+
+import numpy as np
+import pytest
+
+import kinetune
+
+from conftest import SOURCE_DIR
+
+CASE = str(SOURCE_DIR / "examples" / "cases" / "paper-circle-kanayama.json")
+GAINS = SOURCE_DIR / "examples" / "weights" / "kanayama-gains.txt"
+
+needs_plant = pytest.mark.skipif(
+    "plant:" not in (kinetune.simulate.__doc__ or ""), reason="built without MuJoCo")
+
+
+def test_simulate_on_the_plant_is_the_clis_csv(cli, tmp_path):
+    out = tmp_path / "plant.csv"
+    done = cli.run("simulate", "--case", CASE, "--weights", GAINS, "--plant", "mujoco",
+                   "--output", out, check=False)
+    if done.returncode == 2 and "without MuJoCo" in done.stderr:
+        pytest.skip("built without MuJoCo")
+    assert done.returncode == 0, done.stderr
+    with open(out, newline="") as f:
+        rows = list(csv.DictReader(f))
+    series = kinetune.simulate(CASE, kinetune.load_weights(GAINS), plant="mujoco")
+    assert list(series) == list(rows[0])
+    assert list(series)[-4:] == ["torque_r_nm", "torque_l_nm", "torque_saturated_fraction",
+                                 "max_slip_mps"]
+    for column, values in series.items():
+        for value, row in zip(values, rows):
+            cell = row[column]
+            if cell == "" or cell == "nan":
+                assert np.isnan(value), column
+            else:
+                assert value == (int(cell) if column == "k" else float(cell)), column
+    # The plant is not the model: the wheels made less than the first command from rest.
+    model = kinetune.simulate(CASE, kinetune.load_weights(GAINS))
+    assert series["x_m"][5] != model["x_m"][5]
+    assert abs(series["vr_mps"][0]) < abs(series["vr_cmd_mps"][0])
+
+
+@needs_plant
+def test_a_bad_plant_is_a_value_error():
+    with pytest.raises(ValueError, match="plant 'bullet': not a preset"):
+        kinetune.simulate(CASE, kinetune.load_weights(GAINS), plant="bullet")
+    with pytest.raises(ValueError, match="integrator and plant"):
+        kinetune.simulate(CASE, kinetune.load_weights(GAINS), plant="mujoco",
+                          integrator="exact_zoh")
