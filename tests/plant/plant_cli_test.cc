@@ -64,7 +64,8 @@ TEST(PlantCli, EvaluateReportsJAndThePlantsMetricsTheSameTwice) {
 }
 
 TEST(PlantCli, APlantFileAndAnMjcfFileAreRead) {
-  const std::string plant = Write("plant", ".json", R"({"extends": "mujoco", "tyre_friction": 0.8})");
+  const std::string plant =
+      Write("plant", ".json", R"({"extends": "mujoco", "tyre_friction": 0.8})");
   const test_support::CliResult r = RunKinetune("evaluate " + kKanayama + " --plant " + plant);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["plant_config"]["tyre_friction"], 0.8);
