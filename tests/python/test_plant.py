@@ -11,17 +11,22 @@ from conftest import SOURCE_DIR
 CASE = str(SOURCE_DIR / "examples" / "cases" / "paper-circle-kanayama.json")
 GAINS = SOURCE_DIR / "examples" / "weights" / "kanayama-gains.txt"
 
-needs_plant = pytest.mark.skipif(
-    "plant:" not in (kinetune.simulate.__doc__ or ""), reason="built without MuJoCo")
+
+def _built_with_mujoco():
+    try:
+        kinetune.simulate(CASE, kinetune.load_weights(GAINS), plant="bullet")
+    except ValueError as e:
+        return "without MuJoCo" not in str(e)
+    return True
 
 
+needs_plant = pytest.mark.skipif(not _built_with_mujoco(), reason="built without MuJoCo")
+
+
+@needs_plant
 def test_simulate_on_the_plant_is_the_clis_csv(cli, tmp_path):
     out = tmp_path / "plant.csv"
-    done = cli.run("simulate", "--case", CASE, "--weights", GAINS, "--plant", "mujoco",
-                   "--output", out, check=False)
-    if done.returncode == 2 and "without MuJoCo" in done.stderr:
-        pytest.skip("built without MuJoCo")
-    assert done.returncode == 0, done.stderr
+    cli.run("simulate", "--case", CASE, "--weights", GAINS, "--plant", "mujoco", "--output", out)
     with open(out, newline="") as f:
         rows = list(csv.DictReader(f))
     series = kinetune.simulate(CASE, kinetune.load_weights(GAINS), plant="mujoco")
