@@ -75,6 +75,20 @@ kinetune_toolbox_room(robustness
           robustness_output.cc robustness_statistics.cc
   DEPENDS kinetune::toolbox_study)
 
+# plant: the robot as a MuJoCo physics plant in the closed loop (models/plant.h is
+# the interface). Optional, and like the optional solver adapters a build-tree library, not part
+# of the installed package; MuJoCo is private to it (only mujoco_plant.cc includes it).
+if(KINETUNE_WITH_MUJOCO)
+  add_library(kinetune_toolbox_plant plant/src/case_plant.cc plant/src/mujoco_plant.cc
+              plant/src/plant_config.cc plant/src/plant_rollout.cc plant/src/robot_mjcf.cc)
+  add_library(kinetune::toolbox_plant ALIAS kinetune_toolbox_plant)
+  target_include_directories(kinetune_toolbox_plant PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/plant/include>)
+  target_link_libraries(kinetune_toolbox_plant PUBLIC kinetune::toolbox_design
+                        PRIVATE mujoco::mujoco kinetune_warnings)
+  target_compile_definitions(kinetune_toolbox_plant PUBLIC KINETUNE_WITH_MUJOCO)
+endif()
+
 add_library(kinetune_toolbox INTERFACE)
 add_library(kinetune::toolbox ALIAS kinetune_toolbox)
 set_target_properties(kinetune_toolbox PROPERTIES EXPORT_NAME toolbox)
@@ -83,10 +97,13 @@ target_link_libraries(kinetune_toolbox INTERFACE kinetune::toolbox_study kinetun
 set_property(GLOBAL APPEND PROPERTY KINETUNE_TOOLBOX_ROOMS kinetune_toolbox)
 
 add_executable(kinetune cli/main.cc cli/stop_signal.cc cli/study_commands.cc
-  cli/suite_command.cc cli/robustness_command.cc cli/bench_command.cc)
+  cli/suite_command.cc cli/robustness_command.cc cli/bench_command.cc cli/plant_command.cc)
 target_link_libraries(kinetune PRIVATE kinetune::toolbox CLI11::CLI11 kinetune_warnings)
 # The binary sits at the top of the build tree, where the README's commands expect it.
 set_target_properties(kinetune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+if(TARGET kinetune::toolbox_plant)
+  target_link_libraries(kinetune PRIVATE kinetune::toolbox_plant)
+endif()
 # The gradient-based solvers join the CLI's registry when they were built.
 foreach(adapter ceres ipopt)
   if(TARGET kinetune::solvers_${adapter})
