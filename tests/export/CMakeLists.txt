@@ -23,7 +23,7 @@ endforeach()
 
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
 set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama
-    kanayama-residual mlp-horizon kanayama-horizon linear-horizon)
+    kanayama-residual mlp-horizon kanayama-horizon linear-horizon kanayama-residual-horizon)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
@@ -36,9 +36,12 @@ set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gain
 # Under a receding horizon, each a 300-evaluation design: the `general` recipe's
 # network (feedforward twist, wheel limit, 20 steps ahead) on the circle, and Kanayama's law on
 # the lemniscate, which also runs its export with a lower iteration cap given at run time, and a
-# linear law that reads its previous wheel speeds and previews the reference.
+# linear law that reads its previous wheel speeds and previews the reference, and Kanayama's law
+# with a network's correction.
 set(export_mlp-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-horizon.json)
 set(export_linear-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-horizon.json)
+set(export_kanayama-residual-horizon
+    DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-residual-horizon.json)
 set(export_kanayama-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon.json
     CAPPED_CASE=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon-3-iterations-case.json
     ITERATION_CAP=3)

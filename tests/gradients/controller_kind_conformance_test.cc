@@ -25,12 +25,17 @@
 namespace kinetune::toolbox {
 namespace {
 
-// A short case of the paper's circle with the kind's defaults, inside a wheel-speed limit.
-CaseConfig CaseOf(const ControllerKind& kind) {
+// 2.4 s of the paper's circle at 10 Hz on the exact arc (where the default boxes' gains give
+// stable loops) with the kind's defaults, inside a wheel-speed limit unless `limited` is
+// false: the gradient check stays off the limit's kink, where central differences across it
+// measure the kink rather than the derivative.
+CaseConfig CaseOf(const ControllerKind& kind, bool limited = true) {
   CaseConfig c = PresetCase("paper-circle");
   c.name = "conformance-" + std::string(NameOf(kind));
+  c.integrator = "exact_zoh";
+  c.timing.dt_s = 0.1;
   c.timing.horizon = 24;
-  c.actuators.max_wheel_speed_mps = 0.6;
+  if (limited) c.actuators.max_wheel_speed_mps = 0.6;
   c.controller.kind = kind;
   return c;
 }
@@ -99,7 +104,7 @@ TEST(ControllerKinds, EachKindsBatchGivesTheSingleRolloutsBits) {
 
 TEST(ControllerKinds, EachKindsGradientMatchesCentralDifferencesAndJets) {
   for (const ControllerKind& kind : EveryKind()) {
-    const CaseConfig c = CaseOf(kind);
+    const CaseConfig c = CaseOf(kind, false);
     const TrackingProblem problem(c);
     ASSERT_TRUE(problem.HasGradient())
         << c.controller.type() << ": " << problem.GradientUnsupportedReason();
@@ -109,6 +114,7 @@ TEST(ControllerKinds, EachKindsGradientMatchesCentralDifferencesAndJets) {
       const std::vector<double> x = PointIn(problem, 100 + seed);
       const solvers::DerivativeCheckResult check = solvers::CheckGradient(problem, x);
       ASSERT_TRUE(check.finite) << c.controller.type();
+      EXPECT_GT(check.scale, 0.0) << c.controller.type();
       EXPECT_LT(check.relative_error, 1e-6) << c.controller.type() << " seed " << seed;
       std::vector<double> g(x.size());
       const double j = problem.EvaluateWithGradient(x, g);

@@ -82,6 +82,8 @@ TEST(HotPath, RecedingHorizonAllocatesNothing) {  // its optimiser's matrices ar
 TEST(HotPath, CounterSeesAllocations) {  // the oracle itself works
   const long before = Allocations();
   auto* p = new std::vector<double>(100);
+  // The pointer escapes, so that the compiler may not elide the pair of allocations.
+  [[maybe_unused]] volatile const void* escaped = p;
   delete p;
   EXPECT_GE(Allocations() - before, 2);
 }
