@@ -81,11 +81,18 @@ TEST(HotPath, RecedingHorizonAllocatesNothing) {  // its optimiser's matrices ar
 
 TEST(HotPath, CounterSeesAllocations) {  // the oracle itself works
   const long before = Allocations();
+  // Calls of the allocation functions themselves: unlike a new-expression's (and
+  // std::allocator's), which the compiler may merge or omit, they are always made.
+  void* a = ::operator new(64);
+  void* b = ::operator new(128);
+  ::operator delete(a);
+  ::operator delete(b);
+  EXPECT_EQ(Allocations() - before, 2);
+  // And a container's, however they are merged.
   auto* p = new std::vector<double>(100);
-  // The pointer escapes, so that the compiler may not elide the pair of allocations.
-  [[maybe_unused]] volatile const void* escaped = p;
+  [[maybe_unused]] volatile const void* escaped = p->data();
   delete p;
-  EXPECT_GE(Allocations() - before, 2);
+  EXPECT_GE(Allocations() - before, 3);
 }
 
 }  // namespace
