@@ -3,13 +3,18 @@
 # simulate --weights DIR/controller.json [--plant mujoco] -o plant-CASE[-euler].csv`
 # (validation/results/plant.md). Run in this folder: gnuplot plant-figures.gp
 set datafile separator comma
-if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {
-  set terminal pngcairo size 1200,520 enhanced font 'Sans,10' linewidth 1.3
+do for [format in "png svg"] {
+if (format eq "svg") {
+  set terminal svg size 1200,520 enhanced font 'Sans,10' linewidth 1.3
 } else {
-  set terminal png size 1200,520
+  if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {
+    set terminal pngcairo size 1200,520 enhanced font 'Sans,10' linewidth 1.3
+  } else {
+    set terminal png size 1200,520
+  }
 }
 do for [c in "paper-circle paper-lemniscate"] {
-  set output 'plant-'.c.'.png'
+  set output 'plant-'.c.'.'.format
   set multiplot layout 1,2 title (c.": the paper-preset design (seed 1) on the plant")
   set grid
   set key box opaque top left
@@ -30,4 +35,5 @@ do for [c in "paper-circle paper-lemniscate"] {
        'plant-'.c.'.csv' skip 1 u 2:24 w steps lc 'blue' dt 2 t 'left, commanded', \
        'plant-'.c.'.csv' skip 1 u 2:16 w steps lc 'blue' t 'left, made'
   unset multiplot
+}
 }
