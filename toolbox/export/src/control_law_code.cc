@@ -42,6 +42,29 @@ ControlLawCode LawCodeFor(const CaseConfig& config, std::span<const double> para
       config.controller.kind);
 }
 
+std::string WrapAngleCode(const std::string& name) {
+  return R"(/* An angle wrapped to (-pi, pi]; one already inside is returned as it is. */
+@helper@kt_real )" +
+         name + R"((kt_real angle) {
+  const kt_real pi = @pi@;
+  const kt_real two_pi = @two_pi@;
+  kt_real wrapped;
+  if ((angle > -pi && angle <= pi) || !@isfinite@(angle)) {
+    return angle;
+  }
+  wrapped = angle - two_pi * @ceil@((angle - pi) / two_pi);
+  /* Rounding above may land a hair outside the interval; one turn fixes it. */
+  if (wrapped > pi) {
+    wrapped -= two_pi;
+  }
+  if (wrapped <= -pi) {
+    wrapped += two_pi;
+  }
+  return wrapped;
+}
+)";
+}
+
 std::string SignalExpression(ControllerSignal signal, const CodeDialect& dialect) {
   const SignalText& text = TextOf(signal);
   return text.parameter ? dialect.FromDouble(text.expression) : text.expression;

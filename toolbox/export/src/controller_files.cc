@@ -214,28 +214,10 @@ const std::vector<std::string> kErrorParameters = {
     "double x_ref", "double y_ref", "double theta_ref", "double x",   "double y",
     "double theta", "double *ex",   "double *ey",       "double *eth"};
 
-// models/tracking_error.h's WrapAngle, GlobalError and ToRobotFrame, in their order.
+// models/tracking_error.h's GlobalError and ToRobotFrame, in their order (after WrapAngle,
+// WrapAngleCode).
 constexpr const char* kTrackingError =
-    R"(/* An angle wrapped to (-pi, pi]; one already inside is returned as it is. */
-@helper@kt_real kt_wrap_angle(kt_real angle) {
-  const kt_real pi = @pi@;
-  const kt_real two_pi = @two_pi@;
-  kt_real wrapped;
-  if ((angle > -pi && angle <= pi) || !@isfinite@(angle)) {
-    return angle;
-  }
-  wrapped = angle - two_pi * @ceil@((angle - pi) / two_pi);
-  /* Rounding above may land a hair outside the interval; one turn fixes it. */
-  if (wrapped > pi) {
-    wrapped -= two_pi;
-  }
-  if (wrapped <= -pi) {
-    wrapped += two_pi;
-  }
-  return wrapped;
-}
-
-@comment@@signature@ {
+    R"(@comment@@signature@ {
   const kt_real c = @cos@(@theta@);
   const kt_real s = @sin@(@theta@);
   const kt_real gx = @x_ref@ - @x@;
@@ -255,7 +237,7 @@ std::string TrackingErrorDefinitions(const CodeDialect& d) {
   for (const char* name : {"x_ref", "y_ref", "theta_ref", "x", "y", "theta"}) {
     values.push_back({name, d.FromDouble(name)});
   }
-  return d.Fill(kTrackingError, values);
+  return d.Fill(WrapAngleCode("kt_wrap_angle") + "\n" + kTrackingError, values);
 }
 
 std::string ResetDefinition(const ControlLawCode& law, const CodeDialect& d) {

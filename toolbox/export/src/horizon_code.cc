@@ -97,24 +97,10 @@ constexpr const char* kHelpers =
 @constant@ kt_real kt_horizon_limit = @limit@;  /* |VR|, |VL| <= this (m/s) */
 @constant@ kt_real kt_horizon_rate_weight = @rate_weight@; /* of the wheel-rate term */
 
-/* An angle wrapped to (-pi, pi]; one already inside is returned as it is. */
-@helper@kt_real kt_horizon_wrap(kt_real angle) {
-  const kt_real pi = @pi@;
-  const kt_real two_pi = @two_pi@;
-  kt_real wrapped;
-  if ((angle > -pi && angle <= pi) || !@isfinite@(angle)) {
-    return angle;
-  }
-  wrapped = angle - two_pi * @ceil@((angle - pi) / two_pi);
-  if (wrapped > pi) {
-    wrapped -= two_pi;
-  }
-  if (wrapped <= -pi) {
-    wrapped += two_pi;
-  }
-  return wrapped;
-}
-
+)";
+// Then the angle wrap (WrapAngleCode), then these.
+constexpr const char* kHelpersAfterWrap =
+    R"(
 /* A command clipped into the wheel box. */
 @helper@kt_real kt_horizon_clip(kt_real u) {
   return u < -kt_horizon_limit ? -kt_horizon_limit : (kt_horizon_limit < u ? kt_horizon_limit : u);
@@ -632,7 +618,8 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
        ReadsPreviousWheels(law)
            ? "  s->controller.vr_prev = best[0];\n  s->controller.vl_prev = best[1];\n"
            : ""}};
-  return d.Fill(kHelpers, values) + "\n" + d.Fill(kReset, values) + "\n" + d.Fill(kStep, values);
+  return d.Fill(kHelpers + WrapAngleCode("kt_horizon_wrap") + kHelpersAfterWrap, values) + "\n" +
+         d.Fill(kReset, values) + "\n" + d.Fill(kStep, values);
 }
 
 std::string Declarations(const ControlLawCode& law, const CodeDialect& d) {

@@ -39,12 +39,11 @@ TrackingMetrics MetricsAccumulator::Finish(const models::Pose<double>& q_final,
   m.J = sum_sq_ * (0.5 / n_);
   m.max_wheel_acceleration = max_step_ / dt_s_;
   m.wheel_rate_rms = std::sqrt(sum_du2_ / (2.0 * n_));
-  const double mean = 0.5 / n_;
-  m.objective = terms.Any() ? sum_sq_ * mean +
-                                  (terms.control_effort_weight * sum_u2 +
-                                   terms.wheel_rate_weight * sum_du2_) *
-                                      mean
-                            : m.J;
+  models::RolloutSums sums;
+  sums.error_sq = sum_sq_;
+  sums.wheel_sq = sum_u2;
+  sums.wheel_step_sq = sum_du2_;
+  m.objective = ObjectiveOfSums(terms, n_, sums);
   m.q_final = q_final;
   return m;
 }
@@ -54,10 +53,7 @@ TrackingMetrics ComputeMetrics(const models::ClosedLoop<double>& loop,
   MetricsAccumulator sums(loop.timing().horizon, loop.timing().dt_s);
   const models::Pose<double> q_final =
       loop.Run(params, [&](const models::StepRecord<double>& s) { sums.Add(s); });
-  TrackingMetrics m = sums.Finish(q_final, {});
-  // The objective's own sums, in its order (TrackingObjective), for the same bits.
-  m.objective = terms.Any() ? TrackingObjective<double>(loop, terms, params) : m.J;
-  return m;
+  return sums.Finish(q_final, terms);
 }
 
 }  // namespace kinetune::toolbox

@@ -231,19 +231,20 @@ class ClosedLoop {
       }
       const Twist<T> twist = ToTwist(wheels, robot_);
       on_step(StepRecord<T>{k, q, r, error, input.error, wheels, twist, command});
-      if constexpr (std::is_same_v<T, double>) {
-        if (measured != nullptr) {
-          q = measured->pose;
-        } else {
-          q = integrator_->Advance(q, trig, twist, timing_.dt_s);
-        }
-      } else {
-        q = integrator_->Advance(q, trig, twist, timing_.dt_s);
-      }
+      q = NextPose(q, trig, twist, measured);
       input.previous_error = input.error;
       input.previous_wheels = command;
     }
     return q;
+  }
+
+  // q[k+1]: the pose the plant measured, or the integrator's step of the model.
+  Pose<T> NextPose(const Pose<T>& q, const HeadingTrig<T>& trig, const Twist<T>& twist,
+                   [[maybe_unused]] const PlantStep* measured) const {
+    if constexpr (std::is_same_v<T, double>) {
+      if (measured != nullptr) return measured->pose;
+    }
+    return integrator_->Advance(q, trig, twist, timing_.dt_s);
   }
 
   // The first command of the horizon's optimum at step k (receding_horizon.h), started from

@@ -53,6 +53,11 @@ ControlLawCode LawCode(const KanayamaResidualKind& kind, const models::DiffDrive
 ControlLawCode LawCodeFor(const CaseConfig& config, std::span<const double> parameters,
                           const CodeDialect& dialect);
 
+/// models/tracking_error.h's WrapAngle as a C function `name`, in its order, before Fill (it
+/// reads @helper@, @pi@, @two_pi@, @isfinite@ and @ceil@): the exported tracking error and the
+/// exported horizon's cost wrap their headings with it.
+std::string WrapAngleCode(const std::string& name);
+
 // ---- parts shared by the configurable laws (the MLP, the linear law) ----
 
 /// The expression of one signal inside the step: "ex", "s->vr_prev", "(kt_real)v_ref", ...

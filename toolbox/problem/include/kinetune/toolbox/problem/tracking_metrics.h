@@ -88,8 +88,8 @@ class MetricsAccumulator {
  public:
   MetricsAccumulator(int horizon, double dt_s) : n_(horizon), dt_s_(dt_s) {}
   void Add(const models::StepRecord<double>& s);
-  /// The metrics of the records added; `objective` is J plus `terms` from the same sums, in
-  /// TrackingObjective's order.
+  /// The metrics of the records added; `objective` is J plus `terms` from the same sums
+  /// (ObjectiveOfSums: TrackingObjective's bits).
   TrackingMetrics Finish(const models::Pose<double>& q_final, const ObjectiveTerms& terms) const;
 
  private:
