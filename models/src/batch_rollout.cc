@@ -635,13 +635,13 @@ void RunBatchImpl(const BatchLane* lanes, size_t count, RolloutSums* sums) {
   size_t begin = 0;
   while (begin < count) {
     const ClosedLoop<double>& first = *lanes[begin].loop;
-    if (!BatchRolloutSupports(first)) {
+    if (lanes[begin].plant != nullptr || !BatchRolloutSupports(first)) {
       if (!lanes[begin].trace_only) sums[begin] = RunRolloutSums(lanes[begin]);
       ++begin;
       continue;
     }
     size_t end = begin + 1;
-    while (end < count && end - begin < kVectorsMax * width &&
+    while (end < count && end - begin < kVectorsMax * width && lanes[end].plant == nullptr &&
            BatchRolloutCompatible(first, *lanes[end].loop)) {
       ++end;
     }
@@ -728,7 +728,11 @@ RolloutSums RunRolloutSums(const BatchLane& lane) {
   const ClosedLoop<double>& loop = *lane.loop;
   const std::span<const double> params(lane.params,
                                        static_cast<std::size_t>(loop.NumParameters()));
-  if (lane.perturbation != nullptr) {
+  if (lane.plant != nullptr && lane.perturbation != nullptr) {
+    loop.Run(params, *lane.perturbation, *lane.plant, visit);
+  } else if (lane.plant != nullptr) {
+    loop.Run(params, *lane.plant, visit);
+  } else if (lane.perturbation != nullptr) {
     loop.Run(params, *lane.perturbation, visit);
   } else {
     loop.Run(params, visit);

@@ -1,10 +1,13 @@
 // kinetune robustness: the perturbed loop, the sampler, the evaluation's reproducibility
 // (same seed, same bits, any thread count), its statistics and its option checks.
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +16,7 @@
 #include <sstream>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -52,6 +56,21 @@ RobustnessOptions NoPerturbation() {
 }
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// An evaluation and its runs, kept by a RunCollector (the evaluation itself keeps only J).
+struct Evaluated : RobustnessResult {
+  std::vector<std::vector<RunOutcome>> runs;  // [path][sample]
+};
+
+Evaluated Evaluate(const std::vector<CaseConfig>& cases, const std::vector<double>& w,
+                   const RobustnessOptions& o) {
+  RunCollector collector;
+  RobustnessResult r = EvaluateRobustness(cases, w, o, RobustnessRunOptions{.runs = &collector});
+  Evaluated e;
+  static_cast<RobustnessResult&>(e) = std::move(r);
+  e.runs = collector.runs();
+  return e;
+}
 
 double RunJ(const models::ClosedLoop<double>& loop, const models::LoopPerturbation& p) {
   double sum_sq = 0;
@@ -169,22 +188,22 @@ TEST(Robustness, SameSeedSameBitsWhateverTheThreadCount) {
   RobustnessOptions o;
   o.samples = 12;
   o.jobs = 1;
-  const RobustnessResult one = EvaluateRobustness(KanayamaCases(), kGains, o);
+  const Evaluated one = Evaluate(KanayamaCases(), kGains, o);
   o.jobs = 3;
-  const RobustnessResult three = EvaluateRobustness(KanayamaCases(), kGains, o);
+  const Evaluated three = Evaluate(KanayamaCases(), kGains, o);
   ASSERT_EQ(one.paths.size(), 2u);
   bool any_differs_from_nominal = false;
   for (std::size_t p = 0; p < one.paths.size(); ++p) {
     for (int i = 0; i < o.samples; ++i) {
-      EXPECT_TRUE(SameBits(one.paths[p].runs[i].J, three.paths[p].runs[i].J)) << p << " " << i;
-      any_differs_from_nominal |= one.paths[p].runs[i].J != one.paths[p].nominal_J;
+      EXPECT_TRUE(SameBits(one.runs[p][i].J, three.runs[p][i].J)) << p << " " << i;
+      any_differs_from_nominal |= one.runs[p][i].J != one.paths[p].nominal_J;
     }
   }
   EXPECT_TRUE(any_differs_from_nominal);
   EXPECT_TRUE(SameBits(one.overall.p95_J, three.overall.p95_J));
   o.seed = 2;
-  const RobustnessResult other = EvaluateRobustness(KanayamaCases(), kGains, o);
-  EXPECT_NE(other.paths[0].runs[0].J, one.paths[0].runs[0].J);
+  const Evaluated other = Evaluate(KanayamaCases(), kGains, o);
+  EXPECT_NE(other.runs[0][0].J, one.runs[0][0].J);
 }
 
 TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
@@ -202,7 +221,7 @@ TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
   RobustnessOptions o;
   o.samples = 37;  // not a multiple of any vector width: some blocks are partly filled
   o.jobs = 2;
-  const RobustnessResult r = EvaluateRobustness(cases, w, o);
+  const Evaluated r = Evaluate(cases, w, o);
   int left = 0;
   for (std::size_t p = 0; p < cases.size(); ++p) {
     const CaseConfig& c = cases[p];
@@ -227,7 +246,7 @@ TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
           out = true;
         }
       });
-      const RunOutcome& run = r.paths[p].runs[i];
+      const RunOutcome& run = r.runs[p][i];
       const std::string what = c.name + " sample " + std::to_string(i);
       EXPECT_TRUE(SameBits(run.J, sum_sq * (0.5 / horizon))) << what;
       EXPECT_TRUE(SameBits(run.max_position_error, std::sqrt(max_sq))) << what;
@@ -244,11 +263,12 @@ TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
 TEST(Robustness, ZeroPerturbationGivesTheNominalJBitForBit) {
   RobustnessOptions o = NoPerturbation();
   o.samples = 3;
-  const RobustnessResult r = EvaluateRobustness(KanayamaCases(), kGains, o);
-  for (const PathRobustness& p : r.paths) {
+  const Evaluated r = Evaluate(KanayamaCases(), kGains, o);
+  for (std::size_t i = 0; i < r.paths.size(); ++i) {
+    const PathRobustness& p = r.paths[i];
     const double nominal = TrackingCost<double>(*BuildClosedLoop<double>(p.config), kGains);
     EXPECT_TRUE(SameBits(p.nominal_J, nominal)) << p.config.name;
-    for (const RunOutcome& run : p.runs) {
+    for (const RunOutcome& run : r.runs[i]) {
       EXPECT_TRUE(SameBits(run.J, nominal)) << p.config.name;
       EXPECT_FALSE(run.diverged);
     }
@@ -267,13 +287,16 @@ TEST(Robustness, RunsKeepTheControllersRecedingHorizon) {
   }
   RobustnessOptions o = NoPerturbation();
   o.samples = 2;
-  const RobustnessResult r = EvaluateRobustness(cases, kGains, o);
-  for (const PathRobustness& p : r.paths) {
+  const Evaluated r = Evaluate(cases, kGains, o);
+  for (std::size_t i = 0; i < r.paths.size(); ++i) {
+    const PathRobustness& p = r.paths[i];
     const double refined = TrackingCost<double>(*BuildClosedLoop<double>(p.config), kGains);
     CaseConfig alone = p.config;
     alone.controller.receding_horizon = {};
     EXPECT_NE(refined, TrackingCost<double>(*BuildClosedLoop<double>(alone), kGains));
-    for (const RunOutcome& run : p.runs) EXPECT_TRUE(SameBits(run.J, refined)) << p.config.name;
+    for (const RunOutcome& run : r.runs[i]) {
+      EXPECT_TRUE(SameBits(run.J, refined)) << p.config.name;
+    }
   }
 }
 
@@ -301,10 +324,10 @@ TEST(Robustness, LeavingTheTubeIsCounted) {
   RobustnessOptions o = NoPerturbation();
   o.samples = 8;
   o.wheel_radius_error = 0.3;
-  const RobustnessResult drifting = EvaluateRobustness(KanayamaCases(), open_loop, o);
+  const Evaluated drifting = Evaluate(KanayamaCases(), open_loop, o);
   EXPECT_GT(drifting.overall.left_tube_fraction, 0.0);
-  for (const PathRobustness& p : drifting.paths) {
-    for (const RunOutcome& r : p.runs) {
+  for (const std::vector<RunOutcome>& path : drifting.runs) {
+    for (const RunOutcome& r : path) {
       // Leaving the tube needs a position error beyond the tube radius.
       if (r.left_tube) {
         EXPECT_GT(r.max_position_error, o.tube_radius_m);
@@ -312,9 +335,55 @@ TEST(Robustness, LeavingTheTubeIsCounted) {
     }
   }
   o.tube_radius_m = 100;
-  const RobustnessResult wide = EvaluateRobustness(KanayamaCases(), open_loop, o);
+  const Evaluated wide = Evaluate(KanayamaCases(), open_loop, o);
   EXPECT_EQ(wide.overall.left_tube_fraction, 0.0);
   EXPECT_EQ(wide.overall.diverged_fraction, 0.0);
+}
+
+TEST(Robustness, StatisticsFromTheKeptJAreThoseOfEveryRun) {
+  // The evaluation keeps each run's J only, sorts each path's and merges them for the overall
+  // quantiles: the statistics are Summarise's of the runs the sink saw, bit for bit. 2 x 37
+  // runs: the overall median interpolates between two order statistics of different paths.
+  RobustnessOptions o;
+  o.samples = 37;
+  o.jobs = 2;
+  const Evaluated r = Evaluate(KanayamaCases(), kGains, o);
+  std::vector<RunOutcome> all;
+  for (std::size_t p = 0; p < r.paths.size(); ++p) {
+    ASSERT_EQ(r.runs[p].size(), 37u);
+    const RunStatistics expected = Summarise(r.runs[p]);
+    EXPECT_TRUE(SameBits(r.paths[p].stats.median_J, expected.median_J)) << p;
+    EXPECT_TRUE(SameBits(r.paths[p].stats.p95_J, expected.p95_J)) << p;
+    EXPECT_TRUE(SameBits(r.paths[p].stats.worst_J, expected.worst_J)) << p;
+    EXPECT_EQ(r.paths[p].stats.left_tube_fraction, expected.left_tube_fraction) << p;
+    EXPECT_TRUE(std::is_sorted(r.sorted_J.begin() + 37 * p, r.sorted_J.begin() + 37 * (p + 1)));
+    all.insert(all.end(), r.runs[p].begin(), r.runs[p].end());
+  }
+  const RunStatistics overall = Summarise(all);
+  EXPECT_TRUE(SameBits(r.overall.median_J, overall.median_J));
+  EXPECT_TRUE(SameBits(r.overall.p95_J, overall.p95_J));
+  EXPECT_TRUE(SameBits(r.overall.worst_J, overall.worst_J));
+  EXPECT_EQ(r.overall.runs, 74);
+  EXPECT_EQ(r.overall.left_tube_fraction, overall.left_tube_fraction);
+  // The paths differ: the pooled median is neither path's.
+  EXPECT_NE(r.overall.median_J, r.paths[0].stats.median_J);
+  EXPECT_NE(r.overall.median_J, r.paths[1].stats.median_J);
+}
+
+TEST(Robustness, MoreRunsThanItKeepsAreRefusedBeforeAnyWork) {
+  RobustnessOptions o;
+  o.samples = 1'000'000'000;
+  try {
+    EvaluateRobustness(KanayamaCases(), kGains, o);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--samples = 1000000000; must be at most 5000000 on 2 "
+                                          "path(s)", 0), 0u) << e.what();
+  }
+  o.samples = static_cast<int>(RobustnessOptions::kMaxRuns / 2);
+  EXPECT_NO_THROW(o.ValidateFor(2));
+  o.samples += 1;
+  EXPECT_THROW(o.ValidateFor(2), ConfigError);
 }
 
 TEST(Robustness, BadOptionsNameTheOption) {
@@ -338,6 +407,8 @@ TEST(Robustness, BadOptionsNameTheOption) {
       {"--pose-noise-heading = -1", [](RobustnessOptions& o) { o.pose_noise_heading_rad = -1; }},
       {"--wheel-noise = -1", [](RobustnessOptions& o) { o.wheel_speed_noise_mps = -1; }},
       {"--tube = 0", [](RobustnessOptions& o) { o.tube_radius_m = 0; }},
+      {"--friction-spread = 1.5", [](RobustnessOptions& o) { o.plant.tyre_friction.size = 1.5; }},
+      {"--torque-limit-spread = -1", [](RobustnessOptions& o) { o.plant.torque_limit.size = -1; }},
   };
   for (const auto& [expected, spoil] : bad) {
     RobustnessOptions o;
@@ -389,6 +460,114 @@ TEST(RobustnessCommand, WritesTheFolderReproduciblyAndRejectsBadInput) {
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("--tube = -1; must be"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Robustness, SpreadsAreRelativeWithAPercentSignAndAbsoluteWithout) {
+  const Spread relative = ParseSpread("--friction-spread", "30%");
+  EXPECT_TRUE(relative.relative);
+  EXPECT_EQ(relative.size, 0.3);
+  EXPECT_EQ(relative.Apply(2.0, -1.0), 2.0 * (1 - 0.3));
+  EXPECT_EQ(relative.Text(), "30%");
+  const Spread absolute = ParseSpread("--chassis-mass-spread", "0.5");
+  EXPECT_FALSE(absolute.relative);
+  EXPECT_EQ(absolute.Apply(4.6, 1.0), 4.6 + 0.5);
+  EXPECT_EQ(absolute.Text(), "0.5");
+  for (const char* bad : {"", "%", "-1", "91%", "abc", "1e999", "0.5kg", "nan"}) {
+    try {
+      ParseSpread("--torque-limit-spread", bad);
+      ADD_FAILURE() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--torque-limit-spread = " + std::string(bad) +
+                                            "; must be", 0), 0u) << e.what();
+    }
+  }
+  // Four independent draws in [-1, 1], a stream of their own: the robot's draws unchanged.
+  const std::array<double, 4> u = DrawPlantUnits(SampleSeed(1, 0));
+  for (double v : u) EXPECT_LE(std::abs(v), 1.0);
+  EXPECT_NE(u[0], u[1]);
+  EXPECT_EQ(u, DrawPlantUnits(SampleSeed(1, 0)));
+  EXPECT_NE(u, DrawPlantUnits(SampleSeed(1, 1)));
+}
+
+// `kinetune ARGS` run by /bin/sh under an address-space limit (ulimit -v, KiB).
+CliResult KinetuneUnderLimit(int limit_kib, const std::string& args) {
+  const std::string command = "ulimit -v " + std::to_string(limit_kib) + " && " +
+                              std::string(KINETUNE_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string WriteKanayamaController(const std::filesystem::path& dir, int horizon) {
+  std::filesystem::create_directories(dir);
+  CaseConfig c = KanayamaCases().front();
+  c.timing.horizon = horizon;
+  const std::string controller = (dir / "controller.json").string();
+  std::ofstream(controller) << nlohmann::json{{"case", c.ToJson()}, {"weights", kGains}}.dump();
+  return controller;
+}
+
+TEST(RobustnessCommand, AHugeRunIsRefusedInOneLineWithoutAllocatingIt) {
+  // A billion runs held in memory took 23 GB: under a 1 GB address-space limit the command
+  // says in one line what it can hold, exit 2, and writes nothing.
+  const std::filesystem::path dir = test_support::TestTempPath("kinetune-robustness-huge");
+  const std::string controller = WriteKanayamaController(dir, 126);
+  const CliResult r = KinetuneUnderLimit(
+      1'000'000, "robustness " + controller + " --samples 1000000000 -q -o " +
+                     (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(r.out.rfind("kinetune: error: --samples = 1000000000; must be at most 10000000 ",
+                        0),
+            0u)
+      << r.out;
+  EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << "not one line: " << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RobustnessCommand, RunsStreamToTheirFileAndAnInterruptWritesNothing) {
+  // Five million runs (two steps each), under a 700 MB address-space limit: runs.csv grows in
+  // the hidden temporary folder while they run; SIGINT stops them, exit 130, and neither the
+  // folder nor its temporary sibling is left.
+  const std::filesystem::path dir = test_support::TestTempPath("kinetune-robustness-stream");
+  const std::string controller = WriteKanayamaController(dir, 2);
+  const std::filesystem::path out = dir / "rob";
+  const std::string command = "ulimit -v 700000 && exec " + std::string(KINETUNE_CLI) +
+                              " robustness " + controller + " --samples 5000000 --jobs 2 -q -o " +
+                              out.string() + " > /dev/null 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until a runs.csv in a temporary sibling of the target holds many runs.
+  std::uintmax_t streamed = 0;
+  for (int i = 0; i < 300 && streamed < (1u << 20); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::filesystem::path runs = entry.path() / "runs.csv";
+      std::error_code ec;
+      if (entry.path() != out && std::filesystem::exists(runs, ec)) {
+        streamed = std::max(streamed, std::filesystem::file_size(runs, ec));
+      }
+    }
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_GE(streamed, 1u << 20) << "runs.csv did not grow while the runs ran";
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal, not by its handler";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  std::vector<std::string> left;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().filename() != "controller.json") left.push_back(entry.path().string());
+  }
+  EXPECT_TRUE(left.empty()) << left.front();
   std::filesystem::remove_all(dir);
 }
 

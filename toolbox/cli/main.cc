@@ -3,14 +3,15 @@
 //   kinetune show-case CASE                         print a case as editable JSON
 //   kinetune designs                                list the built-in designs
 //   kinetune design CONFIG [--output DIR] [--force] [--seed N] [--budget N] [--quiet]
-//                          [--no-figures] [--no-bound]
+//                          [--no-figures] [--no-bound] [--plant PLANT]
 //                                                   design a controller, write an output folder
+//                                                   (--plant: each case's J on the plant too)
 //   kinetune evaluate [--case CASE | --suite SUITE] --weights FILE [--gradient]
 //                                                   J and side metrics as one JSON object (the
 //                                                   case may come from a controller.json)
 //   kinetune simulate --case CASE --weights FILE --output FILE.csv
-//   (evaluate and simulate: --plant mujoco|mujoco-stiff|PLANT.json|ROBOT.xml runs the loop on
-//    the MuJoCo physics plant instead of the model; toolbox/plant)
+//   (evaluate, simulate and robustness: --plant mujoco|mujoco-stiff|PLANT.json|ROBOT.xml runs
+//    the loop on the MuJoCo physics plant instead of the model; toolbox/plant)
 //   kinetune export CONTROLLER.json --language c|cpp [--precision double|float] --output DIR
 //                   [--case CASE] [--force]
 //                                                   the controller as self-contained C or C++
@@ -19,7 +20,7 @@
 //                                                   Monte Carlo robustness of a controller
 // Every error is one line on stderr naming the input and what is allowed; exit status 2 for
 // bad input, 1 for a failure while running, 130 for a design interrupted by SIGINT/SIGTERM
-// (its best-so-far controller is written all the same).
+// (its best-so-far controller is written all the same) or a robustness run (nothing written).
 
 #include <signal.h>
 
@@ -266,6 +267,7 @@ struct DesignArgs {
   bool quiet = false;
   bool no_figures = false;
   bool no_bound = false;
+  std::string plant;         // empty: no plant; else each case's J on it in the report
   std::int64_t seed = -1;    // < 0: the config's
   std::int64_t budget = -1;  // < 0: the config's
 };
@@ -281,6 +283,9 @@ int Design(const DesignArgs& args) {
   if (output.empty()) output = "out/" + config.name;
   // Refuse an existing folder before the work, not after it.
   toolbox::CheckOutputFolder(output, args.force);
+  // A bad plant is bad input before the design runs, not after it.
+  const std::unique_ptr<toolbox::DesignPlant> plant =
+      args.plant.empty() ? nullptr : kinetune::cli::MakeDesignPlant(args.plant, config.cases);
 
   // SIGINT/SIGTERM: the solver stops at the end of its current iteration and the design is
   // written with what it found.
@@ -289,6 +294,7 @@ int Design(const DesignArgs& args) {
   run.progress = args.quiet ? nullptr : &std::cerr;
   run.stop_flag = &stop_requested;
   run.open_loop_bound = !args.no_bound;
+  run.plant = plant.get();
   const toolbox::DesignResult result = toolbox::RunDesign(config, run);
   if (!result.Ok()) {
     std::cerr << "kinetune: error: design '" << config.name << "' failed: "
@@ -310,6 +316,9 @@ int Design(const DesignArgs& args) {
     std::snprintf(gap, sizeof gap, "%.1f", 100.0 * (result.J / *result.open_loop_bound - 1.0));
     std::cout << "open-loop bound " << *result.open_loop_bound << ": J is " << gap
               << "% above it (no controller from the same initial pose scores lower)\n";
+  }
+  if (result.plant_J) {
+    std::cout << "on the plant " << result.plant_name << ": J = " << *result.plant_J << "\n";
   }
   std::cout << "wrote " << written.folder << "/report.md\n";
   if (result.UserStopped() && stop_requested.load()) {
@@ -412,6 +421,10 @@ int main(int argc, char** argv) {
   design->add_flag("--no-figures", design_args.no_figures, "do not run gnuplot");
   design->add_flag("--no-bound", design_args.no_bound,
                    "do not compute the cases' open-loop bound (the report's gap column)");
+  design->add_option("--plant", design_args.plant,
+                     "also run the designed controller on this MuJoCo plant (mujoco, "
+                     "mujoco-stiff, PLANT.json, ROBOT.xml): each case's J on it in the report "
+                     "and controller.json (about 0.4 s a paper case)");
 
   RolloutArgs eval_args;
   bool eval_gradient = false;

@@ -86,6 +86,104 @@ std::string SimulateOnPlantCsv(const PlantRun& run) {
   return toolbox::ToCsv(series, run.cases.front().config.timing.dt_s);
 }
 
+namespace {
+
+class MujocoRobustnessPlant final : public toolbox::RobustnessPlant {
+ public:
+  MujocoRobustnessPlant(const std::string& plant, const std::vector<toolbox::CaseConfig>& cases,
+                        const toolbox::PlantSpreads& spreads)
+      : config_(toolbox::LoadPlantConfig(plant)), cases_(cases), spreads_(spreads) {
+    for (const toolbox::CaseConfig& c : cases_) {
+      nominal_.push_back(toolbox::MakeCasePlant(c, config_));
+    }
+    if (!config_.mjcf_file.empty()) return;
+    if (config_.servo_time_constant_s == 0 && spreads_.servo_time_constant.size > 0) {
+      throw toolbox::ConfigError(
+          "--servo-time-constant-spread = " + spreads_.servo_time_constant.Text() +
+          "; must be 0 for plant '" + config_.name + "', whose servo is given by its gain");
+    }
+    // Both ends of every spread must be a plant (each parameter alone; they are independent).
+    const char* options[4] = {"--chassis-mass-spread", "--friction-spread",
+                              "--servo-time-constant-spread", "--torque-limit-spread"};
+    const toolbox::Spread* sizes[4] = {&spreads_.chassis_mass, &spreads_.tyre_friction,
+                                       &spreads_.servo_time_constant, &spreads_.torque_limit};
+    for (int i = 0; i < 4; ++i) {
+      for (const double end : {-1.0, 1.0}) {
+        std::array<double, 4> units{0, 0, 0, 0};
+        units[i] = end;
+        std::string error;
+        if (!Drawn(units).IsValid(&error)) {
+          throw toolbox::ConfigError(std::string(options[i]) + " = " + sizes[i]->Text() +
+                                     "; must keep the plant possible at both ends: " + error);
+        }
+      }
+    }
+  }
+
+  std::unique_ptr<models::PlantSession> NewSession(
+      std::size_t path, const toolbox::PlantRunDraw& draw) const override {
+    // A user's robot file is not perturbed (EvaluateRobustness refuses sizes for it): every
+    // sample runs the file's robot.
+    if (draw.nominal || !Perturbable()) return nominal_[path].NewSession();
+    const toolbox::MujocoPlant plant = toolbox::MakeCasePlant(
+        cases_[path], Drawn(draw.units), {draw.axle_length_m, draw.wheel_radius_m});
+    return plant.NewSession();  // the session keeps the model alive
+  }
+  std::string Name() const override { return config_.name; }
+  nlohmann::json Describe() const override {
+    return {{"name", config_.name}, {"config", config_.ToJson()}};
+  }
+  bool Perturbable() const override { return config_.mjcf_file.empty(); }
+
+ private:
+  toolbox::PlantConfig Drawn(const std::array<double, 4>& u) const {
+    toolbox::PlantConfig c = config_;
+    c.chassis_mass_kg = spreads_.chassis_mass.Apply(config_.chassis_mass_kg, u[0]);
+    c.tyre_friction = spreads_.tyre_friction.Apply(config_.tyre_friction, u[1]);
+    if (config_.servo_time_constant_s > 0) {
+      c.servo_time_constant_s =
+          spreads_.servo_time_constant.Apply(config_.servo_time_constant_s, u[2]);
+    }
+    c.torque_limit_nm = spreads_.torque_limit.Apply(config_.torque_limit_nm, u[3]);
+    return c;
+  }
+
+  toolbox::PlantConfig config_;
+  std::vector<toolbox::CaseConfig> cases_;
+  toolbox::PlantSpreads spreads_;
+  std::vector<toolbox::MujocoPlant> nominal_;
+};
+
+}  // namespace
+
+std::unique_ptr<toolbox::RobustnessPlant> MakeRobustnessPlant(
+    const std::string& plant, const std::vector<toolbox::CaseConfig>& cases,
+    const toolbox::PlantSpreads& spreads) {
+  return std::make_unique<MujocoRobustnessPlant>(plant, cases, spreads);
+}
+
+std::unique_ptr<toolbox::DesignPlant> MakeDesignPlant(
+    const std::string& plant, const std::vector<toolbox::WeightedCase>& cases) {
+  const toolbox::PlantConfig config = toolbox::LoadPlantConfig(plant);
+  auto plants = std::make_shared<std::vector<toolbox::MujocoPlant>>();
+  std::vector<toolbox::ObjectiveTerms> terms;
+  for (const toolbox::WeightedCase& c : cases) {
+    plants->push_back(toolbox::MakeCasePlant(c.config, config));
+    terms.push_back(c.config.objective_terms);
+  }
+  auto judge = std::make_unique<toolbox::DesignPlant>();
+  judge->name = config.name;
+  judge->config = config.ToJson();
+  judge->evaluate = [plants, terms](std::size_t i, const models::ClosedLoop<double>& loop,
+                                    std::span<const double> params) {
+    const auto session = (*plants)[i].NewSession();
+    const toolbox::PlantMetrics m = toolbox::ComputePlantMetrics(loop, params, *session, terms[i]);
+    return toolbox::PlantCaseResult{m.tracking.J, m.torque_saturated_fraction, m.max_slip_mps,
+                                    m.ok};
+  };
+  return judge;
+}
+
 #else
 
 namespace {
@@ -97,6 +195,14 @@ namespace {
 
 nlohmann::json EvaluateOnPlant(const PlantRun&) { NoPlant(); }
 std::string SimulateOnPlantCsv(const PlantRun&) { NoPlant(); }
+std::unique_ptr<toolbox::RobustnessPlant> MakeRobustnessPlant(
+    const std::string&, const std::vector<toolbox::CaseConfig>&, const toolbox::PlantSpreads&) {
+  NoPlant();
+}
+std::unique_ptr<toolbox::DesignPlant> MakeDesignPlant(const std::string&,
+                                                      const std::vector<toolbox::WeightedCase>&) {
+  NoPlant();
+}
 
 #endif
 

@@ -11,6 +11,8 @@
 
 #include "kinetune/models/closed_loop.h"
 #include "kinetune/toolbox/config/design_config.h"
+#include "kinetune/toolbox/design/design.h"
+#include "kinetune/toolbox/robustness/robustness_evaluation.h"
 
 namespace kinetune::cli {
 
@@ -28,5 +30,18 @@ nlohmann::json EvaluateOnPlant(const PlantRun& run);
 
 /// simulate's CSV on the plant (one case). Throws ConfigError.
 std::string SimulateOnPlantCsv(const PlantRun& run);
+
+/// `design --plant`'s judge of the designed controller: every case's plant built now (a bad
+/// plant is bad input before the design runs), each case's rollout on it after the run.
+std::unique_ptr<toolbox::DesignPlant> MakeDesignPlant(
+    const std::string& plant, const std::vector<toolbox::WeightedCase>& cases);
+
+/// `robustness --plant`'s plant: `plant` loaded, each case's nominal plant built now (bad
+/// input before any run), and each sample's plant generated from the config with the
+/// sample's axle, wheel radii and the plant's own parameters off by `spreads`. ConfigError
+/// when a spread would take a parameter out of its range (at either end) or the plant is bad.
+std::unique_ptr<toolbox::RobustnessPlant> MakeRobustnessPlant(
+    const std::string& plant, const std::vector<toolbox::CaseConfig>& cases,
+    const toolbox::PlantSpreads& spreads);
 
 }  // namespace kinetune::cli

@@ -232,6 +232,18 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
     r.config = config.cases[result.cases.size()].config;
     result.cases.push_back(std::move(r));
   }
+  if (options.plant != nullptr) {
+    // The plant's rollouts, one a case, of the loops J was measured on.
+    const std::vector<TrackingCase>& loops = nominal.empty() ? problem.cases() : nominal;
+    double weighted_plant = 0;
+    for (std::size_t i = 0; i < result.cases.size(); ++i) {
+      result.cases[i].plant = options.plant->evaluate(i, *loops[i].loop, x);
+      weighted_plant += result.cases[i].weight * result.cases[i].plant->J;
+    }
+    result.plant_J = weighted_plant / total_weight;
+    result.plant_name = options.plant->name;
+    result.plant_config = options.plant->config;
+  }
   if (options.open_loop_bound) {
     ParallelOverCases(result.cases.size(), options.bound_threads,
                       [&result](std::size_t i) { AddOpenLoopBound(&result.cases[i]); });

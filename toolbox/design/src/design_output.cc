@@ -124,6 +124,22 @@ nlohmann::json ControllerJson(const DesignResult& result) {
   j["objective"] = Num(result.objective);
   j["open_loop_bound"] =
       result.open_loop_bound ? Num(*result.open_loop_bound) : nlohmann::json(nullptr);
+  if (result.plant_J) {
+    // The plant's judgement beside the model's: `kinetune evaluate --weights controller.json
+    // --plant NAME` reproduces each case's J.
+    nlohmann::json cases = nlohmann::json::array();
+    for (const DesignCaseResult& c : result.cases) {
+      cases.push_back({{"name", c.name},
+                       {"J", Num(c.plant->J)},
+                       {"torque_saturated_fraction", Num(c.plant->torque_saturated_fraction)},
+                       {"max_slip_mps", Num(c.plant->max_slip_mps)},
+                       {"physics_ok", c.plant->ok}});
+    }
+    j["plant"] = {{"name", result.plant_name},
+                  {"config", result.plant_config},
+                  {"J", Num(*result.plant_J)},
+                  {"cases", cases}};
+  }
   if (result.cases.size() == 1) {
     j["metrics"] = MetricsJson(result.cases.front().metrics);
     j["case"] = result.cases.front().config.ToJson();
@@ -220,6 +236,12 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << "| gap to the bound, J / bound - 1 | " << Gap(result.J, *result.open_loop_bound)
        << " |\n";
   }
+  if (result.plant_J) {
+    md << "| J on the plant `" << result.plant_name << "`"
+       << (result.cases.size() > 1 ? " (weighted mean of the cases')" : "") << " | "
+       << Fixed(*result.plant_J) << " (" << Gap(*result.plant_J, result.J)
+       << " against the model) |\n";
+  }
   if (!result.validation.empty()) {
     md << "| validation J (mean of " << result.validation.size()
        << " cases never optimised over) | " << Fixed(result.validation_J) << " |\n";
@@ -266,8 +288,17 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
        << (c.open_loop_bound
                ? Fixed(*c.open_loop_bound) + " (gap " + Gap(m.J, *c.open_loop_bound) + ")"
                : std::string("-"))
-       << " |" << none << "\n"
-       << "\nCase: integrator `" << c.config.integrator << "`, dt = "
+       << " |" << none << "\n";
+    if (c.plant) {
+      md << "| J on the plant `" << result.plant_name << "` | " << Fixed(c.plant->J) << " ("
+         << Gap(c.plant->J, m.J) << ")" << (c.plant->ok ? "" : ", the physics failed") << " |"
+         << none << "\n"
+         << "| plant: share of physics steps at the torque limit | "
+         << Fixed(c.plant->torque_saturated_fraction) << " |" << none << "\n"
+         << "| plant: largest wheel slip (m/s) | " << Fixed(c.plant->max_slip_mps) << " |"
+         << none << "\n";
+    }
+    md << "\nCase: integrator `" << c.config.integrator << "`, dt = "
        << Fixed(c.config.timing.dt_s) << " s, N = " << c.config.timing.horizon
        << " samples, reference lead " << c.config.timing.reference_lead << ", controller `"
        << c.config.controller.type() << "` (full config in controller.json).";

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <numbers>
 
 #include "kinetune/toolbox/plant/robot_mjcf.h"
@@ -25,6 +26,14 @@ void SilenceMujocoWarnings() {
   (void)silenced;
 }
 
+// MuJoCo 2.2 does not say that its XML compiler may run on several threads at once; robustness
+// builds a plant per run from every worker, so the loads take turns (a load is milliseconds,
+// a rollout on the plant a large fraction of a second).
+std::mutex& LoadMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 // One line: MuJoCo's messages may hold newlines.
 std::string OneLine(std::string text) {
   std::replace(text.begin(), text.end(), '\n', ' ');
@@ -42,7 +51,9 @@ struct MujocoPlant::Model {
   std::unique_ptr<mjModel, ModelDeleter> model;
   PlantConfig config;
   std::string mjcf;
-  double wheel_radius_m = 0;
+  double command_radius_m = 0;   // the nominal radius: a command's speed to a turn rate
+  double wheel_radius[2] = {0, 0};  // the wheels' own: a turn rate to their speed, and slip
+  PlantGeometry geometry;        // as read from the loaded model
   int actuator[2] = {-1, -1};    // right, left
   int wheel_qpos[2] = {-1, -1};  // the wheels' hinge angles in qpos
   int wheel_dof[2] = {-1, -1};
@@ -55,10 +66,34 @@ struct MujocoPlant::Model {
 
 namespace {
 
+// The wheels' geometry as the loaded model has it (PlantGeometry, mujoco_plant.h).
+void ReadGeometry(MujocoPlant::Model& m) {
+  const mjModel* mm = m.model.get();
+  mjData* d = mj_makeData(mm);
+  mj_forward(mm, d);
+  const mjtNum* a = d->xpos + 3 * m.wheel_body[0];
+  const mjtNum* b = d->xpos + 3 * m.wheel_body[1];
+  m.geometry.axle_length_m = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) +
+                                       (a[1] - b[1]) * (a[1] - b[1]) +
+                                       (a[2] - b[2]) * (a[2] - b[2]));
+  mj_deleteData(d);
+  for (int w = 0; w < 2; ++w) {
+    m.geometry.wheel_radius_m[w] = std::numeric_limits<double>::quiet_NaN();
+    for (int g = 0; g < mm->ngeom; ++g) {
+      if (mm->geom_bodyid[g] != m.wheel_body[w]) continue;
+      if (mm->geom_type[g] == mjGEOM_SPHERE || mm->geom_type[g] == mjGEOM_CYLINDER) {
+        m.geometry.wheel_radius_m[w] = mm->geom_size[3 * g];
+        break;
+      }
+    }
+  }
+}
+
 // Loads `mjcf` text (file == "") or the file, and finds the names; throws ConfigError.
 std::shared_ptr<const MujocoPlant::Model> Load(const std::string& mjcf, const std::string& file,
                                                const models::DiffDriveParams& robot,
-                                               const PlantConfig& config) {
+                                               const PlantConfig& config,
+                                               const std::array<double, 2>& wheel_radius) {
   SilenceMujocoWarnings();
   const std::string source = file.empty() ? "plant '" + config.name + "'" : file;
   char error[1000] = "";
@@ -73,9 +108,13 @@ std::shared_ptr<const MujocoPlant::Model> Load(const std::string& mjcf, const st
     }
     const int i = mj_findFileVFS(vfs.get(), name);
     std::memcpy(vfs->filedata[i], mjcf.data(), mjcf.size());
-    loaded = mj_loadXML(name, vfs.get(), error, sizeof error);
+    {
+      std::lock_guard<std::mutex> lock(LoadMutex());
+      loaded = mj_loadXML(name, vfs.get(), error, sizeof error);
+    }
     mj_deleteVFS(vfs.get());
   } else {
+    std::lock_guard<std::mutex> lock(LoadMutex());
     loaded = mj_loadXML(file.c_str(), nullptr, error, sizeof error);
   }
   if (loaded == nullptr) throw ConfigError(source + ": MuJoCo: " + OneLine(error));
@@ -83,7 +122,9 @@ std::shared_ptr<const MujocoPlant::Model> Load(const std::string& mjcf, const st
   m->model.reset(loaded);
   m->config = config;
   m->mjcf = mjcf;
-  m->wheel_radius_m = robot.wheel_radius_m;
+  m->command_radius_m = robot.wheel_radius_m;
+  m->wheel_radius[0] = wheel_radius[0];
+  m->wheel_radius[1] = wheel_radius[1];
   const mjModel* mm = loaded;
   const std::string* names[2] = {&config.right_actuator, &config.left_actuator};
   const char* fields[2] = {"right_actuator", "left_actuator"};
@@ -122,6 +163,7 @@ std::shared_ptr<const MujocoPlant::Model> Load(const std::string& mjcf, const st
                       "\"; must be a body with a free joint (the robot's pose)");
   }
   m->chassis_qpos = mm->jnt_qposadr[first_joint];
+  ReadGeometry(*m);
   return m;
 }
 
@@ -133,13 +175,36 @@ MujocoPlant::MujocoPlant(const models::DiffDriveParams& robot, const PlantConfig
   std::string error;
   if (!config.IsValid(&error)) throw ConfigError("plant '" + config.name + "': " + error);
   if (!robot.IsValid(&error)) throw ConfigError(error);
-  model_ = config.mjcf_file.empty() ? Load(RobotMjcf(robot, config), "", robot, config)
-                                    : Load("", config.mjcf_file, robot, config);
+  const std::array<double, 2> nominal{robot.wheel_radius_m, robot.wheel_radius_m};
+  model_ = config.mjcf_file.empty()
+               ? Load(RobotMjcf(robot, config), "", robot, config, nominal)
+               : Load("", config.mjcf_file, robot, config, nominal);
+}
+
+MujocoPlant::MujocoPlant(const models::DiffDriveParams& robot, const PlantConfig& config,
+                         const PlantGeometry& real) {
+  std::string error;
+  if (!config.IsValid(&error)) throw ConfigError("plant '" + config.name + "': " + error);
+  if (!config.mjcf_file.empty()) {
+    throw ConfigError("plant '" + config.name + "': a user's MJCF file has its own geometry; "
+                      "only a generated robot takes a real robot's axle and wheel radii");
+  }
+  models::DiffDriveParams geometry = robot;
+  geometry.axle_length_m = real.axle_length_m;
+  for (const double r : real.wheel_radius_m) {
+    geometry.wheel_radius_m = r;
+    if (!geometry.IsValid(&error)) throw ConfigError(error);
+  }
+  geometry.wheel_radius_m = robot.wheel_radius_m;
+  if (!geometry.IsValid(&error)) throw ConfigError(error);
+  model_ = Load(RobotMjcf(geometry, config, real.wheel_radius_m), "", robot, config,
+                real.wheel_radius_m);
 }
 
 MujocoPlant MujocoPlant::FromMjcfText(const std::string& mjcf, const models::DiffDriveParams& robot,
                                       const PlantConfig& config) {
-  return MujocoPlant(Load(mjcf, "", robot, config));
+  return MujocoPlant(
+      Load(mjcf, "", robot, config, {robot.wheel_radius_m, robot.wheel_radius_m}));
 }
 
 MujocoPlant::~MujocoPlant() = default;
@@ -165,6 +230,7 @@ int MujocoPlant::StepsPerPeriod(double dt_s) const {
 
 const PlantConfig& MujocoPlant::config() const { return model_->config; }
 const std::string& MujocoPlant::mjcf() const { return model_->mjcf; }
+const PlantGeometry& MujocoPlant::geometry() const { return model_->geometry; }
 
 // ---- session ----------------------------------------------------------------------------------
 
@@ -221,7 +287,7 @@ models::PlantStep MujocoSession::DoStep(const models::WheelSpeeds<double>& comma
   if (state_->failed || !std::isfinite(command.right) || !std::isfinite(command.left)) {
     return fail();
   }
-  const double r = pm.wheel_radius_m;
+  const double r = pm.command_radius_m;
   d->ctrl[pm.actuator[0]] = command.right / r;
   d->ctrl[pm.actuator[1]] = command.left / r;
   const double phi0[2] = {d->qpos[pm.wheel_qpos[0]], d->qpos[pm.wheel_qpos[1]]};
@@ -240,8 +306,8 @@ models::PlantStep MujocoSession::DoStep(const models::WheelSpeeds<double>& comma
       // from the velocities of the step's forward pass (world orientation).
       mjtNum v[6];
       mj_objectVelocity(m, d, mjOBJ_BODY, pm.wheel_body[w], v, 0);
-      const double slip_x = v[3] - v[1] * r;
-      const double slip_y = v[4] + v[0] * r;
+      const double slip_x = v[3] - v[1] * pm.wheel_radius[w];
+      const double slip_y = v[4] + v[0] * pm.wheel_radius[w];
       max_slip = std::max(max_slip, std::hypot(slip_x, slip_y));
     }
   }
@@ -250,8 +316,8 @@ models::PlantStep MujocoSession::DoStep(const models::WheelSpeeds<double>& comma
   const double yaw = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
   state_->theta += std::remainder(yaw - state_->theta, 2 * std::numbers::pi);
   step.pose = {q[0], q[1], state_->theta};
-  step.wheels = {(d->qpos[pm.wheel_qpos[0]] - phi0[0]) * r / dt_s,
-                 (d->qpos[pm.wheel_qpos[1]] - phi0[1]) * r / dt_s};
+  step.wheels = {(d->qpos[pm.wheel_qpos[0]] - phi0[0]) * pm.wheel_radius[0] / dt_s,
+                 (d->qpos[pm.wheel_qpos[1]] - phi0[1]) * pm.wheel_radius[1] / dt_s};
   step.mean_torque_nm = {torque_sum[0] / n, torque_sum[1] / n};
   step.torque_saturated_fraction = saturated / (2.0 * n);
   step.max_slip_mps = max_slip;

@@ -26,7 +26,16 @@ double ServoGain(const models::DiffDriveParams& robot, const PlantConfig& c) {
 }
 
 std::string RobotMjcf(const models::DiffDriveParams& robot, const PlantConfig& c) {
-  const double r = robot.wheel_radius_m;
+  return RobotMjcf(robot, c, {robot.wheel_radius_m, robot.wheel_radius_m});
+}
+
+std::string RobotMjcf(const models::DiffDriveParams& robot, const PlantConfig& c,
+                      const std::array<double, 2>& wheel_radius_m) {
+  // The chassis frame at the axle's midpoint, at the wheels' mean radius: with equal wheels,
+  // the nominal robot's numbers exactly.
+  const double r = wheel_radius_m[0] == wheel_radius_m[1]
+                       ? wheel_radius_m[0]
+                       : 0.5 * (wheel_radius_m[0] + wheel_radius_m[1]);
   const double half_axle = 0.5 * robot.axle_length_m;
   const double caster_radius = 0.5 * r;
   // Wheel inertia: the spin axis (y) as given, the other two those of a disc, half of it.
@@ -63,14 +72,16 @@ std::string RobotMjcf(const models::DiffDriveParams& robot, const PlantConfig& c
          "\" contype=\"0\" conaffinity=\"0\" mass=\"0\"/>\n";
   }
   for (const char* side : {"right", "left"}) {
-    const double y = std::string(side) == "right" ? -half_axle : half_axle;
+    const bool right = std::string(side) == "right";
+    const double y = right ? -half_axle : half_axle;
+    const double wheel_r = wheel_radius_m[right ? 0 : 1];
     const std::string name = std::string(side) + "_wheel";
-    x += "      <body name=\"" + name + "\" pos=\"0 " + N(y) + " 0\">\n";
+    x += "      <body name=\"" + name + "\" pos=\"0 " + N(y) + " " + N(wheel_r - r) + "\">\n";
     x += "        <joint name=\"" + name + "\" type=\"hinge\" axis=\"0 1 0\" armature=\"" +
          N(c.wheel_armature_kgm2) + "\"/>\n";
     x += "        <inertial pos=\"0 0 0\" mass=\"" + N(c.wheel_mass_kg) + "\" diaginertia=\"" +
          N(wheel_side) + " " + N(c.wheel_inertia_kgm2) + " " + N(wheel_side) + "\"/>\n";
-    x += "        <geom name=\"" + name + "\" type=\"sphere\" size=\"" + N(r) +
+    x += "        <geom name=\"" + name + "\" type=\"sphere\" size=\"" + N(wheel_r) +
          "\" contype=\"0\" conaffinity=\"0\" mass=\"0\"/>\n";
     x += "      </body>\n";
   }

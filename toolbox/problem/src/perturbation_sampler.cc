@@ -15,6 +15,7 @@ namespace {
 constexpr std::uint64_t kRobotStream = 1;
 constexpr std::uint64_t kPoseNoiseStream = 2;
 constexpr std::uint64_t kWheelNoiseStream = 3;
+constexpr std::uint64_t kPlantStream = 4;
 
 solvers::Rng StreamOf(std::uint64_t sample_seed, std::uint64_t stream) {
   return solvers::Rng(solvers::MixSeed(sample_seed ^ solvers::MixSeed(stream)));
@@ -83,6 +84,13 @@ RealRobotSample DrawRealRobot(const PerturbationSizes& sizes, std::uint64_t samp
   real.wheel_speed_gain = {1.0 + right, 1.0 + left};
   real.initial_pose = {start.x + dx, start.y + dy, start.theta + dtheta};
   return real;
+}
+
+std::array<double, 4> DrawPlantUnits(std::uint64_t sample_seed) {
+  solvers::Rng rng = StreamOf(sample_seed, kPlantStream);
+  std::array<double, 4> units{};
+  for (double& u : units) u = Symmetric(rng, 1.0);
+  return units;
 }
 
 models::LoopPerturbation DrawNoise(const PerturbationSizes& sizes, std::uint64_t sample_seed,

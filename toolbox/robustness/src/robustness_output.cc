@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
 #include <sstream>
 
 #include "kinetune/toolbox/io/atomic_file.h"
@@ -37,24 +39,47 @@ std::string Quote(const std::string& s) {
   return out + "'";
 }
 
-std::string RunsCsv(const RobustnessResult& result) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "path,sample,J,max_position_error_m,diverged,left_tube\n";
-  for (std::size_t p = 0; p < result.paths.size(); ++p) {
-    const PathRobustness& path = result.paths[p];
-    for (std::size_t i = 0; i < path.runs.size(); ++i) {
-      const RunOutcome& r = path.runs[i];
-      os << path.config.name << "," << i << ",";
-      if (r.diverged) {
-        os << "inf,inf";
-      } else {
-        os << r.J << "," << r.max_position_error;
-      }
-      os << "," << (r.diverged ? 1 : 0) << "," << (r.left_tube ? 1 : 0) << "\n";
-    }
+// runs.csv, a line per run as the sink gets it; %.17g, so that J reads back exactly.
+class RunsCsvSink final : public RunSink {
+ public:
+  RunsCsvSink(const std::string& file, std::vector<std::string> names)
+      : out_(file), file_(file), names_(std::move(names)) {
+    if (!out_) throw std::runtime_error("cannot write " + file);
+    out_.precision(17);
+    out_ << "path,sample,J,max_position_error_m,diverged,left_tube\n";
   }
-  return os.str();
+  void Add(std::size_t path, int sample, const RunOutcome& r) override {
+    out_ << names_[path] << "," << sample << ",";
+    if (r.diverged) {
+      out_ << "inf,inf";
+    } else {
+      out_ << r.J << "," << r.max_position_error;
+    }
+    out_ << "," << (r.diverged ? 1 : 0) << "," << (r.left_tube ? 1 : 0) << "\n";
+  }
+  void Close() {
+    out_.close();
+    if (!out_) throw std::runtime_error("cannot write " + file_);
+  }
+
+ private:
+  std::ofstream out_;
+  std::string file_;
+  std::vector<std::string> names_;
+};
+
+// The sorted values' indices the figures' data keep: all of them up to kMaxPlotPoints, else
+// that many evenly spaced ones, the first and the last among them.
+std::vector<std::size_t> PlotRanks(std::size_t n) {
+  std::vector<std::size_t> ranks;
+  if (n <= kMaxPlotPoints) {
+    for (std::size_t i = 0; i < n; ++i) ranks.push_back(i);
+    return ranks;
+  }
+  for (std::size_t j = 0; j < kMaxPlotPoints; ++j) {
+    ranks.push_back(j * (n - 1) / (kMaxPlotPoints - 1));
+  }
+  return ranks;
 }
 
 // The figures' data: per path, its finite J sorted with their ECDF level (over all runs, so
@@ -66,28 +91,28 @@ std::string PlotScriptAndData(const RobustnessResult& result, const std::string&
      << "set encoding utf8\nset grid\nset key noenhanced\n";
   std::string ecdf_plot, box_plot, xtics;
   const bool many = result.paths.size() > 8;
+  const std::size_t samples = static_cast<std::size_t>(result.options.samples);
   std::vector<double> pooled;
-  std::size_t pooled_runs = 0;
+  std::size_t pooled_finite = 0;
   for (std::size_t p = 0; p < result.paths.size(); ++p) {
     const PathRobustness& path = result.paths[p];
-    std::vector<double> J;
-    for (const RunOutcome& r : path.runs) {
-      if (!r.diverged) J.push_back(r.J);
-    }
-    pooled.insert(pooled.end(), J.begin(), J.end());
-    pooled_runs += path.runs.size();
-    std::sort(J.begin(), J.end());
+    // The path's sorted J, its diverged runs (+infinity) last and left out.
+    const double* J = result.sorted_J.data() + p * samples;
+    std::size_t finite = 0;
+    while (finite < samples && std::isfinite(J[finite])) ++finite;
     std::ostringstream data;
     data.precision(17);
-    for (std::size_t i = 0; i < J.size(); ++i) {
-      data << J[i] << " " << static_cast<double>(i + 1) / path.runs.size() << " " << p + 1
-           << "\n";
+    for (const std::size_t i : PlotRanks(finite)) {
+      data << J[i] << " " << static_cast<double>(i + 1) / samples << " " << p + 1 << "\n";
     }
     const std::string name = "path" + std::to_string(p + 1) + ".dat";
     WriteFileAtomically((std::filesystem::path(folder) / name).string(), data.str());
-    if (J.empty()) continue;
+    if (finite == 0) continue;
+    pooled_finite += finite;
+    // The pooled curve: every path's points, thinned again below.
+    for (const std::size_t i : PlotRanks(finite)) pooled.push_back(J[i]);
     const std::string sep = ecdf_plot.empty() ? "" : ", ";
-    // Many paths: thin untitled lines under the pooled curve; a legend of 30 would hide it.
+    // Many paths: thin untitled lines under the pooled one; a legend of 30 would hide it.
     ecdf_plot += sep + Quote(name) + " using 1:2 with steps " +
                  (many ? "lw 1 lc rgb '#b0b0b0' notitle" : "lw 2 title " + Quote(path.config.name));
     box_plot += sep + Quote(name) + " using (" + std::to_string(p + 1) +
@@ -96,11 +121,15 @@ std::string PlotScriptAndData(const RobustnessResult& result, const std::string&
   }
   if (ecdf_plot.empty()) return "";
   if (result.paths.size() > 1) {
+    // Exact when no path was thinned (each path's points are then all its finite runs).
     std::sort(pooled.begin(), pooled.end());
+    const double runs = static_cast<double>(samples * result.paths.size());
     std::ostringstream data;
     data.precision(17);
-    for (std::size_t i = 0; i < pooled.size(); ++i) {
-      data << pooled[i] << " " << static_cast<double>(i + 1) / pooled_runs << "\n";
+    for (const std::size_t i : PlotRanks(pooled.size())) {
+      // The point's rank among all finite runs (its own when nothing was thinned).
+      const std::size_t rank = (i + 1) * pooled_finite / pooled.size();
+      data << pooled[i] << " " << static_cast<double>(rank) / runs << "\n";
     }
     WriteFileAtomically((std::filesystem::path(folder) / "all.dat").string(), data.str());
     ecdf_plot += ", 'all.dat' using 1:2 with steps lw 3 lc rgb 'black' title 'all paths'";
@@ -150,7 +179,9 @@ nlohmann::json RobustnessJson(const RobustnessResult& result,
   out["controller"] = controller_file;
   out["seed"] = result.options.seed;
   out["samples"] = result.options.samples;
-  out["options"] = result.options.ToJson();
+  const bool on_plant = !result.plant.is_null();
+  out["options"] = result.options.ToJson(on_plant);
+  if (on_plant) out["plant"] = result.plant;
   out["overall"] = ToJson(result.overall);
   out["paths"] = nlohmann::json::array();
   for (const PathRobustness& p : result.paths) {
@@ -158,6 +189,9 @@ nlohmann::json RobustnessJson(const RobustnessResult& result,
     path["name"] = p.config.name;
     path["nominal_J"] = std::isfinite(p.nominal_J) ? nlohmann::json(p.nominal_J) : nullptr;
     path["nominal_left_tube"] = p.nominal.left_tube;
+    if (on_plant) {
+      path["model_J"] = std::isfinite(p.model_J) ? nlohmann::json(p.model_J) : nullptr;
+    }
     path["config"] = p.config.ToJson();
     out["paths"].push_back(path);
   }
@@ -179,20 +213,36 @@ std::string RobustnessMarkdown(const RobustnessResult& result, const std::string
      << "noise sigma " << o.wheel_speed_noise_mps << " m/s. J is eq. 38 of the true pose. A run "
      << "leaves the tube when its position error, once within " << o.tube_radius_m
      << " m of the path, exceeds it again, or never comes within it; diverged runs count as "
-     << "having left it.\n\n"
-     << "| path | nominal J | median J | 95th pct J | worst J | diverged | left tube |\n"
-     << "|---|---:|---:|---:|---:|---:|---:|\n";
+     << "having left it.\n\n";
+  const bool on_plant = !result.plant.is_null();
+  if (on_plant) {
+    const PlantSpreads& s = o.plant;
+    md << "The runs are on the physics plant " << result.plant.value("name", std::string())
+       << " (its config is in robustness.json), each sample's plant off it by U[-s, s]: "
+       << "chassis mass " << s.chassis_mass.Text() << ", tyre friction "
+       << s.tyre_friction.Text() << ", servo time constant " << s.servo_time_constant.Text()
+       << ", torque limit " << s.torque_limit.Text()
+       << " (a % is relative, else absolute in the parameter's unit); its axle and wheel radii "
+       << "are the sample's real robot's. Nominal J is the unperturbed plant's; model J the "
+       << "case's on its model.\n\n"
+       << "| path | model J | nominal J | median J | 95th pct J | worst J | diverged | left "
+       << "tube |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  } else {
+    md << "| path | nominal J | median J | 95th pct J | worst J | diverged | left tube |\n"
+       << "|---|---:|---:|---:|---:|---:|---:|\n";
+  }
   int nominal_left = 0;
   for (const PathRobustness& p : result.paths) {
     nominal_left += p.nominal.left_tube ? 1 : 0;
     md << "| " << p.config.name << (p.nominal.left_tube ? " (†)" : "") << " | "
-       << Format(p.nominal_J) << " | "
+       << (on_plant ? Format(p.model_J) + " | " : std::string()) << Format(p.nominal_J) << " | "
        << Format(p.stats.median_J) << " | " << Format(p.stats.p95_J) << " | "
        << Format(p.stats.worst_J) << " | " << Percent(p.stats.diverged_fraction) << " | "
        << Percent(p.stats.left_tube_fraction) << " |\n";
   }
-  md << "| **all " << result.overall.runs << " runs** | | " << Format(result.overall.median_J)
-     << " | " << Format(result.overall.p95_J) << " | " << Format(result.overall.worst_J) << " | "
+  md << "| **all " << result.overall.runs << " runs** | | " << (on_plant ? "| " : "")
+     << Format(result.overall.median_J) << " | " << Format(result.overall.p95_J) << " | "
+     << Format(result.overall.worst_J) << " | "
      << Percent(result.overall.diverged_fraction) << " | "
      << Percent(result.overall.left_tube_fraction) << " |\n\n";
   if (nominal_left > 0) {
@@ -206,14 +256,33 @@ std::string RobustnessMarkdown(const RobustnessResult& result, const std::string
   return md.str();
 }
 
-std::vector<std::string> WriteRobustnessOutput(const RobustnessResult& result,
-                                               const std::string& folder,
+struct RobustnessFolderWriter::Impl {
+  Impl(const std::string& folder, const RobustnessOutputOptions& o,
+       std::vector<std::string> names)
+      : options(o),
+        staged(folder, o.force, kRobustnessFolder),
+        runs((std::filesystem::path(staged.path()) / "runs.csv").string(), std::move(names)) {}
+  RobustnessOutputOptions options;
+  StagedFolder staged;
+  RunsCsvSink runs;
+};
+
+RobustnessFolderWriter::RobustnessFolderWriter(const std::string& folder,
                                                const RobustnessOutputOptions& options,
-                                               std::string* written) {
+                                               std::vector<std::string> path_names)
+    : impl_(std::make_unique<Impl>(folder, options, std::move(path_names))) {}
+
+RobustnessFolderWriter::~RobustnessFolderWriter() = default;
+
+RunSink& RobustnessFolderWriter::runs() { return impl_->runs; }
+
+std::vector<std::string> RobustnessFolderWriter::Finish(const RobustnessResult& result,
+                                                        std::string* written) {
   std::vector<std::string> warnings;
-  StagedFolder staged(folder, options.force, kRobustnessFolder);
+  const RobustnessOutputOptions& options = impl_->options;
+  StagedFolder& staged = impl_->staged;
   const std::filesystem::path dir(staged.path());
-  WriteFileAtomically((dir / "runs.csv").string(), RunsCsv(result));
+  impl_->runs.Close();
   std::vector<std::string> figures;
   if (options.figures) {
     std::vector<std::string> files, titles;

@@ -19,13 +19,23 @@ RunStatistics Summarise(std::span<const RunOutcome> runs) {
     diverged += r.diverged ? 1 : 0;
     left += r.left_tube ? 1 : 0;
   }
+  std::sort(J.begin(), J.end());
+  return SummariseSorted(J, diverged, left);
+}
+
+RunStatistics SummariseSorted(std::span<const double> sorted_J, int diverged, int left_tube) {
+  if (sorted_J.empty()) throw std::invalid_argument("Summarise: no runs");
   RunStatistics s;
-  s.runs = static_cast<int>(runs.size());
-  s.median_J = Median(J);
-  s.p95_J = Quantile(J, 0.95);
-  s.worst_J = *std::max_element(J.begin(), J.end());
+  s.runs = static_cast<int>(sorted_J.size());
+  const auto quantile = [&](double q) {
+    const QuantileRanks r = RanksOfQuantile(sorted_J.size(), q);
+    return QuantileOf(sorted_J[r.lo], sorted_J[r.hi], r.w);
+  };
+  s.median_J = quantile(0.5);
+  s.p95_J = quantile(0.95);
+  s.worst_J = sorted_J.back();
   s.diverged_fraction = static_cast<double>(diverged) / s.runs;
-  s.left_tube_fraction = static_cast<double>(left) / s.runs;
+  s.left_tube_fraction = static_cast<double>(left_tube) / s.runs;
   return s;
 }
 

@@ -34,17 +34,28 @@ std::vector<double> ExactUCounts(int m, int n) {
 
 }  // namespace
 
+QuantileRanks RanksOfQuantile(std::size_t n, double q) {
+  if (n == 0) throw std::invalid_argument("Quantile: empty sample");
+  if (!(q >= 0 && q <= 1)) throw std::invalid_argument("Quantile: q must be in [0, 1]");
+  const double h = q * static_cast<double>(n - 1);
+  QuantileRanks r;
+  r.lo = static_cast<std::size_t>(std::floor(h));
+  r.hi = std::min(r.lo + 1, n - 1);
+  r.w = h - static_cast<double>(r.lo);
+  return r;
+}
+
+double QuantileOf(double x_lo, double x_hi, double w) {
+  // Not x_lo + w (x_hi - x_lo): that is NaN for x_hi = inf at w = 0, and for x_lo = x_hi = inf.
+  return w == 0.0 ? x_lo : x_lo * (1.0 - w) + x_hi * w;
+}
+
 double Quantile(std::span<const double> sample, double q) {
   RequireNonEmpty(sample, "Quantile");
-  if (!(q >= 0 && q <= 1)) throw std::invalid_argument("Quantile: q must be in [0, 1]");
+  const QuantileRanks r = RanksOfQuantile(sample.size(), q);
   std::vector<double> sorted(sample.begin(), sample.end());
   std::sort(sorted.begin(), sorted.end());
-  const double h = q * static_cast<double>(sorted.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  const double w = h - static_cast<double>(lo);
-  // Not x_lo + w (x_hi - x_lo): that is NaN for x_hi = inf at w = 0, and for x_lo = x_hi = inf.
-  return w == 0.0 ? sorted[lo] : sorted[lo] * (1.0 - w) + sorted[hi] * w;
+  return QuantileOf(sorted[r.lo], sorted[r.hi], r.w);
 }
 
 double Median(std::span<const double> sample) { return Quantile(sample, 0.5); }

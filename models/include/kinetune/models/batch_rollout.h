@@ -72,6 +72,9 @@ struct BatchLane {
   /// The lane runs for its trace only: where it would run alone (ClosedLoop::Run, which keeps
   /// no trace) it does not run at all, and its sums are left as they were (traced false).
   bool trace_only = false;
+  /// Null: the loop's model. Otherwise the run is on this physics plant (plant.h), alone,
+  /// through ClosedLoop::Run's plant forms (with `perturbation`'s noise when it is set).
+  PlantSession* plant = nullptr;
 };
 
 /// Doubles per step of a lane's trace: 4 + the network's hidden size (0 when

@@ -164,6 +164,25 @@ class ClosedLoop {
     return RunWith(params, nullptr, &plant, on_step);
   }
 
+  /// Run on the physics plant `plant` with the measurement and wheel noise of `perturbation`
+  /// (perturbation.h): the controller sees the measured pose, the plant gets the noisy
+  /// speeds as its servo targets. The plant is the real robot: its own wheels make its wheel
+  /// radii, so a perturbation's wheel_speed_gain must be 1 (std::invalid_argument otherwise,
+  /// as for one that does not fit the horizon).
+  template <typename OnStep>
+    requires std::is_same_v<T, double>
+  Pose<T> Run(std::span<const T> params, const LoopPerturbation& perturbation,
+              PlantSession& plant, OnStep&& on_step) const {
+    std::string error;
+    if (!perturbation.IsValid(timing_.horizon, &error)) throw std::invalid_argument(error);
+    if (perturbation.wheel_speed_gain != std::array<double, 2>{1.0, 1.0}) {
+      throw std::invalid_argument("LoopPerturbation: wheel_speed_gain must be 1 on a plant "
+                                  "(the plant's wheels have their own radii)");
+    }
+    plant.Reset(initial_pose_);
+    return RunWith(params, &perturbation, &plant, on_step);
+  }
+
  private:
   template <typename OnStep>
   Pose<T> RunWith(std::span<const T> params, const LoopPerturbation* perturbation,

@@ -7,11 +7,16 @@
 // design_output.h).
 
 #include <atomic>
+#include <functional>
 #include <optional>
+#include <span>
 #include <ostream>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "kinetune/models/closed_loop.h"
 #include "kinetune/solvers/observer.h"
 #include "kinetune/solvers/option_table.h"
 #include "kinetune/solvers/summary.h"
@@ -21,6 +26,26 @@
 #include "kinetune/toolbox/problem/tracking_problem.h"
 
 namespace kinetune::toolbox {
+
+/// What a physics plant measured of one case's designed controller.
+struct PlantCaseResult {
+  double J = 0;                          ///< eq. 38 of the plant's measured poses
+  double torque_saturated_fraction = 0;  ///< share of physics steps with a motor at its limit
+  double max_slip_mps = 0;               ///< the wheels' largest slip speed at the floor
+  bool ok = true;                        ///< false when the physics failed (J is then NaN)
+};
+
+/// A physics plant that judges the designed controller beside its model: a hook the caller
+/// sets (the CLI makes it from toolbox/plant), so that the design room needs no plant.
+struct DesignPlant {
+  std::string name;       ///< for the report: "mujoco", a plant file, an MJCF file
+  nlohmann::json config;  ///< the plant's config, recorded in controller.json
+  /// The plant's run of case `case_index` (DesignConfig::cases' order) with its loop (the
+  /// case as configured, receding horizon included) and the designed parameters.
+  std::function<PlantCaseResult(std::size_t case_index, const models::ClosedLoop<double>& loop,
+                                std::span<const double> params)>
+      evaluate;
+};
 
 struct DesignRunOptions {
   /// Where solvers::ProgressObserver prints (stderr in the CLI); null = quiet.
@@ -39,6 +64,9 @@ struct DesignRunOptions {
   /// Threads for the cases' bounds (each case's bound is one single-threaded run, so the
   /// values do not depend on this); 0 = the machine's hardware threads.
   int bound_threads = 0;
+  /// After the run, each case's J on this plant beside its model's (null: none). Its cost is
+  /// a plant rollout a case (about 0.4 s for a paper case).
+  const DesignPlant* plant = nullptr;
 };
 
 /// The best controller on one case of the design.
@@ -53,6 +81,8 @@ struct DesignCaseResult {
   /// how it was computed.
   std::optional<double> open_loop_bound;
   std::string bound_note;
+  /// The case on DesignRunOptions::plant, when one was given.
+  std::optional<PlantCaseResult> plant;
 };
 
 struct DesignResult {
@@ -75,6 +105,11 @@ struct DesignResult {
   /// The weighted mean of the cases' open-loop bounds (a lower bound of J, which is their
   /// weighted mean of the cases' J), when every case has one.
   std::optional<double> open_loop_bound;
+  /// The weighted mean of the cases' J on the plant (DesignRunOptions::plant), its name and
+  /// config; absent without a plant.
+  std::optional<double> plant_J;
+  std::string plant_name;
+  nlohmann::json plant_config;
   /// The stage ("cfa", "abc", or the solver's name) that ran each iteration, indexed by
   /// iteration number; entry 0 (the initial population) is the first stage.
   std::vector<std::string> iteration_stage;

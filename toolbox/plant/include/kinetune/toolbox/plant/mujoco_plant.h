@@ -21,12 +21,25 @@ namespace kinetune::toolbox {
 
 class MujocoSession;
 
+/// A robot's geometry as its plant has it: the distance between the wheels' centres and
+/// their radii (right, left).
+struct PlantGeometry {
+  double axle_length_m = 0;
+  std::array<double, 2> wheel_radius_m{0, 0};
+};
+
 class MujocoPlant {
  public:
   /// The plant of `config` for a robot of geometry `robot`: the generated MJCF, or the file
   /// config.mjcf_file with its named actuators and chassis body. Throws ConfigError in one
   /// line naming what is wrong (invalid config, an MJCF MuJoCo refuses, a missing name).
   MujocoPlant(const models::DiffDriveParams& robot, const PlantConfig& config);
+  /// A real robot off `robot`: the generated MJCF with `real`'s axle length and wheel radii;
+  /// the commands still become turn rates with robot's (nominal) radius, as the controller
+  /// converts them, and the wheel speeds measured are the real wheels'. ConfigError for a
+  /// config with an mjcf_file (a user's robot is what its file says).
+  MujocoPlant(const models::DiffDriveParams& robot, const PlantConfig& config,
+              const PlantGeometry& real);
   /// The plant of MJCF text `mjcf` (`config` gives the names; its mjcf_file is not read).
   static MujocoPlant FromMjcfText(const std::string& mjcf, const models::DiffDriveParams& robot,
                                   const PlantConfig& config);
@@ -44,6 +57,10 @@ class MujocoPlant {
   const PlantConfig& config() const;
   /// The MJCF text the plant was built from (empty for a user's file).
   const std::string& mjcf() const;
+  /// The geometry the MJCF gives the robot, read from the loaded model: the distance between
+  /// the two wheel joints' bodies at rest and, per wheel, the size of the first sphere or
+  /// cylinder geom of its body (NaN when it has none).
+  const PlantGeometry& geometry() const;
 
   struct Model;  // the loaded mjModel and the ids the sessions read (mujoco_plant.cc)
 

@@ -14,6 +14,7 @@
 // the wheels are hinge joints "right_wheel" and "left_wheel" (axis +y: a positive speed drives
 // forward) with velocity actuators of the same names, ctrl in rad/s.
 
+#include <array>
 #include <string>
 
 #include "kinetune/models/diff_drive.h"
@@ -26,5 +27,11 @@ double ServoGain(const models::DiffDriveParams& robot, const PlantConfig& config
 
 /// The MJCF text of the robot. `config` must be valid and have no mjcf_file.
 std::string RobotMjcf(const models::DiffDriveParams& robot, const PlantConfig& config);
+
+/// The same robot with wheels of radii `wheel_radius_m` (right, left), a real robot's that may
+/// differ from robot.wheel_radius_m, the nominal one the servo gain is tuned for; the chassis
+/// rides at their mean height.
+std::string RobotMjcf(const models::DiffDriveParams& robot, const PlantConfig& config,
+                      const std::array<double, 2>& wheel_radius_m);
 
 }  // namespace kinetune::toolbox

@@ -39,6 +39,12 @@ RealRobotSample DrawRealRobot(const PerturbationSizes& sizes, std::uint64_t samp
                               const models::DiffDriveParams& robot,
                               const models::Pose<double>& start);
 
+/// Four unit draws U[-1, 1] of sample `sample_seed` for a physics plant's own parameters
+/// (chassis mass, tyre friction, servo time constant, torque limit; robustness_options.h's
+/// PlantSpreads scale them), from a fourth stream: the robot, its start and its noise are the
+/// same samples on the plant as on the model.
+std::array<double, 4> DrawPlantUnits(std::uint64_t sample_seed);
+
 /// Fills the noise buffers (3 and 2 numbers per step for `horizon` steps; they must hold
 /// that many) and returns the perturbation that reads them: empty spans where sigma is 0.
 /// Allocates nothing.

@@ -29,6 +29,10 @@ struct RunStatistics {
 /// Throws std::invalid_argument for no runs.
 RunStatistics Summarise(std::span<const RunOutcome> runs);
 
+/// The same statistics from the runs' J sorted ascending and the counts of diverged runs and
+/// of runs that left the tube: the same bits as Summarise of those runs.
+RunStatistics SummariseSorted(std::span<const double> sorted_J, int diverged, int left_tube);
+
 /// The statistics as JSON; infinite J are null (JSON has no infinity).
 nlohmann::json ToJson(const RunStatistics& stats);
 

@@ -3,6 +3,7 @@
 // rank-sum (Mann-Whitney U) test, Holm's step-down correction and the Vargha-Delaney A12
 // effect size (Vargha and Delaney, J. Educ. Behav. Stat. 25(2), 2000).
 
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -13,6 +14,16 @@ namespace kinetune::toolbox {
 /// values (failed runs) give inf, never NaN. Throws std::invalid_argument for an empty sample
 /// or q outside [0, 1].
 double Quantile(std::span<const double> sample, double q);
+/// Where Quantile(sample, q) reads a sorted sample of n values: it interpolates between the
+/// order statistics x_(lo) and x_(hi) (0-based) with weight w, as QuantileOf does.
+struct QuantileRanks {
+  std::size_t lo = 0, hi = 0;
+  double w = 0;
+};
+/// Throws std::invalid_argument for n = 0 or q outside [0, 1].
+QuantileRanks RanksOfQuantile(std::size_t n, double q);
+/// Quantile's value from its two order statistics: the same bits as Quantile.
+double QuantileOf(double x_lo, double x_hi, double w);
 /// Quantile(sample, 0.5): the mean of the two middle values for an even count.
 double Median(std::span<const double> sample);
 
