@@ -3,6 +3,8 @@
 // the C++ code runs, so Python threads evaluate in parallel (Evaluate is const and
 // thread-safe).
 
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +20,10 @@
 #include "kinetune/toolbox/problem/tracking_metrics.h"
 #include "python_cases.h"
 #include "tracking_problem_handle.h"
+#ifdef KINETUNE_WITH_MUJOCO
+#include "kinetune/toolbox/plant/case_plant.h"
+#include "kinetune/toolbox/plant/plant_rollout.h"
+#endif
 
 namespace py = pybind11;
 
@@ -25,9 +31,48 @@ namespace kinetune::python {
 
 namespace {
 
+// The cases' plants (one per case, built now: a bad plant is a ValueError here) and the
+// rollout on them, as `kinetune evaluate --plant` runs it.
+void AttachPlant(TrackingProblemHandle* h, const std::string& plant) {
+#ifdef KINETUNE_WITH_MUJOCO
+  const toolbox::PlantConfig config = toolbox::LoadPlantConfig(plant);
+  auto plants = std::make_shared<std::vector<toolbox::MujocoPlant>>();
+  for (const toolbox::WeightedCase& c : h->cases) {
+    plants->push_back(toolbox::MakeCasePlant(c.config, config));
+  }
+  h->plant = config.name;
+  h->on_plant = [plants, problem = h->problem](std::size_t i, std::span<const double> x) {
+    const toolbox::TrackingCase& c = problem->cases()[i];
+    const auto session = (*plants)[i].NewSession();
+    const toolbox::PlantMetrics m = toolbox::ComputePlantMetrics(*c.loop, x, *session, c.terms);
+    nlohmann::json metrics = toolbox::MetricsJson(m.tracking);
+    const auto number = [](double v) {
+      return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+    };
+    metrics["torque_saturated_fraction"] = number(m.torque_saturated_fraction);
+    metrics["max_slip_mps"] = number(m.max_slip_mps);
+    metrics["max_mean_torque_nm"] = number(m.max_mean_torque_nm);
+    metrics["physics_ok"] = m.ok;
+    return PlantCaseRun{m.tracking.J, m.tracking.objective, std::move(metrics)};
+  };
+#else
+  (void)h;
+  (void)plant;
+  throw py::value_error("plant: this kinetune was built without MuJoCo");
+#endif
+}
+
 TrackingProblemHandle MakeHandle(py::handle case_or_cases, std::optional<std::string> integrator,
                                  double wheel_speed_constraint_mps,
-                                 double wheel_acceleration_constraint_mps2) {
+                                 double wheel_acceleration_constraint_mps2,
+                                 std::optional<std::string> plant) {
+  if (plant && integrator) {
+    throw py::value_error("integrator and plant: the plant replaces the integrator");
+  }
+  if (plant && (wheel_speed_constraint_mps > 0 || wheel_acceleration_constraint_mps2 > 0)) {
+    throw py::value_error("plant and wheel_*_constraint: constraints are for the solvers, and "
+                          "a problem on the plant is evaluated only");
+  }
   TrackingProblemHandle h;
   h.cases = CasesFromPython(case_or_cases);
   // As designs build it: one closed loop (and objective terms) per case, the objective their
@@ -41,10 +86,31 @@ TrackingProblemHandle MakeHandle(py::handle case_or_cases, std::optional<std::st
   options.wheel_speed_constraint_mps = wheel_speed_constraint_mps;
   options.wheel_acceleration_constraint_mps2 = wheel_acceleration_constraint_mps2;
   h.problem = std::make_shared<const toolbox::TrackingProblem>(std::move(tracking), options);
+  if (plant) {
+    try {
+      AttachPlant(&h, *plant);
+    } catch (const toolbox::ConfigError& e) {
+      throw py::value_error(e.what());
+    }
+  }
   return h;
 }
 
-void RequireGradient(const toolbox::TrackingProblem& p) {
+// The objective on the plant: the cases' weighted mean, in TrackingProblem's order; +inf
+// where a rollout is not finite (the physics failed or the robot left), as evaluate's.
+double EvaluateOnPlant(const TrackingProblemHandle& h, std::span<const double> x) {
+  double sum = 0, weights = 0;
+  for (std::size_t i = 0; i < h.cases.size(); ++i) {
+    sum += h.cases[i].weight * h.on_plant(i, x).objective;
+    weights += h.cases[i].weight;
+  }
+  const double objective = sum / weights;
+  return std::isfinite(objective) ? objective : std::numeric_limits<double>::infinity();
+}
+
+void RequireGradient(const TrackingProblemHandle& h) {
+  h.RequireModel("this method");
+  const toolbox::TrackingProblem& p = *h.problem;
   if (!p.HasGradient()) {
     throw py::value_error("problem '" + p.Name() + "' has no exact derivatives: " +
                           p.GradientUnsupportedReason());
@@ -52,6 +118,13 @@ void RequireGradient(const toolbox::TrackingProblem& p) {
 }
 
 }  // namespace
+
+void TrackingProblemHandle::RequireModel(const char* method) const {
+  if (plant.empty()) return;
+  throw py::value_error(std::string(method) + ": a TrackingProblem on the plant '" + plant +
+                        "' offers evaluate and metrics only (the plant has no derivatives, "
+                        "residuals or batches; build it without plant= to optimise)");
+}
 
 void BindProblems(py::module_& m) {
   using Handle = TrackingProblemHandle;
@@ -61,13 +134,16 @@ void BindProblems(py::module_& m) {
                      "controller's parameter vector x.")
       .def(py::init(&MakeHandle), py::arg("case_or_cases"), py::kw_only(),
            py::arg("integrator") = py::none(), py::arg("wheel_speed_constraint_mps") = 0.0,
-           py::arg("wheel_acceleration_constraint_mps2") = 0.0,
+           py::arg("wheel_acceleration_constraint_mps2") = 0.0, py::arg("plant") = py::none(),
            "case_or_cases: a case (kinetune.Case, preset name, case file or dict), or a list "
            "of cases or (case, weight) pairs: the objective is then the weighted mean of "
            "theirs. integrator overrides every case's; wheel_speed_constraint_mps > 0 adds the "
            "constraints |VR[k]|, |VL[k]| <= it on the commanded wheel speeds, and "
            "wheel_acceleration_constraint_mps2 > 0 bounds their rate of change (both enforced "
-           "by ipopt).")
+           "by ipopt). plant: \"mujoco\", \"mujoco-stiff\", a plant JSON or MJCF file: "
+           "evaluate and metrics run on the MuJoCo physics plant, as `kinetune evaluate "
+           "--plant` (about 0.4 s a paper case); the derivative, residual, constraint and "
+           "batch methods and the solvers refuse it (ValueError).")
       .def_property_readonly("name", [](const Handle& h) { return h.problem->Name(); })
       .def_property_readonly("dimension", [](const Handle& h) { return h.problem->Dimension(); })
       .def_property_readonly(
@@ -90,7 +166,14 @@ void BindProblems(py::module_& m) {
                                return ToArray(w);
                              })
       .def_property_readonly("has_gradient",
-                             [](const Handle& h) { return h.problem->HasGradient(); })
+                             [](const Handle& h) {
+                               return h.plant.empty() && h.problem->HasGradient();
+                             })
+      .def_property_readonly("plant",
+                             [](const Handle& h) -> py::object {
+                               if (h.plant.empty()) return py::none();
+                               return py::str(h.plant);
+                             })
       .def_property_readonly("num_residuals",
                              [](const Handle& h) { return h.problem->NumResiduals(); })
       .def_property_readonly("num_constraints",
@@ -101,6 +184,7 @@ void BindProblems(py::module_& m) {
             const InputArray a = AsInputArray(x);
             const std::span<const double> v = VectorView(a, h.problem->Dimension(), "x");
             py::gil_scoped_release release;
+            if (h.on_plant) return EvaluateOnPlant(h, v);
             return h.problem->Evaluate(v);
           },
           py::arg("x"),
@@ -111,7 +195,7 @@ void BindProblems(py::module_& m) {
       .def(
           "evaluate_with_gradient",
           [](const Handle& h, py::handle x) {
-            RequireGradient(*h.problem);
+            RequireGradient(h);
             const InputArray a = AsInputArray(x);
             const std::span<const double> v = VectorView(a, h.problem->Dimension(), "x");
             py::array_t<double> gradient(h.problem->Dimension());
@@ -128,7 +212,7 @@ void BindProblems(py::module_& m) {
       .def(
           "residuals",
           [](const Handle& h, const InputArray& x, bool jacobian) -> py::object {
-            RequireGradient(*h.problem);
+            RequireGradient(h);
             const std::span<const double> v = VectorView(x, h.problem->Dimension(), "x");
             const py::ssize_t rows = h.problem->NumResiduals();
             const py::ssize_t n = h.problem->Dimension();
@@ -152,6 +236,7 @@ void BindProblems(py::module_& m) {
       .def(
           "constraints",
           [](const Handle& h, const InputArray& x, bool jacobian) -> py::object {
+            h.RequireModel("constraints");
             const std::span<const double> v = VectorView(x, h.problem->Dimension(), "x");
             const py::ssize_t rows = h.problem->NumConstraints();
             const py::ssize_t n = h.problem->Dimension();
@@ -177,6 +262,7 @@ void BindProblems(py::module_& m) {
       .def(
           "evaluate_batch",
           [](const Handle& h, const InputArray& X, bool simd) {
+            h.RequireModel("evaluate_batch");
             const py::ssize_t n = h.problem->Dimension();
             if (X.ndim() != 2 || X.shape(1) != n) {
               throw py::value_error("X: expected a 2-D array with " + std::to_string(n) +
@@ -211,12 +297,14 @@ void BindProblems(py::module_& m) {
             const std::span<const double> v = VectorView(x, h.problem->Dimension(), "x");
             const auto& cases = h.problem->cases();
             auto one = [&](std::size_t i) {
-              toolbox::TrackingMetrics metrics;
+              nlohmann::json metrics;
               {
                 py::gil_scoped_release release;
-                metrics = toolbox::ComputeMetrics(*cases[i].loop, v, cases[i].terms);
+                metrics = h.on_plant ? h.on_plant(i, v).metrics
+                                     : toolbox::MetricsJson(toolbox::ComputeMetrics(
+                                           *cases[i].loop, v, cases[i].terms));
               }
-              return ToPython(toolbox::MetricsJson(metrics));
+              return ToPython(metrics);
             };
             if (cases.size() == 1) return one(0);
             py::list list;
@@ -229,10 +317,12 @@ void BindProblems(py::module_& m) {
           },
           py::arg("x"),
           "J and the side metrics of the rollout (as `kinetune evaluate` reports them; "
-          "non-finite values as None); a list of {name, weight, metrics} for several cases")
+          "non-finite values as None; on a plant its torque saturation and slip too); a list "
+          "of {name, weight, metrics} for several cases")
       .def("__repr__", [](const Handle& h) {
         return "kinetune.TrackingProblem('" + h.problem->Name() + "', dimension=" +
-               std::to_string(h.problem->Dimension()) + ")";
+               std::to_string(h.problem->Dimension()) +
+               (h.plant.empty() ? std::string() : ", plant='" + h.plant + "'") + ")";
       });
 
   m.def(

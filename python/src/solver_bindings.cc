@@ -110,7 +110,9 @@ solvers::Summary Minimize(py::object problem, const std::string& solver_name, py
   std::unique_ptr<PythonProblem> python_problem;
   const solvers::Problem* target = nullptr;
   if (py::isinstance<TrackingProblemHandle>(problem)) {
-    native = problem.cast<const TrackingProblemHandle&>().problem;
+    const TrackingProblemHandle& handle = problem.cast<const TrackingProblemHandle&>();
+    handle.RequireModel("minimize");
+    native = handle.problem;
     target = native.get();
   } else {
     python_problem = std::make_unique<PythonProblem>(problem);

@@ -53,3 +53,38 @@ def test_a_bad_plant_is_a_value_error():
     with pytest.raises(ValueError, match="integrator and plant"):
         kinetune.simulate(CASE, kinetune.load_weights(GAINS), plant="mujoco",
                           integrator="exact_zoh")
+
+
+@needs_plant
+def test_a_tracking_problem_on_the_plant_evaluates_as_the_cli(cli):
+    gains = kinetune.load_weights(GAINS)
+    on_plant = kinetune.TrackingProblem(CASE, plant="mujoco")
+    model = kinetune.TrackingProblem(CASE)
+    assert on_plant.plant == "mujoco" and model.plant is None
+    assert not on_plant.has_gradient and model.has_gradient
+    expected = cli.json("evaluate", "--case", CASE, "--weights", GAINS, "--plant", "mujoco")
+    # evaluate is `kinetune evaluate --plant`'s objective, bit for bit, and not the model's.
+    assert on_plant.evaluate(gains) == expected["objective"]
+    assert on_plant.evaluate(gains) != model.evaluate(gains)
+    metrics = on_plant.metrics(gains)
+    assert metrics["J"] == expected["J"]
+    for key in ("torque_saturated_fraction", "max_slip_mps", "max_mean_torque_nm", "max_pos_err"):
+        assert metrics[key] == expected[key], key
+    assert "plant='mujoco'" in repr(on_plant)
+
+
+@needs_plant
+def test_a_tracking_problem_on_the_plant_refuses_what_it_cannot_do():
+    gains = kinetune.load_weights(GAINS)
+    problem = kinetune.TrackingProblem(CASE, plant="mujoco")
+    for call in (lambda: problem.evaluate_with_gradient(gains),
+                 lambda: problem.residuals(gains),
+                 lambda: problem.evaluate_batch(np.array([gains])),
+                 lambda: problem.constraints(gains),
+                 lambda: kinetune.minimize(problem, "cfa_abc", budget=10)):
+        with pytest.raises(ValueError, match="offers evaluate and metrics only"):
+            call()
+    with pytest.raises(ValueError, match="plant 'bullet': not a preset"):
+        kinetune.TrackingProblem(CASE, plant="bullet")
+    with pytest.raises(ValueError, match="integrator and plant"):
+        kinetune.TrackingProblem(CASE, plant="mujoco", integrator="exact_zoh")
