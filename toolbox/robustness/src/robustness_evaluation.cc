@@ -219,7 +219,7 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
   // The unperturbed runs: every size zero; on a plant, the case's own plant.
   RobustnessOptions unperturbed = options;
   static_cast<PerturbationSizes&>(unperturbed) = PerturbationSizes::Nominal();
-  ParallelBlocks(paths, plant != nullptr ? threads : 1, 1, max_horizon, nullptr,
+  ParallelBlocks(paths, plant != nullptr ? threads : 1, 1, max_horizon, run.stop_flag,
                  [&](int begin, int, std::vector<RunSlot>& slots) {
                    const models::BatchLane lane =
                        PrepareRun(builders[begin], begin, weights, unperturbed, plant, 0, true,
@@ -229,6 +229,7 @@ RobustnessResult EvaluateRobustness(const std::vector<CaseConfig>& cases,
                                             path.config.timing.horizon);
                    if (plant != nullptr) path.nominal_J = path.nominal.J;
                  });
+  if (run.stop_flag != nullptr && run.stop_flag->load()) throw RobustnessInterrupted();
 
   const int samples = options.samples;
   const std::int64_t total = static_cast<std::int64_t>(paths) * samples;
