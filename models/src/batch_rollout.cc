@@ -233,6 +233,9 @@ struct LaneValues {
   alignas(64) double max_speed[kChunkLanes];        // actuators; 0: none
   alignas(64) double max_step[kChunkLanes];         // actuators' amax * dt; 0: none
   alignas(64) double delay[kChunkLanes];            // 1: one-step delay
+  alignas(64) double lag_mean[kChunkLanes];         // the servo lag's factors (ServoLagOver)
+  alignas(64) double lag_last[kChunkLanes];
+  alignas(64) double lagged[kChunkLanes];           // 1: the lane's servo lags
   alignas(64) double horizon[kChunkLanes];          // 0 for padding lanes: never active
   alignas(64) double x0[kChunkLanes], y0[kChunkLanes], th0[kChunkLanes];
   alignas(64) double gain_r[kChunkLanes], gain_l[kChunkLanes];  // perturbation's; 1: none
@@ -268,6 +271,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   // Per-lane values; padding lanes copy lane 0 and stay inactive.
   LaneValues p;
   bool transparent = true;
+  bool any_lag = false;
   bool one_reference = true;
   bool perturbed = false;        // some lane's wheels are the real robot's
   bool any_pose_noise = false;   // some lane's controller sees a noisy pose
@@ -285,6 +289,11 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     p.max_speed[l] = actuators.max_wheel_speed_mps;
     p.max_step[l] = actuators.max_wheel_acceleration_mps2 * timing.dt_s;
     p.delay[l] = actuators.delay_steps == 1 ? 1.0 : 0.0;
+    const ServoLagFactors lag = ServoLagOver(actuators.servo_time_constant_s, timing.dt_s);
+    p.lag_mean[l] = lag.mean;
+    p.lag_last[l] = lag.last;
+    p.lagged[l] = actuators.HasServoLag() ? 1.0 : 0.0;
+    any_lag = any_lag || actuators.HasServoLag();
     p.horizon[l] = l < count ? timing.horizon : 0;
     p.x0[l] = loop.initial_pose().x;
     p.y0[l] = loop.initial_pose().y;
@@ -340,7 +349,8 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
 
   V dt[kV], axle[kV], half_axle[kV], max_speed[kV], max_step[kV], horizon[kV];
   V gain_r[kV], gain_l[kV], tube_sq[kV];
-  M delayed[kV], pose_noisy[kV], wheel_noisy[kV];
+  M delayed[kV], pose_noisy[kV], wheel_noisy[kV], lagged[kV];
+  V lag_mean[kV], lag_last[kV];
   V max_position_sq[kV];
   M finite[kV], entered[kV], left[kV];
   V qx[kV], qy[kV], qth[kV];
@@ -357,6 +367,9 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     max_speed[v] = hn::Load(d, p.max_speed + o);
     max_step[v] = hn::Load(d, p.max_step + o);
     delayed[v] = hn::Gt(hn::Load(d, p.delay + o), hn::Zero(d));
+    lagged[v] = hn::Gt(hn::Load(d, p.lagged + o), hn::Zero(d));
+    lag_mean[v] = hn::Load(d, p.lag_mean + o);
+    lag_last[v] = hn::Load(d, p.lag_last + o);
     horizon[v] = hn::Load(d, p.horizon + o);
     gain_r[v] = hn::Load(d, p.gain_r + o);
     gain_l[v] = hn::Load(d, p.gain_l + o);
@@ -535,8 +548,21 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         ul = rate_limit(ul, applied_l[v]);
         pending_r[v] = cr;
         pending_l[v] = cl;
-        applied_r[v] = ur;
-        applied_l[v] = ul;
+        if (any_lag) {
+          // The servo lag: the period's mean speed moves the robot, its last is the next
+          // period's start (target + gap * factor, as ApplyActuators rounds it).
+          const V gap_r = hn::Sub(applied_r[v], ur);
+          const V gap_l = hn::Sub(applied_l[v], ul);
+          const V next_r = hn::Add(ur, hn::Mul(gap_r, lag_last[v]));
+          const V next_l = hn::Add(ul, hn::Mul(gap_l, lag_last[v]));
+          ur = hn::IfThenElse(lagged[v], hn::Add(ur, hn::Mul(gap_r, lag_mean[v])), ur);
+          ul = hn::IfThenElse(lagged[v], hn::Add(ul, hn::Mul(gap_l, lag_mean[v])), ul);
+          applied_r[v] = hn::IfThenElse(lagged[v], next_r, ur);
+          applied_l[v] = hn::IfThenElse(lagged[v], next_l, ul);
+        } else {
+          applied_r[v] = ur;
+          applied_l[v] = ul;
+        }
       }
       if (perturbed) {
         // The speeds the real wheels make (ClosedLoop::Run's perturbed form); a gain of 1

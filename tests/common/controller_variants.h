@@ -59,6 +59,15 @@ inline std::vector<ControllerVariant> BatchedControllerVariants() {
          c->actuators.max_wheel_speed_mps = 0.25;
          c->timing.reference_lead = 0;
        }},
+      {"actuators: servo lag",
+       [](CaseConfig* c) { c->actuators.servo_time_constant_s = 0.3; }},
+      {"actuators: servo lag, delay, speed and acceleration limits",
+       [](CaseConfig* c) {
+         c->actuators.servo_time_constant_s = 0.05;
+         c->actuators.delay_steps = 1;
+         c->actuators.max_wheel_speed_mps = 0.4;
+         c->actuators.max_wheel_acceleration_mps2 = 0.3;
+       }},
   };
 }
 

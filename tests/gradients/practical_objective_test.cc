@@ -81,6 +81,20 @@ std::vector<Variant> Variants() {
   c.objective_terms = {.control_effort_weight = 0.05, .wheel_rate_weight = 0.3};
   c.actuators.max_wheel_speed_mps = 0.35;
   v.push_back({"linear/lemniscate/speed_limit+both_terms", c, true});
+  c = Case("paper-circle", "exact_zoh");
+  c.objective_terms.wheel_rate_weight = 1.0;
+  c.actuators.servo_time_constant_s = 0.3;
+  v.push_back({"circle/exact_zoh/servo_lag+rate", c});
+  c = Case("paper-lemniscate", "euler");
+  c.objective_terms = {.control_effort_weight = 0.1, .wheel_rate_weight = 0.5};
+  c.actuators = {.max_wheel_speed_mps = 0.4, .max_wheel_acceleration_mps2 = 0.3,
+                 .delay_steps = 1, .servo_time_constant_s = 0.2};
+  v.push_back({"lemniscate/euler/servo_lag+all_limits+delay+both_terms", c, true});
+  c = Case("paper-circle", "exact_zoh");
+  c.controller.kind = KanayamaKind{};
+  c.objective_terms.wheel_rate_weight = 1.0;
+  c.actuators = {.max_wheel_acceleration_mps2 = 0.1, .servo_time_constant_s = 1.0};
+  v.push_back({"kanayama/circle/servo_lag+acceleration_limit+rate", c, true});
   return v;
 }
 
@@ -125,6 +139,9 @@ bool SmoothAtStencilScale(const CaseConfig& config, std::span<const double> w, i
   }
   const models::ActuatorParams& a = config.actuators;
   const double max_step = a.max_wheel_acceleration_mps2 * config.timing.dt_s;
+  const models::ServoLagFactors lag =
+      models::ServoLagOver(a.servo_time_constant_s, config.timing.dt_s);
+  // previous_applied: the wheels' speeds w[k] the ramp is relative to (models/actuator.h).
   double previous_command[2] = {0, 0}, previous_applied[2] = {0, 0};
   *active = 0;
   for (int k = 0; k < n; ++k) {
@@ -146,7 +163,8 @@ bool SmoothAtStencilScale(const CaseConfig& config, std::span<const double> w, i
         }
       }
       previous_command[wheel] = c[2 * k + wheel];
-      previous_applied[wheel] = d;
+      previous_applied[wheel] =
+          a.HasServoLag() ? d + (previous_applied[wheel] - d) * lag.last : d;
     }
   }
   return true;

@@ -81,6 +81,44 @@ TEST(PlantPitfalls, ACentreOfMassAtAxleHeightMovesTheStiffLimit) {
   }
 }
 
+// The model's servo lag (robot.servo_time_constant_s, models/actuator.h) stands in for the
+// plant's servo: for a loop fast enough that the servo matters (Kanayama's law at 10 Hz with
+// high gains) it predicts the realistic plant's J better than the ideal servo does. On the
+// plant the model's lag is dropped, since the plant's servo is the real one: the same bits as
+// a case without it.
+TEST(PlantRollout, TheServoLagModelStandsInForThePlantsServo) {
+  CaseConfig c = PresetCase("paper-circle");
+  c.controller.kind = KanayamaKind{.gain_bound = 20};
+  c.integrator = "exact_zoh";
+  c.timing.dt_s = 0.1;
+  c.timing.horizon = 300;
+  c.actuators.max_wheel_speed_mps = 0.5;
+  const std::vector<double> gains = {10.0, 20.0, 20.0};
+  const auto model_j = [&](double tau) {
+    CaseConfig m = c;
+    m.actuators.servo_time_constant_s = tau;
+    return ComputeMetrics(*BuildClosedLoop<double>(m), gains).J;
+  };
+  const PlantConfig realistic = PresetPlant("mujoco");
+  const auto plant_j = [&](double tau) {
+    CaseConfig m = c;
+    m.actuators.servo_time_constant_s = tau;
+    const auto session = MakeCasePlant(m, realistic).NewSession();
+    const PlantMetrics metrics = ComputePlantMetrics(*BuildClosedLoop<double>(m), gains, *session);
+    EXPECT_TRUE(metrics.ok);
+    return metrics.tracking.J;
+  };
+  const double plant = plant_j(0.0);
+  EXPECT_EQ(plant_j(realistic.servo_time_constant_s), plant);
+  const double ideal = model_j(0.0);
+  const double lagged = model_j(realistic.servo_time_constant_s);
+  EXPECT_LT(std::abs(lagged / plant - 1.0), std::abs(ideal / plant - 1.0))
+      << "plant " << plant << ", ideal servo " << ideal << ", lagged " << lagged;
+  RecordProperty("J_plant", std::to_string(plant));
+  RecordProperty("J_model_ideal_servo", std::to_string(ideal));
+  RecordProperty("J_model_servo_lag", std::to_string(lagged));
+}
+
 TEST(PlantRollout, TheSameRolloutGivesTheSameBits) {
   const Designed d = Load("paper-circle-network");
   const auto loop = BuildClosedLoop<double>(d.config);

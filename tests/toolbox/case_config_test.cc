@@ -102,7 +102,8 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: robot.axle_length_m = -0.35999999999999999; must be a finite number > 0");
   EXPECT_EQ(with("robot", json{{"axle_m", 0.36}}),
             "case.json: robot.axle_m is not a known field; allowed here: actuation_delay_steps, "
-            "axle_length_m, max_wheel_acceleration_mps2, max_wheel_speed_mps, wheel_radius_m");
+            "axle_length_m, max_wheel_acceleration_mps2, max_wheel_speed_mps, "
+            "servo_time_constant_s, wheel_radius_m");
   EXPECT_EQ(with("trajectory", json{{"type", "spiral"}}),
             "case.json: trajectory.type = \"spiral\"; must be one of: circle, lemniscate, "
             "twist_profile, csv");

@@ -100,6 +100,8 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
   c.actuators.max_wheel_acceleration_mps2 =
       robot.Number("max_wheel_acceleration_mps2", c.actuators.max_wheel_acceleration_mps2);
   c.actuators.delay_steps = robot.Integer("actuation_delay_steps", c.actuators.delay_steps);
+  c.actuators.servo_time_constant_s =
+      robot.Number("servo_time_constant_s", c.actuators.servo_time_constant_s);
   robot.RejectUnknownKeys();
   Validate(c.robot, source);
   Validate(c.actuators, source);
@@ -157,10 +159,12 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
   }
   objective.RejectUnknownKeys();
   if (c.controller.receding_horizon.Enabled() &&
-      (c.actuators.delay_steps != 0 || c.actuators.max_wheel_acceleration_mps2 != 0)) {
-    // Its model of the robot has neither (receding_horizon.h).
+      (c.actuators.delay_steps != 0 || c.actuators.max_wheel_acceleration_mps2 != 0 ||
+       c.actuators.HasServoLag())) {
+    // Its model of the robot has none of them (receding_horizon.h).
     throw ConfigError(source + ": controller.receding_horizon needs robot.actuation_delay_steps "
-                      "= 0 and robot.max_wheel_acceleration_mps2 = 0");
+                      "= 0, robot.max_wheel_acceleration_mps2 = 0 and "
+                      "robot.servo_time_constant_s = 0");
   }
   in.RejectUnknownKeys();
   return c;
@@ -187,6 +191,10 @@ nlohmann::json CaseConfig::ToJson() const {
                 {"max_wheel_speed_mps", actuators.max_wheel_speed_mps},
                 {"max_wheel_acceleration_mps2", actuators.max_wheel_acceleration_mps2},
                 {"actuation_delay_steps", actuators.delay_steps}};
+  // Written only when set, so that the cases without it read and print as they always did.
+  if (actuators.HasServoLag()) {
+    j["robot"]["servo_time_constant_s"] = actuators.servo_time_constant_s;
+  }
   j["dt_s"] = timing.dt_s;
   j["horizon"] = timing.horizon;
   j["integrator"] = integrator;

@@ -39,6 +39,10 @@ enum TapeField : int {
   kDriveSlopeLeft,
   kHoldSlopeRight,
   kHoldSlopeLeft,
+  kNextDriveSlopeRight,  // the servo's next speed w[k+1] = a' d + b' w[k] (a lag's; else a, b)
+  kNextDriveSlopeLeft,
+  kNextHoldSlopeRight,
+  kNextHoldSlopeLeft,
   kMeasuredCos,  // cos and sin of the measured heading, the measured pose's global error:
   kMeasuredSin,  // what the controller's error em[k] is computed from (the true pose's
   kMeasuredEx,   // values when the pose is not noisy)
@@ -58,8 +62,8 @@ enum StateField : int {
   kStateCommandLeft,
   kStatePendingRight,  // the actuators' pending command
   kStatePendingLeft,
-  kStateAppliedRight,  // u[k-1], the actuators' output
-  kStateAppliedLeft,
+  kStateAppliedRight,  // w[k], the wheels' speeds at t_k (u[k-1], the actuators' output, with
+  kStateAppliedLeft,   // an ideal servo)
   kStateRealRight,  // u~[k-1], what the wheels made of it (u[k-1] on the nominal robot)
   kStateRealLeft,
   kStateSize
@@ -71,6 +75,10 @@ models::ActuatorSlopes SlopesOf(const double* t) {
   s.drive[1] = t[kDriveSlopeLeft];
   s.previous[0] = t[kHoldSlopeRight];
   s.previous[1] = t[kHoldSlopeLeft];
+  s.next_drive[0] = t[kNextDriveSlopeRight];
+  s.next_drive[1] = t[kNextDriveSlopeLeft];
+  s.next_previous[0] = t[kNextHoldSlopeRight];
+  s.next_previous[1] = t[kNextHoldSlopeLeft];
   return s;
 }
 
@@ -251,6 +259,10 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   t[kDriveSlopeLeft] = slopes.drive[1];
   t[kHoldSlopeRight] = slopes.previous[0];
   t[kHoldSlopeLeft] = slopes.previous[1];
+  t[kNextDriveSlopeRight] = slopes.next_drive[0];
+  t[kNextDriveSlopeLeft] = slopes.next_drive[1];
+  t[kNextHoldSlopeRight] = slopes.next_previous[0];
+  t[kNextHoldSlopeLeft] = slopes.next_previous[1];
   const models::WheelSpeeds<double> real =
       perturbation_ ? models::RealWheelSpeeds(perturbation_->loop, k, wheels) : wheels;
   t[kRight] = real.right;
@@ -270,8 +282,8 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   state[kStateCommandLeft] = command.left;
   state[kStatePendingRight] = actuator.pending.right;
   state[kStatePendingLeft] = actuator.pending.left;
-  state[kStateAppliedRight] = wheels.right;
-  state[kStateAppliedLeft] = wheels.left;
+  state[kStateAppliedRight] = actuator.applied.right;  // wheels, bit for bit, without a lag
+  state[kStateAppliedLeft] = actuator.applied.left;
   state[kStateRealRight] = real.right;
   state[kStateRealLeft] = real.left;
 }
@@ -324,6 +336,10 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
   const double effort_seed = scale * terms_.control_effort_weight / n;
   const double rate_seed = scale * terms_.wheel_rate_weight / n;
   const bool transparent = actuators_.IsTransparent();
+  // With a servo lag the next state's wheel speeds w[k+1] are not u[k]: applied_bar is then
+  // w[k+1]'s adjoint alone, and output_bar carries u[k]'s from step k+1's rate term.
+  const bool lag = actuators_.HasServoLag();
+  double output_bar[2] = {0.0, 0.0};
   double q_bar[3] = {0.0, 0.0, 0.0};
   double prev_em_bar[3] = {0.0, 0.0, 0.0};
   double prev_wheel_bar[2] = {0.0, 0.0};
@@ -343,8 +359,9 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     // u[k]: its twist, its uses at step k+1 and the objective's terms; then the actuators
     // (c[k] itself when they are transparent: then both adjoints are c[k]'s) and the
     // command's use at step k+1; then the controller.
-    const double carried[2] = {transparent ? prev_wheel_bar[0] + applied_bar[0] : applied_bar[0],
-                               transparent ? prev_wheel_bar[1] + applied_bar[1] : applied_bar[1]};
+    const double* carry = lag ? output_bar : applied_bar;
+    const double carried[2] = {transparent ? prev_wheel_bar[0] + carry[0] : carry[0],
+                               transparent ? prev_wheel_bar[1] + carry[1] : carry[1]};
     // The objective terms' shares of the adjoints of u~[k] (the wheels the robot makes) and of
     // u~[k-1] (the rate term's).
     double term_bar[2] = {0.0, 0.0};
@@ -386,12 +403,21 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
       models::WheelSpeeds<double> command_bar;
       models::ActuatorState<double> state_bar;
       models::ActuatorReverse(actuators_, SlopesOf(t), u_bar, {pending_bar[0], pending_bar[1]},
-                              &command_bar, &state_bar);
+                              &command_bar, &state_bar,
+                              lag ? models::WheelSpeeds<double>{applied_bar[0], applied_bar[1]}
+                                  : models::WheelSpeeds<double>{0.0, 0.0});
       wheel_bar = {prev_wheel_bar[0] + command_bar.right, prev_wheel_bar[1] + command_bar.left};
       pending_bar[0] = state_bar.pending.right;
       pending_bar[1] = state_bar.pending.left;
-      applied_bar[0] = state_bar.applied.right + previous_u_bar[0];
-      applied_bar[1] = state_bar.applied.left + previous_u_bar[1];
+      if (lag) {
+        applied_bar[0] = state_bar.applied.right;
+        applied_bar[1] = state_bar.applied.left;
+        output_bar[0] = previous_u_bar[0];
+        output_bar[1] = previous_u_bar[1];
+      } else {
+        applied_bar[0] = state_bar.applied.right + previous_u_bar[0];
+        applied_bar[1] = state_bar.applied.left + previous_u_bar[1];
+      }
     }
     double signal_bar[models::kNumStateSignals] = {};
     controller_->Reverse(params, t + kLoopFixed, wheel_bar, gradient, signal_bar);
@@ -458,7 +484,7 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
 
   // Workspace: one tape block, then (with sensitivities) the rows of dS/dw.
   const int block = TapeBlock();
-  constexpr int kRows = 25;
+  constexpr int kRows = 29;
   double* t = workspace->Get(block + (sensitivities ? static_cast<std::size_t>(kRows) * p : 0));
   double* rows = t + block;
   double* sq[3] = {rows, rows + p, rows + 2 * p};                 // dq[k]/dw
@@ -472,6 +498,9 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   double* su[2] = {rows + 19 * p, rows + 20 * p};                 // du[k]/dw
   double* sreal[2] = {rows + 21 * p, rows + 22 * p};              // du~[k]/dw (perturbed)
   double* sreal_previous[2] = {rows + 23 * p, rows + 24 * p};     // du~[k-1]/dw (perturbed)
+  // With a servo lag sapplied is dw[k]/dw, the wheels' speeds at t_k, which are not u[k-1]:
+  double* snext[2] = {rows + 25 * p, rows + 26 * p};              // dw[k+1]/dw
+  double* sprevious_u[2] = {rows + 27 * p, rows + 28 * p};        // du[k-1]/dw
   if (sensitivities) std::fill(rows, rows + static_cast<std::size_t>(kRows) * p, 0.0);
 
   const double residual_factor = out.residual_scale / std::sqrt(2.0 * n);
@@ -485,6 +514,7 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
                            ? 3 * n + (terms_.control_effort_weight > 0 ? 2 * n : 0)
                            : -1;
   const bool transparent = actuators_.IsTransparent();
+  const bool lag = actuators_.HasServoLag();
 
   const models::Pose<double>& q0 = loop_->initial_pose();
   double state[kStateSize] = {q0.x, q0.y, q0.theta};
@@ -559,9 +589,9 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
     double* const* u_rows = sout;
     const double* const* previous_u_rows = swheel;
     if (!transparent) {
-      models::ActuatorTangent(actuators_, SlopesOf(t), p, sout, spending, sapplied, su);
+      models::ActuatorTangent(actuators_, SlopesOf(t), p, sout, spending, sapplied, su, snext);
       u_rows = su;
-      previous_u_rows = sapplied;
+      previous_u_rows = lag ? sprevious_u : sapplied;
     }
     if (perturbation_) {
       // What the real wheels make of u: du~ = g du (the noise does not depend on w).
@@ -603,7 +633,12 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
     std::swap(sprev[2], sem[2]);
     std::swap(swheel[0], sout[0]);
     std::swap(swheel[1], sout[1]);
-    if (!transparent) {
+    if (lag) {
+      std::swap(sapplied[0], snext[0]);
+      std::swap(sapplied[1], snext[1]);
+      std::swap(sprevious_u[0], su[0]);
+      std::swap(sprevious_u[1], su[1]);
+    } else if (!transparent) {
       std::swap(sapplied[0], su[0]);
       std::swap(sapplied[1], su[1]);
     }

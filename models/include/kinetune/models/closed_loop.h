@@ -93,6 +93,7 @@ class ClosedLoop {
         initial_pose_(parts.initial_pose),
         timing_(parts.timing),
         actuators_(parts.actuators),
+        plant_actuators_(parts.actuators.WithoutServoLag()),
         receding_horizon_(parts.receding_horizon),
         design_robot_(parts.design_robot.value_or(parts.robot)) {
     std::string error;
@@ -105,10 +106,12 @@ class ClosedLoop {
         throw std::invalid_argument(
             "ClosedLoop: a receding horizon runs on plain numbers (it has no derivatives)");
       }
-      if (actuators_.delay_steps != 0 || actuators_.max_wheel_acceleration_mps2 != 0) {
+      if (actuators_.delay_steps != 0 || actuators_.max_wheel_acceleration_mps2 != 0 ||
+          actuators_.HasServoLag()) {
         throw std::invalid_argument(
-            "receding_horizon: its model has no actuation delay or wheel-acceleration limit; "
-            "set robot.actuation_delay_steps and robot.max_wheel_acceleration_mps2 to 0");
+            "receding_horizon: its model has no actuation delay, wheel-acceleration limit or "
+            "servo lag; set robot.actuation_delay_steps, robot.max_wheel_acceleration_mps2 "
+            "and robot.servo_time_constant_s to 0");
       }
     }
     if (!controller_ || !integrator_ || !reference_) {
@@ -219,8 +222,9 @@ class ClosedLoop {
           command = RecedingHorizonCommand(params, workspace, k, known, input, command, &memory);
         }
       }
-      WheelSpeeds<T> wheels =
-          ApplyActuators(actuators_, timing_.dt_s, command, &actuator_state, nullptr);
+      // On a plant the servo is the plant's own: the model's lag would lag it twice.
+      WheelSpeeds<T> wheels = ApplyActuators(plant != nullptr ? plant_actuators_ : actuators_,
+                                             timing_.dt_s, command, &actuator_state, nullptr);
       if (perturbation != nullptr) wheels = RealWheelSpeeds(*perturbation, k, wheels);
       [[maybe_unused]] const PlantStep* measured = nullptr;
       if constexpr (std::is_same_v<T, double>) {
@@ -314,6 +318,7 @@ class ClosedLoop {
   const Pose<double> initial_pose_;
   const LoopTiming timing_;
   const ActuatorParams actuators_;
+  const ActuatorParams plant_actuators_;  // actuators_ with an ideal servo: a plant has its own
   const RecedingHorizonParams receding_horizon_;
   const DiffDriveParams design_robot_;
 };
