@@ -36,7 +36,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/kinetune/toolbox/io/version.
 
 kinetune_toolbox_room(config
   SOURCES case_builder.cc case_config.cc design_config.cc perturbation_sizes.cc study_config.cc
-    suite_config.cc trajectory_config.cc general_design.cc controllers/controller_kinds.cc
+    suite_config.cc trajectory_config.cc general_design.cc design_overrides.cc controllers/controller_kinds.cc
     controllers/kanayama_kind.cc controllers/kanayama_residual_kind.cc controllers/linear_kind.cc
     controllers/mlp_kind.cc
   DEPENDS kinetune::toolbox_io kinetune::models kinetune::solvers)

@@ -48,6 +48,8 @@
 #include "kinetune/toolbox/io/config_error.h"
 #include "kinetune/toolbox/design/design.h"
 #include "kinetune/toolbox/config/design_config.h"
+#include "kinetune/toolbox/config/design_overrides.h"
+#include "kinetune/toolbox/io/json_reader.h"
 #include "kinetune/toolbox/design/design_output.h"
 #include "kinetune/toolbox/design/time_series.h"
 #include "kinetune/toolbox/export/controller_files.h"
@@ -268,10 +270,21 @@ struct DesignArgs {
   bool no_bound = false;
   std::int64_t seed = -1;    // < 0: the config's
   std::int64_t budget = -1;  // < 0: the config's
+  std::string robot;         // empty: the config's robot
+  double rate_hz = 0;        // 0: the config's control period
 };
 
 int Design(const DesignArgs& args) {
   toolbox::DesignConfig config = toolbox::LoadDesignConfig(args.config);
+  if (!args.robot.empty()) {
+    const std::optional<nlohmann::json> robot = toolbox::ReadJsonFile(args.robot);
+    if (!robot) {
+      throw ConfigError("--robot = \"" + args.robot +
+                        "\"; must name a readable JSON file of robot fields");
+    }
+    config = toolbox::WithRobot(config, *robot, args.robot);
+  }
+  if (args.rate_hz != 0) config = toolbox::WithControlRate(config, args.rate_hz);
   if (args.seed >= 0) config.seed = static_cast<std::uint64_t>(args.seed);
   if (args.budget >= 0) config.max_evaluations = args.budget;
   if (args.seed >= 0 || args.budget >= 0) {
@@ -408,6 +421,11 @@ int main(int argc, char** argv) {
   design->add_option("--budget", design_args.budget,
                      "override the config's budget (objective evaluations, 0 = no limit)")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 53));
+  design->add_option("--robot", design_args.robot,
+                     "JSON file of robot fields (axle_length_m, wheel_radius_m, "
+                     "max_wheel_speed_mps, ...) that replace every case's robot");
+  design->add_option("--rate", design_args.rate_hz,
+                     "control rate in Hz for every case (dt = 1/rate; durations kept)");
   design->add_flag("--quiet,-q", design_args.quiet, "no progress line on stderr");
   design->add_flag("--no-figures", design_args.no_figures, "do not run gnuplot");
   design->add_flag("--no-bound", design_args.no_bound,
