@@ -200,7 +200,7 @@ TEST(RecedingHorizon, HorizonOfTheWholeCaseIsTheOpenLoopOptimum) {
 }
 
 TEST(RecedingHorizon, RefinedNetworkScoresBelowItsOwnCommands) {
-  toolbox::CaseConfig c = toolbox::GeneralDesign().suite->base;
+  toolbox::CaseConfig c = toolbox::GeneralTwoHertzDesign().suite->base;
   ASSERT_TRUE(c.controller.receding_horizon.Enabled());
   c.timing.horizon = 40;
   c.initial_pose = {1.3, -0.4, 2.2};
@@ -221,7 +221,7 @@ TEST(RecedingHorizon, RefinedNetworkScoresBelowItsOwnCommands) {
 }
 
 TEST(RecedingHorizon, ProblemEvaluatesWithoutDerivativesOrLanesTheSameWayEveryTime) {
-  toolbox::CaseConfig c = toolbox::GeneralDesign().suite->base;
+  toolbox::CaseConfig c = toolbox::GeneralTwoHertzDesign().suite->base;
   c.timing.horizon = 30;
   std::vector<toolbox::TrackingCase> cases;
   for (int i = 0; i < 4; ++i) {
@@ -253,7 +253,7 @@ TEST(RecedingHorizon, ProblemEvaluatesWithoutDerivativesOrLanesTheSameWayEveryTi
 }
 
 TEST(RecedingHorizon, ConfigFieldsRoundTripAndBadValuesNameTheField) {
-  toolbox::CaseConfig c = toolbox::GeneralDesign().suite->base;
+  toolbox::CaseConfig c = toolbox::GeneralTwoHertzDesign().suite->base;
   const nlohmann::json j = c.ToJson();
   ASSERT_TRUE(j["controller"].contains("receding_horizon"));
   EXPECT_EQ(toolbox::ParseCaseConfig(j, "test").ToJson(), j);
@@ -309,7 +309,7 @@ TEST(RecedingHorizon, ExporterWritesTheHorizonWithTheController) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / "kinetune-receding-horizon-export";
   std::filesystem::create_directories(dir);
-  toolbox::CaseConfig c = toolbox::GeneralDesign().suite->base;
+  toolbox::CaseConfig c = toolbox::GeneralTwoHertzDesign().suite->base;
   const std::size_t n =
       static_cast<std::size_t>(toolbox::BuildClosedLoop<double>(c)->NumParameters());
   const nlohmann::json record = {{"case", c.ToJson()}, {"weights", std::vector<double>(n, 0.0)}};

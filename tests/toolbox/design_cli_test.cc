@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -129,6 +130,37 @@ TEST_F(DesignCli, BadInputIsOneClearMessageAndNothingIsWritten) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("cannot create its parent"), std::string::npos) << r.out;
   EXPECT_EQ(Entries(), (std::vector<std::string>{"bad.json", "file"}));
+}
+
+// --robot and --rate move a design onto a user's robot: the recorded case is that robot at that
+// rate, and bad values are one line and exit 2 with nothing written.
+TEST_F(DesignCli, RobotAndRateReachTheRecordedCase) {
+  std::ofstream(Path("robot.json")) << R"({"axle_length_m": 0.3, "max_wheel_speed_mps": 0.7,
+                                         "servo_time_constant_s": 0.04})";
+  const Result r = Kinetune("design paper-circle-cfa-abc --budget 100 -q --no-figures "
+                            "--no-bound --robot " + Path("robot.json") + " --rate 10 -o " +
+                            Path("out"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto c = ReadJson(dir_ / "out/controller.json")["case"];
+  EXPECT_EQ(c["robot"]["axle_length_m"], 0.3);
+  EXPECT_EQ(c["robot"]["max_wheel_speed_mps"], 0.7);
+  EXPECT_EQ(c["robot"]["servo_time_constant_s"], 0.04);
+  EXPECT_EQ(c["dt_s"], 0.1);
+  EXPECT_EQ(c["horizon"], 630);  // the paper's 63 s
+  for (const std::string& bad : std::vector<std::string>{"--rate 0", "--rate -3",
+                                 "--robot " + Path("none.json"),
+                                 "--robot " + Path("robot.json") + "x"}) {
+    const Result b = Kinetune("design paper-circle-cfa-abc --budget 100 -q " + bad + " -o " +
+                              Path("bad"));
+    EXPECT_EQ(b.status, 2) << bad << ": " << b.out;
+    EXPECT_EQ(std::count(b.out.begin(), b.out.end(), '\n'), 1) << bad << ": " << b.out;
+    EXPECT_FALSE(fs::exists(dir_ / "bad")) << bad;
+  }
+  std::ofstream(Path("typo.json")) << R"({"axle_m": 0.3})";
+  const Result t = Kinetune("design paper-circle-cfa-abc -q --robot " + Path("typo.json") +
+                            " -o " + Path("bad"));
+  EXPECT_EQ(t.status, 2);
+  EXPECT_NE(t.out.find("unknown key \"axle_m\""), std::string::npos) << t.out;
 }
 
 TEST_F(DesignCli, EvaluateNeedsACaseForBareWeights) {

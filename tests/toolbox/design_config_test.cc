@@ -28,7 +28,7 @@ std::string ErrorOf(const std::string& text) {
 
 TEST(DesignConfig, PresetsAreThePapersCases) {
   for (const std::string& name : DesignPresetNames()) {
-    if (name == "general") continue;  // below
+    if (name == "general" || name == "general-2hz") continue;  // below
     const DesignConfig d = PresetDesign(name);
     EXPECT_EQ(d.name, name);
     EXPECT_EQ(d.solver, "cfa_abc");
@@ -55,7 +55,13 @@ TEST(DesignConfig, TheGeneralDesignTrainsOnASuiteAndValidatesOnAnother) {
   const CaseConfig& first = d.cases.front().config;
   EXPECT_EQ(first.controller.Get<MlpKind>().output, models::ControllerOutput::kFeedforwardTwist);
   EXPECT_EQ(first.actuators.max_wheel_speed_mps, 0.5);
-  EXPECT_GT(first.objective_terms.wheel_rate_weight, 0.0);
+  // Designed at a robot's rate on its continuous kinematics, behind servos that lag, each path
+  // weighted against Kanayama's law tuned on it.
+  EXPECT_EQ(first.timing.dt_s, 0.1);
+  EXPECT_EQ(first.integrator, "exact_zoh");
+  EXPECT_GT(first.actuators.servo_time_constant_s, 0.0);
+  EXPECT_EQ(d.suite->case_weights, "kanayama");
+  EXPECT_FALSE(first.controller.receding_horizon.Enabled());
   for (const auto& c : d.validation_cases) {
     EXPECT_EQ(c.controller.Get<MlpKind>().NumParameters(),
               first.controller.Get<MlpKind>().NumParameters());

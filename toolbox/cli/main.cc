@@ -271,7 +271,7 @@ struct DesignArgs {
   std::int64_t seed = -1;    // < 0: the config's
   std::int64_t budget = -1;  // < 0: the config's
   std::string robot;         // empty: the config's robot
-  double rate_hz = 0;        // 0: the config's control period
+  std::optional<double> rate_hz;  // none: the config's control period
 };
 
 int Design(const DesignArgs& args) {
@@ -284,7 +284,7 @@ int Design(const DesignArgs& args) {
     }
     config = toolbox::WithRobot(config, *robot, args.robot);
   }
-  if (args.rate_hz != 0) config = toolbox::WithControlRate(config, args.rate_hz);
+  if (args.rate_hz) config = toolbox::WithControlRate(config, *args.rate_hz);
   if (args.seed >= 0) config.seed = static_cast<std::uint64_t>(args.seed);
   if (args.budget >= 0) config.max_evaluations = args.budget;
   if (args.seed >= 0 || args.budget >= 0) {

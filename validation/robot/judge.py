@@ -116,6 +116,41 @@ int main(void) {
     return float(worst), float(mean)
 
 
+def other_controllers(args, out, dt):
+    """The controllers generalisation.md compares beside the design: Kanayama's law tuned once
+    on the design's training suite (at the design's rate), the 2 Hz recipe `general-2hz` under
+    its receding horizon (seed 1), and the paper's network (`paper-circle-cfa-abc`, seed 1), each
+    at its own control period."""
+    others = {}
+    design = json.loads(run([args.kt, "show-design", args.design]))
+    suite = design["suite"]
+    suite["case"]["controller"] = {"type": "kanayama", "gain_bound": 20}
+    suite["case"]["objective"] = {"wheel_rate_weight": 0.0, "control_effort_weight": 0.0}
+    suite.pop("case_weights", None)
+    kanayama = {"name": "kanayama-suite", "suite": suite, "seed": 1, "budget": 3000,
+                "solver": {"name": "cfa_abc_then_ceres", "options": {"preset": "kinetune"}}}
+    for name, config, extra in (
+            ("kanayama_suite", kanayama, []),
+            ("general_2hz", "general-2hz", ["--seed", "1"]),
+            ("paper_network", "paper-circle-cfa-abc", [])):
+        folder = os.path.join(out, "others", name)
+        record = os.path.join(folder, "controller.json")
+        if not os.path.exists(record):
+            if isinstance(config, dict):
+                config_file = os.path.join(out, "others", name + ".json")
+                os.makedirs(os.path.dirname(config_file), exist_ok=True)
+                with open(config_file, "w") as f:
+                    json.dump(config, f, indent=1)
+                config = config_file
+            run([args.kt, "design", config, "--output", folder, "--force", "--quiet",
+                 "--no-figures", "--no-bound"] + extra)
+        d = json.load(open(record))
+        c = d.get("case") or d["cases"][0]["config"]
+        others[name] = {"dt": c["dt_s"], "controller": c["controller"], "weights": d["weights"]}
+        print("other controller %s: dt %g s" % (name, c["dt_s"]), flush=True)
+    return others
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True)
@@ -129,6 +164,9 @@ def main():
     ap.add_argument("--plant", default="mujoco")
     ap.add_argument("--kt", default=os.path.join(ROOT, "build", "kinetune"))
     ap.add_argument("--reuse", action="store_true", help="keep designs already in --out")
+    ap.add_argument("--no-others", action="store_true",
+                    help="skip the other controllers (Kanayama tuned on the suite, the 2 Hz "
+                         "recipe with its receding horizon, the paper's network)")
     args = ap.parse_args()
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
@@ -160,6 +198,8 @@ def main():
     robot = case0["robot"]
     kanayama_controller = {"type": "kanayama", "gain_bound": 20}
 
+    others = {} if args.no_others else other_controllers(args, out, dt)
+
     # Kanayama tuned on each path alone, then everything on the plant.
     cache_file = os.path.join(out, "kanayama.json")
     cache = json.load(open(cache_file)) if os.path.exists(cache_file) else {}
@@ -179,10 +219,17 @@ def main():
         for seed, d in designs.items():
             c = d.get("case") or d["cases"][0]["config"]
             case = judge_case(p, dt, c["controller"], robot)
-            arc = tb.evaluate(case, d["weights"], tag="d")["J"]
+            # On its design model: the exact arc with the design's robot, servo lag included.
+            model_case = dict(case, robot=c["robot"])
+            arc = tb.evaluate(model_case, d["weights"], tag="d")["J"]
             plant = tb.evaluate(case, d["weights"], plant=args.plant, tag="d")["J"]
-            row["seed%d_J_exact_arc" % seed] = arc
+            row["seed%d_J_model" % seed] = arc
             row["seed%d_J_plant" % seed] = plant
+        for name, o in others.items():
+            ocase = judge_case(p, o["dt"], o["controller"], robot)
+            row[name + "_J_model"] = tb.evaluate(ocase, o["weights"], tag="o")["J"]
+            row[name + "_J_plant"] = tb.evaluate(ocase, o["weights"], plant=args.plant,
+                                                 tag="o")["J"]
         ratios = [row["seed%d_J_plant" % s] / k_plant if row["seed%d_J_plant" % s] is not None
                   else math.inf for s in designs]
         row["ratio"] = statistics.median(ratios)
@@ -231,14 +278,38 @@ def write_report(out, args, paths, rows, designs, paper_rms, circle_rms, dt):
              "Kanayama's law tuned on the path alone; per path the median over seeds)." % (
                  median, worst), "",
              "| path | Kanayama gains | Kanayama J (arc) | Kanayama J (plant) | " +
-             " | ".join("seed %d J (arc / plant)" % s for s in designs) + " | ratio |",
+             " | ".join("seed %d J (model / plant)" % s for s in designs) + " | ratio |",
              "|---|---|---:|---:|" + "---:|" * len(designs) + "---:|"]
     for r in rows:
         lines.append("| %s | %s | %.5f | %.5f | %s | %.3f |" % (
             r["path"], ", ".join("%.2f" % g for g in r["kanayama_gains"]),
             r["kanayama_J_exact_arc"], r["kanayama_J_plant"],
-            " | ".join("%.5f / %.5f" % (r["seed%d_J_exact_arc" % s], r["seed%d_J_plant" % s])
+            " | ".join("%.5f / %.5f" % (r["seed%d_J_model" % s], r["seed%d_J_plant" % s])
                        for s in designs), r["ratio"]))
+    other_names = sorted({k[:-len("_J_plant")] for r in rows for k in r
+                          if k.endswith("_J_plant") and not k.startswith("seed")
+                          and not k.startswith("kanayama_J")})
+    if other_names:
+        lines += ["", "## The other controllers on the same paths and plant", "",
+                  "J on the exact arc at its own control period / on the plant; ratio: the "
+                  "plant J over Kanayama tuned per path.", "",
+                  "| path | " + " | ".join(other_names) + " |",
+                  "|---|" + "---:|" * len(other_names)]
+        for r in rows:
+            cells = []
+            for n in other_names:
+                model, plant = r[n + "_J_model"], r[n + "_J_plant"]
+                cells.append("%s / %s (%s)" % (
+                    "diverged" if model is None else "%.5f" % model,
+                    "diverged" if plant is None else "%.5f" % plant,
+                    "-" if plant is None else "%.2f" % (plant / r["kanayama_J_plant"])))
+            lines.append("| %s | %s |" % (r["path"], " | ".join(cells)))
+        lines.append("")
+        for n in other_names:
+            rs = [(r[n + "_J_plant"] / r["kanayama_J_plant"]) if r[n + "_J_plant"] is not None
+                  else math.inf for r in rows]
+            lines.append("- %s: median ratio %.3f, worst %.3f, above 1.0 on %d of %d paths" % (
+                n, statistics.median(rs), max(rs), sum(x > 1.0 for x in rs), len(rs)))
     for g in args.generators:
         sub = [r["ratio"] for r in rows if r["generator"] == g]
         lines.append("")

@@ -127,11 +127,12 @@ nlohmann::json DesignConfig::ToJson() const {
 
 std::vector<std::string> DesignPresetNames() {
   return {"paper-circle-cfa-abc", "paper-circle-cfa-abc-kinetune", "paper-lemniscate-cfa-abc",
-          "paper-lemniscate-cfa-abc-kinetune", "general"};
+          "paper-lemniscate-cfa-abc-kinetune", "general", "general-2hz"};
 }
 
 DesignConfig PresetDesign(const std::string& name) {
   if (name == "general") return GeneralDesign();
+  if (name == "general-2hz") return GeneralTwoHertzDesign();
   for (const std::string case_name : {"paper-circle", "paper-lemniscate"}) {
     for (const std::string preset : {"paper", "kinetune"}) {
       DesignConfig d = CfaAbcDesign(case_name, preset);

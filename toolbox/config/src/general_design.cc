@@ -18,6 +18,50 @@ constexpr const char* kGeneral = R"({
     "max_curvature_1pm": 15.0,
     "horizon_s": [60, 90],
     "offset": {"position_m": 0.75, "heading_rad": 1.2},
+    "case_weights": "kanayama",
+    "case": {
+      "extends": "paper-circle",
+      "name": "general",
+      "dt_s": 0.1,
+      "horizon": 630,
+      "integrator": "exact_zoh",
+      "robot": {"max_wheel_speed_mps": 0.5, "servo_time_constant_s": 0.05},
+      "controller": {"type": "mlp",
+                     "inputs": ["ex", "ey", "eth", "ex_prev", "ey_prev", "eth_prev",
+                                "v_ref", "w_ref", "v_ref_ahead", "w_ref_ahead"],
+                     "preview_steps": 5,
+                     "hidden_size": 10,
+                     "output": "feedforward_twist",
+                     "wheel_speed_limit_mps": 0.5,
+                     "weight_bound": 3}
+    }
+  },
+  "validation_suite": {
+    "name": "validation",
+    "seed": 2,
+    "counts": {"circle": 4, "figure_eight": 3, "weave": 3, "lane_change": 3, "curve": 6,
+               "straight": 1}
+  },
+  "solver": {"name": "cfa_abc_then_ceres", "options": {"preset": "kinetune", "parallel": true}},
+  "seed": 1,
+  "budget": 20000
+})";
+
+// The recipe as it was before it designed at the robot's rate: the paper's Euler step at 2 Hz,
+// no servo, and a receding horizon over the network (validation/results/generalisation.md
+// measured it; on a physics plant it loses to Kanayama's law, validation/robot/).
+constexpr const char* kGeneral2Hz = R"({
+  "name": "general-2hz",
+  "suite": {
+    "name": "train",
+    "seed": 1,
+    "counts": {"circle": 8, "figure_eight": 6, "weave": 8, "lane_change": 8, "curve": 12,
+               "straight": 6},
+    "speed_mps": [0.025, 0.22],
+    "max_turn_rate_radps": 1.05,
+    "max_curvature_1pm": 15.0,
+    "horizon_s": [60, 90],
+    "offset": {"position_m": 0.75, "heading_rad": 1.2},
     "case": {
       "extends": "paper-circle",
       "name": "general",
@@ -44,17 +88,21 @@ constexpr const char* kGeneral = R"({
   "budget": 20000
 })";
 
-}  // namespace
-
-DesignConfig GeneralDesign() {
-  nlohmann::json j = nlohmann::json::parse(kGeneral);
+DesignConfig Parse(const char* text, const std::string& name) {
+  nlohmann::json j = nlohmann::json::parse(text);
   // The validation paths come from the same ranges and are tracked with the same structure,
   // limits and objective; only their seed and counts differ.
   for (const char* key : {"speed_mps", "max_turn_rate_radps", "max_curvature_1pm", "horizon_s",
                           "offset", "case"}) {
     j["validation_suite"][key] = j["suite"][key];
   }
-  return ParseDesignConfig(j, "built-in design 'general'");
+  return ParseDesignConfig(j, "built-in design '" + name + "'");
 }
+
+}  // namespace
+
+DesignConfig GeneralDesign() { return Parse(kGeneral, "general"); }
+
+DesignConfig GeneralTwoHertzDesign() { return Parse(kGeneral2Hz, "general-2hz"); }
 
 }  // namespace kinetune::toolbox
