@@ -12,7 +12,7 @@
 //                  forward sweep computed alone: what `gradient` was before the sweeps ran in
 //                  SIMD lanes, its baseline in the same run; res_by_case the same
 //                  for the residuals
-// `general_suite` is the built-in design general's training suite (its cases and structure):
+// `general_suite` is the built-in design general-2hz's training suite (its cases and structure):
 // there Evaluate and the gradient run the cases' rollouts side by side in SIMD lanes.
 // After the runs a table gives each cost as a multiple of the rollout's (CPU time).
 //   build/bench/gradient_bench [--benchmark_filter=...]
@@ -55,7 +55,7 @@ kinetune::toolbox::CaseConfig Config(const std::string& preset, const std::strin
 TrackingProblem MakeProblem(const std::string& preset, const std::string& integrator) {
   if (preset != "general-suite") return TrackingProblem(Config(preset, integrator));
   std::vector<kinetune::toolbox::TrackingCase> cases;
-  for (auto c : kinetune::toolbox::GenerateSuite(*kinetune::toolbox::GeneralDesign().suite)) {
+  for (auto c : kinetune::toolbox::GenerateSuite(*kinetune::toolbox::GeneralTwoHertzDesign().suite)) {
     c.integrator = integrator;
     cases.push_back(kinetune::toolbox::MakeTrackingCase(c));
   }

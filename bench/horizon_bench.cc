@@ -1,9 +1,9 @@
 // The exported receding horizon's step: its time and its iterations, step by step,
 // over a design's cases, beside the exported controller's step alone. The export is
 // `kinetune export --language c` (double) of bench/general-seed1.json, the weights of
-// `kinetune design general --seed 1` (the MLP with feedforward twist and wheel limit under a
+// `kinetune design general-2hz --seed 1` (the MLP with feedforward twist and wheel limit under a
 // 20-step horizon) with its first case, compiled into this program as C; the cases are the
-// design's 48 training cases (GeneralDesign()). Each case's closed loop is driven by
+// design's 48 training cases (GeneralTwoHertzDesign()). Each case's closed loop is driven by
 // kt_horizon_step (and moved by the Euler model, eq. 17-19) and checked against the toolbox's
 // wheel speeds, bit for bit; each step is timed `repetitions` times (the loop replayed), and
 // its time is the fastest of those: the step's work is the same every time, so a slower run is
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string file = KINETUNE_SOURCE_DIR "/bench/general-seed1.json";
-  const kinetune::toolbox::DesignConfig design = kinetune::toolbox::GeneralDesign();
+  const kinetune::toolbox::DesignConfig design = kinetune::toolbox::GeneralTwoHertzDesign();
   const std::vector<double> weights = kinetune::toolbox::LoadWeightsFile(file);
   StepStats stats;
   for (const kinetune::toolbox::WeightedCase& c : design.cases) {
