@@ -55,7 +55,8 @@ kinetune::toolbox::CaseConfig Config(const std::string& preset, const std::strin
 TrackingProblem MakeProblem(const std::string& preset, const std::string& integrator) {
   if (preset != "general-suite") return TrackingProblem(Config(preset, integrator));
   std::vector<kinetune::toolbox::TrackingCase> cases;
-  for (auto c : kinetune::toolbox::GenerateSuite(*kinetune::toolbox::GeneralTwoHertzDesign().suite)) {
+  const kinetune::toolbox::DesignConfig design = kinetune::toolbox::GeneralTwoHertzDesign();
+  for (auto c : kinetune::toolbox::GenerateSuite(*design.suite)) {
     c.integrator = integrator;
     cases.push_back(kinetune::toolbox::MakeTrackingCase(c));
   }

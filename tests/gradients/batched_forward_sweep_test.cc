@@ -137,7 +137,7 @@ TEST(BatchedForwardSweep, EveryControllerOptionActuatorAndTermReplaysTheSameBits
 TEST(BatchedForwardSweep, SuitesOfDifferentPathsAndHorizonsOnEveryInstructionSet) {
   // The general design's cases, each its own path, start and horizon: a chunk's lanes end at
   // different steps, and each trace holds its own horizon only.
-  SuiteConfig suite = *GeneralDesign().suite;
+  SuiteConfig suite = *GeneralTwoHertzDesign().suite;
   suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 2}, {"figure_eight", 2}, {"weave", 1}, {"lane_change", 1},
                   {"curve", 2}, {"straight", 1}};
@@ -220,7 +220,7 @@ TEST(BatchedForwardSweep, MultiCaseGradientIsTheCaseByCaseSum) {
   // TrackingProblem::EvaluateWithGradient runs its cases' forward sweeps in blocks of lanes;
   // it must give the bits of the case-by-case passes without traces, in case order, for more
   // cases than one block holds and for cases that cannot share a chunk (another integrator).
-  SuiteConfig suite = *GeneralDesign().suite;
+  SuiteConfig suite = *GeneralTwoHertzDesign().suite;
   suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 8}, {"figure_eight", 8}, {"weave", 6}, {"curve", 10},
                   {"straight", 3}};

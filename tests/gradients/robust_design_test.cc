@@ -53,7 +53,7 @@ SuiteConfig SmallSuite(const CaseConfig& base, int samples, std::uint64_t seed =
 // The general design's case: feedforward-twist network over the errors, previous errors and
 // the reference twist, its command limited, a wheel-rate term.
 CaseConfig GeneralCase() {
-  CaseConfig c = GeneralDesign().suite->base;
+  CaseConfig c = GeneralTwoHertzDesign().suite->base;
   c.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   return c;
 }
@@ -349,7 +349,7 @@ TEST(RobustDesign, SuitePerturbationsAreReadStrictlyAndRoundTrip) {
 }
 
 TEST(RobustDesign, ADesignOverAPerturbedSuiteIsReproducibleAndReportsNominalCases) {
-  DesignConfig d = GeneralDesign();
+  DesignConfig d = GeneralTwoHertzDesign();
   SuiteConfig suite = SmallSuite(GeneralCase(), 2);
   d.suite = suite;
   d.cases.clear();

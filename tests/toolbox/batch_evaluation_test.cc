@@ -135,7 +135,7 @@ TEST(BatchRollout, EveryControllerOptionBitIdentical) {
 TEST(BatchRollout, CasesOfDifferentPathsAndHorizonsShareChunks) {
   // The general design's structure over a generated suite: every case its own path, start,
   // horizon and actuators, so that a chunk mixes lanes that end at different steps.
-  SuiteConfig suite = *GeneralDesign().suite;
+  SuiteConfig suite = *GeneralTwoHertzDesign().suite;
   suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 3}, {"figure_eight", 2}, {"weave", 2}, {"lane_change", 1},
                   {"curve", 3}, {"straight", 1}};
@@ -245,7 +245,7 @@ TEST(BatchRollout, PerturbedRobotsBitIdenticalWithTheirTubes) {
 TEST(BatchRollout, PerturbedRobotsOnEveryInstructionSetAndEveryPath) {
   // Cases of different paths and horizons, perturbed, on every instruction set this machine
   // runs: the robustness Monte Carlo over a suite.
-  SuiteConfig suite = *GeneralDesign().suite;
+  SuiteConfig suite = *GeneralTwoHertzDesign().suite;
   suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 2}, {"figure_eight", 2}, {"weave", 1}, {"curve", 2}, {"straight", 1}};
   suite.horizon_s = {20.0, 45.0};
@@ -357,7 +357,7 @@ TEST(TrackingProblemBatch, EqualsEvaluateOnPaperCases) {
 TEST(TrackingProblemBatch, MultiCaseEvaluateIsTheWeightedMeanOfItsCases) {
   // Evaluate runs a multi-case problem's cases side by side; it must equal the mean of the
   // single-case objectives computed the old way, in case order.
-  SuiteConfig suite = *GeneralDesign().suite;
+  SuiteConfig suite = *GeneralTwoHertzDesign().suite;
   suite.base.controller.receding_horizon = {};  // the network alone: lanes and derivatives
   suite.counts = {{"circle", 2}, {"figure_eight", 1}, {"weave", 1}, {"curve", 3}, {"straight", 1}};
   std::vector<TrackingCase> cases;

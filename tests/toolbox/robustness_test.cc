@@ -194,7 +194,7 @@ TEST(Robustness, RunsInSimdLanesAreTheRunsOneByOne) {
   // bit for bit, with every perturbation on.
   std::vector<CaseConfig> cases = {PresetCase("paper-circle"), PresetCase("paper-lemniscate")};
   for (CaseConfig& c : cases) {
-    c.controller = GeneralDesign().suite->base.controller;
+    c.controller = GeneralTwoHertzDesign().suite->base.controller;
     c.controller.receding_horizon = {};  // the network alone, in lanes
   }
   std::vector<double> w(BuildClosedLoop<double>(cases[0])->NumParameters());

@@ -322,7 +322,8 @@ def write_report(out, args, paths, rows, designs, paper_rms, circle_rms, dt):
                   paper_rms, paper_rms / 0.5)]
     for s, (rms, j) in circle_rms.items():
         lines.append("| seed %d (dt %g s) | %.4f | %.4f | %.5f |" % (s, dt, rms, rms / dt, j))
-    lines += ["", "## The exported step", "", "| seed | worst (us) | mean (us) |", "|---|---:|---:|"]
+    lines += ["", "## The exported step", "", "| seed | worst (us) | mean (us) |",
+              "|---|---:|---:|"]
     for s, d in designs.items():
         worst_s, mean_s = d["_export"]
         lines.append("| %d | %.2f | %.3f |" % (s, 1e6 * worst_s, 1e6 * mean_s))
