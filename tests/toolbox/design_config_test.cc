@@ -62,6 +62,13 @@ TEST(DesignConfig, TheGeneralDesignTrainsOnASuiteAndValidatesOnAnother) {
   EXPECT_GT(first.actuators.servo_time_constant_s, 0.0);
   EXPECT_EQ(d.suite->case_weights, "kanayama");
   EXPECT_FALSE(first.controller.receding_horizon.Enabled());
+  // Its open-loop bounds would cost more than the design (40 s of CPU a case at 10 Hz).
+  EXPECT_FALSE(d.open_loop_bound);
+  EXPECT_TRUE(PresetDesign("general-2hz").open_loop_bound);
+  EXPECT_TRUE(ParseDesignConfig({{"extends", "general"}, {"open_loop_bound", true}}, "d.json")
+                  .open_loop_bound);
+  EXPECT_NE(ErrorOf(R"({"case": "paper-circle", "open_loop_bound": "no"})").find("open_loop_bound"),
+            std::string::npos);
   for (const auto& c : d.validation_cases) {
     EXPECT_EQ(c.controller.Get<MlpKind>().NumParameters(),
               first.controller.Get<MlpKind>().NumParameters());

@@ -122,6 +122,7 @@ nlohmann::json DesignConfig::ToJson() const {
   if (max_evaluations) j["budget"] = *max_evaluations;
   if (!integrator.empty()) j["integrator"] = integrator;
   if (!output.empty()) j["output"] = output;
+  if (!open_loop_bound) j["open_loop_bound"] = false;
   return j;
 }
 
@@ -155,7 +156,7 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
   JsonReader in(json, source);  // throws unless `json` is an object
   RejectKeysExcept(json, {"extends", "name", "case", "cases", "suite", "validation_suite",
                           "solver", "seed", "budget",
-                          "integrator", "output"},
+                          "integrator", "output", "open_loop_bound"},
                    source, "");
   const std::string extends = in.String("extends", "");
   DesignConfig d;
@@ -166,6 +167,7 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
       throw ConfigError(source + ": extends: " + e.what());
     }
   }
+  d.open_loop_bound = in.Boolean("open_loop_bound", d.open_loop_bound);
   d.name = in.String("name", d.name);
   if (d.name.empty()) in.Fail("name", "a non-empty string");
 

@@ -44,7 +44,8 @@ constexpr const char* kGeneral = R"({
   },
   "solver": {"name": "cfa_abc_then_ceres", "options": {"preset": "kinetune", "parallel": true}},
   "seed": 1,
-  "budget": 20000
+  "budget": 20000,
+  "open_loop_bound": false
 })";
 
 // The recipe as it was before it designed at the robot's rate: the paper's Euler step at 2 Hz,

@@ -232,7 +232,13 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
     r.config = config.cases[result.cases.size()].config;
     result.cases.push_back(std::move(r));
   }
-  if (options.open_loop_bound) {
+  const bool bounds = options.open_loop_bound && config.open_loop_bound;
+  if (!config.open_loop_bound) {
+    for (DesignCaseResult& r : result.cases) {
+      r.bound_note = "not computed: the design's config says \"open_loop_bound\": false";
+    }
+  }
+  if (bounds) {
     ParallelOverCases(result.cases.size(), options.bound_threads,
                       [&result](std::size_t i) { AddOpenLoopBound(&result.cases[i]); });
   }
@@ -250,7 +256,7 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
     result.validation_J = std::numeric_limits<double>::infinity();
   }
   double weighted = 0, weights = 0;
-  bool all = options.open_loop_bound;
+  bool all = bounds;
   for (const DesignCaseResult& r : result.cases) {
     all = all && r.open_loop_bound.has_value();
     if (r.open_loop_bound) weighted += r.weight * *r.open_loop_bound;

@@ -52,6 +52,9 @@ struct DesignConfig {
   std::optional<std::int64_t> max_evaluations;   ///< absent: the solver preset's budget
   std::string integrator;  ///< empty: each case's own (already applied to `cases`)
   std::string output;      ///< empty: none configured
+  /// "open_loop_bound": false skips the report's open-loop bounds (an optimisation over every
+  /// case's wheel speeds: at 10 Hz about 40 s of CPU for a 60 s path), as --no-bound does.
+  bool open_loop_bound = true;
 
   /// The options given to MakeSolver: solver_options plus seed and max_evaluations.
   solvers::OptionMap SolverOptionMap() const;
