@@ -122,16 +122,18 @@ nlohmann::json DesignConfig::ToJson() const {
   if (max_evaluations) j["budget"] = *max_evaluations;
   if (!integrator.empty()) j["integrator"] = integrator;
   if (!output.empty()) j["output"] = output;
+  if (!open_loop_bound) j["open_loop_bound"] = false;
   return j;
 }
 
 std::vector<std::string> DesignPresetNames() {
   return {"paper-circle-cfa-abc", "paper-circle-cfa-abc-kinetune", "paper-lemniscate-cfa-abc",
-          "paper-lemniscate-cfa-abc-kinetune", "general"};
+          "paper-lemniscate-cfa-abc-kinetune", "general", "general-2hz"};
 }
 
 DesignConfig PresetDesign(const std::string& name) {
   if (name == "general") return GeneralDesign();
+  if (name == "general-2hz") return GeneralTwoHertzDesign();
   for (const std::string case_name : {"paper-circle", "paper-lemniscate"}) {
     for (const std::string preset : {"paper", "kinetune"}) {
       DesignConfig d = CfaAbcDesign(case_name, preset);
@@ -154,7 +156,7 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
   JsonReader in(json, source);  // throws unless `json` is an object
   RejectKeysExcept(json, {"extends", "name", "case", "cases", "suite", "validation_suite",
                           "solver", "seed", "budget",
-                          "integrator", "output"},
+                          "integrator", "output", "open_loop_bound"},
                    source, "");
   const std::string extends = in.String("extends", "");
   DesignConfig d;
@@ -165,6 +167,7 @@ DesignConfig ParseDesignConfig(const nlohmann::json& json, const std::string& so
       throw ConfigError(source + ": extends: " + e.what());
     }
   }
+  d.open_loop_bound = in.Boolean("open_loop_bound", d.open_loop_bound);
   d.name = in.String("name", d.name);
   if (d.name.empty()) in.Fail("name", "a non-empty string");
 
