@@ -26,7 +26,7 @@
 // paths of a seed of one's own without touching the held-out ones. --no-bound skips the
 // paths' open-loop bounds (the table then shows "-").
 //
-// Writes generalisation.md and generalisation.csv (every controller on every path).
+// Writes generalisation-2hz.md and generalisation-2hz.csv (every controller on every path).
 
 #include <CLI/CLI.hpp>
 
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   std::int64_t budget = 0;
   std::int64_t kanayama_budget = 3000;
   std::string out_dir = kv::DefaultResultsDir();
-  std::string design_name = "general";
+  std::string design_name = "general-2hz";
   bool no_bound = false;
   app.add_option("--seeds", num_seeds, "design general with seeds 1..N")->capture_default_str();
   app.add_option("--paths", num_paths, "held-out paths (>= 6: every family)")
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--kanayama-budget", kanayama_budget, "evaluations of each Kanayama tuning")
       ->capture_default_str();
-  app.add_option("--out-dir", out_dir, "where generalisation.md and .csv are written")
+  app.add_option("--out-dir", out_dir, "where generalisation-2hz.md and .csv are written")
       ->capture_default_str();
   app.add_option("--design", design_name, "the design: a preset name or a design file with a suite")
       ->capture_default_str();
@@ -281,16 +281,16 @@ int main(int argc, char** argv) {
        << "** held-out paths; the median over paths of the ratio general / Kanayama is "
        << kv::Fmt(kt::Median(ratios), 3) << ".\n\n";
     md << "![J on every held-out path: general against Kanayama tuned on the path]"
-          "(generalisation.png)\n\n";
+          "(generalisation-2hz.png)\n\n";
     md << "## The paper circle: wheel speeds\n\n" << circle_table.Markdown() << "\n";
     md << "Program wall time: " << kv::Fmt(total_s, 3) << " s.\n";
-    out.Write("generalisation.md", md.str());
-    out.Write("generalisation.csv", csv.str());
+    out.Write("generalisation-2hz.md", md.str());
+    out.Write("generalisation-2hz.csv", csv.str());
     out.Write("generalisation-paths.dat", dat.str());
     std::string script;
     for (const char* terminal : {"pngcairo size 900,650", "svg size 900,650"}) {
       const std::string file =
-          std::string("generalisation.") + (terminal[0] == 'p' ? "png" : "svg");
+          std::string("generalisation-2hz.") + (terminal[0] == 'p' ? "png" : "svg");
       script += std::string("set terminal ") + terminal + "\nset output '" + file +
                 "'\nset logscale xy\nset grid\nset key left top noenhanced\n"
                 "set title 'Held-out paths: design general (median of seeds) vs Kanayama "
@@ -302,8 +302,8 @@ int main(int argc, char** argv) {
                 "title 'one held-out path (below the line: general wins)'\nunset output\n";
     }
     const kt::PlotResult plot =
-        kt::RunPlotScript(out.folder(), "generalisation.gp", script,
-                          {"generalisation.png", "generalisation.svg"},
+        kt::RunPlotScript(out.folder(), "generalisation-2hz.gp", script,
+                          {"generalisation-2hz.png", "generalisation-2hz.svg"},
                           {"general vs Kanayama", "general vs Kanayama (SVG)"});
     if (!plot.warning.empty()) std::cerr << "generalisation: " << plot.warning << "\n";
     std::cout << table.Markdown() << "\nwins " << wins << " / " << paths.size() << "\n"

@@ -1,5 +1,5 @@
 set terminal pngcairo size 900,650
-set output 'generalisation.png'
+set output 'generalisation-2hz.png'
 set logscale xy
 set grid
 set key left top noenhanced
@@ -9,7 +9,7 @@ set ylabel 'J, design general'
 plot x title 'equal J' dt 2 lc 'gray', 'generalisation-paths.dat' using 3:2 with points pt 7 ps 1.3 lc 'blue' title 'one held-out path (below the line: general wins)'
 unset output
 set terminal svg size 900,650
-set output 'generalisation.svg'
+set output 'generalisation-2hz.svg'
 set logscale xy
 set grid
 set key left top noenhanced
