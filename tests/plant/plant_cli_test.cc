@@ -205,6 +205,42 @@ TEST(PlantRobustness, BadSpreadsAndUnperturbableRobotsAreOneLineAndExitTwo) {
 
 // ---- design --plant ----------------------------------------------------------------------
 
+// A suite design's validation cases are judged on the plant too: each one's J on the plant in
+// controller.json and the report, as `evaluate --plant` of that case measures it.
+TEST(PlantDesign, ValidationCasesAreJudgedOnThePlantToo) {
+  const nlohmann::json suite = {{"name", "train"}, {"seed", 3},
+                                {"counts", {{"circle", 1}, {"straight", 1}}},
+                                {"horizon_s", {10, 12}},
+                                {"case", {{"extends", "paper-circle"},
+                                          {"controller", {{"type", "kanayama"}}}}}};
+  nlohmann::json validation = suite;
+  validation["name"] = "held-out";
+  validation["seed"] = 4;
+  const std::string design = Write(
+      "plant-validation", ".json",
+      nlohmann::json{{"name", "plant-validation"}, {"suite", suite},
+                     {"validation_suite", validation}, {"budget", 60}, {"seed", 1},
+                     {"solver", {{"name", "cfa_abc"}, {"options", {{"preset", "paper"}}}}}}
+          .dump());
+  const std::string out = test_support::TestTempPath("plant-validation-out").string();
+  const test_support::CliResult r = RunKinetune("design " + design + " --plant mujoco -q "
+                                                "--no-figures --no-bound --force -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json controller = ReadJson(out + "/controller.json");
+  ASSERT_EQ(controller["validation"].size(), 2u);
+  for (const nlohmann::json& v : controller["validation"]) {
+    ASSERT_TRUE(v.contains("plant")) << v.dump();
+    const std::string case_file = Write("plant-validation-case", ".json", v["config"].dump());
+    const nlohmann::json evaluated = nlohmann::json::parse(
+        RunKinetune("evaluate --case " + case_file + " --weights " + out +
+                    "/controller.json --plant mujoco").out);
+    EXPECT_EQ(v["plant"]["J"], evaluated["J"]) << v["name"];
+  }
+  const std::string report = ReadFile(out + "/report.md");
+  EXPECT_NE(report.find("wheel-speed rate RMS (m/s) | J on the plant `mujoco` |"),
+            std::string::npos);
+}
+
 TEST(PlantDesign, TheReportAndControllerJsonShowEachCasesJOnThePlant) {
   // Kanayama's law on two short circles (different starts), 150 evaluations: each case's J on
   // the plant beside the model's, as `evaluate --plant` measures it, bit for bit.

@@ -298,7 +298,9 @@ int Design(const DesignArgs& args) {
   toolbox::CheckOutputFolder(output, args.force);
   // A bad plant is bad input before the design runs, not after it.
   const std::unique_ptr<toolbox::DesignPlant> plant =
-      args.plant.empty() ? nullptr : kinetune::cli::MakeDesignPlant(args.plant, config.cases);
+      args.plant.empty() ? nullptr
+                         : kinetune::cli::MakeDesignPlant(args.plant, config.cases,
+                                                          config.validation_cases);
 
   // SIGINT/SIGTERM: the solver stops at the end of its current iteration and the design is
   // written with what it found.

@@ -163,13 +163,18 @@ std::unique_ptr<toolbox::RobustnessPlant> MakeRobustnessPlant(
 }
 
 std::unique_ptr<toolbox::DesignPlant> MakeDesignPlant(
-    const std::string& plant, const std::vector<toolbox::WeightedCase>& cases) {
+    const std::string& plant, const std::vector<toolbox::WeightedCase>& cases,
+    const std::vector<toolbox::CaseConfig>& validation_cases) {
   const toolbox::PlantConfig config = toolbox::LoadPlantConfig(plant);
   auto plants = std::make_shared<std::vector<toolbox::MujocoPlant>>();
   std::vector<toolbox::ObjectiveTerms> terms;
   for (const toolbox::WeightedCase& c : cases) {
     plants->push_back(toolbox::MakeCasePlant(c.config, config));
     terms.push_back(c.config.objective_terms);
+  }
+  for (const toolbox::CaseConfig& c : validation_cases) {
+    plants->push_back(toolbox::MakeCasePlant(c, config));
+    terms.push_back(c.objective_terms);
   }
   auto judge = std::make_unique<toolbox::DesignPlant>();
   judge->name = config.name;
@@ -200,7 +205,8 @@ std::unique_ptr<toolbox::RobustnessPlant> MakeRobustnessPlant(
   NoPlant();
 }
 std::unique_ptr<toolbox::DesignPlant> MakeDesignPlant(const std::string&,
-                                                      const std::vector<toolbox::WeightedCase>&) {
+                                                      const std::vector<toolbox::WeightedCase>&,
+                                                      const std::vector<toolbox::CaseConfig>&) {
   NoPlant();
 }
 

@@ -31,10 +31,12 @@ nlohmann::json EvaluateOnPlant(const PlantRun& run);
 /// simulate's CSV on the plant (one case). Throws ConfigError.
 std::string SimulateOnPlantCsv(const PlantRun& run);
 
-/// `design --plant`'s judge of the designed controller: every case's plant built now (a bad
-/// plant is bad input before the design runs), each case's rollout on it after the run.
+/// `design --plant`'s judge of the designed controller: every case's plant (training, then
+/// validation cases) built now (a bad plant is bad input before the design runs), each case's
+/// rollout on it after the run.
 std::unique_ptr<toolbox::DesignPlant> MakeDesignPlant(
-    const std::string& plant, const std::vector<toolbox::WeightedCase>& cases);
+    const std::string& plant, const std::vector<toolbox::WeightedCase>& cases,
+    const std::vector<toolbox::CaseConfig>& validation_cases);
 
 /// `robustness --plant`'s plant: `plant` loaded, each case's nominal plant built now (bad
 /// input before any run), and each sample's plant generated from the config with the

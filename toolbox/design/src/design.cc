@@ -260,7 +260,11 @@ DesignResult RunDesign(const DesignConfig& design, const DesignRunOptions& optio
     DesignCaseResult r;
     r.name = v.name;
     r.config = v;
-    r.metrics = ComputeMetrics(*BuildClosedLoop<double>(v), x, v.objective_terms);
+    const auto loop = BuildClosedLoop<double>(v);
+    r.metrics = ComputeMetrics(*loop, x, v.objective_terms);
+    if (options.plant != nullptr) {
+      r.plant = options.plant->evaluate(config.cases.size() + result.validation.size(), *loop, x);
+    }
     result.validation_J += r.metrics.J / static_cast<double>(config.validation_cases.size());
     result.validation.push_back(std::move(r));
   }

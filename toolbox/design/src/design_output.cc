@@ -161,6 +161,13 @@ nlohmann::json ControllerJson(const DesignResult& result) {
       j["validation"].push_back({{"name", c.name},
                                  {"metrics", MetricsJson(c.metrics)},
                                  {"config", c.config.ToJson()}});
+      if (c.plant) {
+        j["validation"].back()["plant"] = {
+            {"J", Num(c.plant->J)},
+            {"torque_saturated_fraction", Num(c.plant->torque_saturated_fraction)},
+            {"max_slip_mps", Num(c.plant->max_slip_mps)},
+            {"physics_ok", c.plant->ok}};
+      }
     }
   }
   nlohmann::json options = nlohmann::json::object();
@@ -310,12 +317,17 @@ std::string ReportMarkdown(const DesignResult& result, const std::vector<std::st
     md << "## Validation cases\n\nThe designed controller on cases the solver never saw "
           "(the config's validation suite), beside the training cases above: training J "
        << Fixed(result.J) << ", validation J " << Fixed(result.validation_J)
-       << " (means).\n\n| case | J | max wheel speed (m/s) | wheel-speed rate RMS (m/s) |\n"
-          "|---|---:|---:|---:|\n";
+       << " (means).\n\n| case | J | max wheel speed (m/s) | wheel-speed rate RMS (m/s) |"
+       << (result.plant_J ? " J on the plant `" + result.plant_name + "` |" : "")
+       << "\n|---|---:|---:|---:|" << (result.plant_J ? "---:|" : "") << "\n";
     for (const DesignCaseResult& c : result.validation) {
       md << "| " << c.name << " | " << Fixed(c.metrics.J) << " | "
          << Fixed(c.metrics.max_wheel_speed) << " | " << Fixed(c.metrics.wheel_rate_rms)
-         << " |\n";
+         << " |";
+      if (c.plant) {
+        md << " " << Fixed(c.plant->J) << (c.plant->ok ? "" : " (the physics failed)") << " |";
+      }
+      md << "\n";
     }
     md << "\n";
   }

@@ -40,8 +40,9 @@ struct PlantCaseResult {
 struct DesignPlant {
   std::string name;       ///< for the report: "mujoco", a plant file, an MJCF file
   nlohmann::json config;  ///< the plant's config, recorded in controller.json
-  /// The plant's run of case `case_index` (DesignConfig::cases' order) with its loop (the
-  /// case as configured, receding horizon included) and the designed parameters.
+  /// The plant's run of case `case_index` (DesignConfig::cases' order, then its
+  /// validation_cases') with its loop (the case as configured, receding horizon included) and
+  /// the designed parameters.
   std::function<PlantCaseResult(std::size_t case_index, const models::ClosedLoop<double>& loop,
                                 std::span<const double> params)>
       evaluate;
