@@ -91,6 +91,11 @@ namespace kinetune::models::HWY_NAMESPACE {
 namespace {
 
 namespace hn = hwy::HWY_NAMESPACE;
+
+// The loop's step (loop_step.h), compiled for this target's vectors. Its functions are called
+// as `(Name)(...)`: argument-dependent lookup would find kinetune::models' scalar copy too.
+#include "kinetune/models/loop_step-inl.h"
+
 using batch_internal::kMaxLanes;
 using batch_internal::Stepper;
 // The widest vectors, and 4 lanes for chunks of 3 or 4 (at AVX2 width on an AVX-512 machine:
@@ -212,13 +217,6 @@ HWY_INLINE V Wrap(D d, V a) {
   wrapped = hn::IfThenElse(hn::Gt(wrapped, pi), hn::Sub(wrapped, two_pi), wrapped);
   wrapped = hn::IfThenElse(hn::Le(wrapped, hn::Neg(pi)), hn::Add(wrapped, two_pi), wrapped);
   return hn::IfThenElse(keep, a, wrapped);
-}
-
-// ToRobotFrame, lane by lane: the global error (ex, ey) seen from a heading with cos c, sin s.
-template <class D, class V = hn::Vec<D>>
-HWY_INLINE void RobotFrame(V c, V s, V ex, V ey, V* mx, V* my) {
-  *mx = hn::Add(hn::Mul(c, ex), hn::Mul(s, ey));
-  *my = hn::Sub(hn::Mul(c, ey), hn::Mul(s, ex));
 }
 
 // A chunk holds up to kV vectors of lanes; kVectorsMax bounds kV.
@@ -374,7 +372,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     prev_ur[v] = prev_ul[v] = error_sq[v] = wheel_sq[v] = wheel_step_sq[v] = hn::Zero(d);
   }
 
-  alignas(64) double a[7][kChunkLanes];
+  alignas(64) double a[10][kChunkLanes];
   alignas(64) double noise[5][kChunkLanes];  // step k's pose (x, y, theta), wheel (r, l) noise
   const internal::SinCosTable& trig_table = internal::TheSinCosTable();
   // Lanes of vector v that hold a rollout; the rest are padding, never worth a libm call.
@@ -383,9 +381,14 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   // The twist ahead is read only by previewing controllers (all of a chunk's or none: its
   // lanes share the inputs); otherwise its vectors stay zero and are never picked.
   const bool previews = p.preview[0] > 0;
+  // The pose ahead likewise, read only by a network that reads the error ahead.
+  const bool reads_ahead = ReadsErrorAhead(structure.inputs);
   V rx[kV], ry[kV], rth[kV], rv[kV], rw[kV], ex[kV], ey[kV], eth[kV], c[kV], s[kV];
-  V rv_ahead[kV], rw_ahead[kV];
-  for (int v = 0; v < kV; ++v) rv_ahead[v] = rw_ahead[v] = hn::Zero(d);
+  V rv_ahead[kV], rw_ahead[kV], rx_ahead[kV], ry_ahead[kV], rth_ahead[kV];
+  for (int v = 0; v < kV; ++v) {
+    rv_ahead[v] = rw_ahead[v] = rx_ahead[v] = ry_ahead[v] = rth_ahead[v] = hn::Zero(d);
+  }
+  const auto wrap = [d](V angle) HWY_ATTR { return Wrap(d, angle); };
   V x[kV * MlpStructure::kMaxInputs], o0[kV], o1[kV];
   for (int k = 0; k < steps; ++k) {
     if (one_reference) {
@@ -398,11 +401,16 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         rw[v] = hn::Set(d, r.twist.omega);
       }
       if (previews) {
-        const Twist<double>& ahead =
-            p.reference[0][PreviewIndex(k + p.lead[0], p.preview[0], p.samples[0])].twist;
+        const ReferenceSample& ahead =
+            p.reference[0][PreviewIndex(k + p.lead[0], p.preview[0], p.samples[0])];
         for (int v = 0; v < kV; ++v) {
-          rv_ahead[v] = hn::Set(d, ahead.v);
-          rw_ahead[v] = hn::Set(d, ahead.omega);
+          rv_ahead[v] = hn::Set(d, ahead.twist.v);
+          rw_ahead[v] = hn::Set(d, ahead.twist.omega);
+          if (reads_ahead) {
+            rx_ahead[v] = hn::Set(d, ahead.pose.x);
+            ry_ahead[v] = hn::Set(d, ahead.pose.y);
+            rth_ahead[v] = hn::Set(d, ahead.pose.theta);
+          }
         }
       }
     } else {
@@ -415,10 +423,13 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         a[3][l] = r.twist.v;
         a[4][l] = r.twist.omega;
         if (previews) {
-          const Twist<double>& ahead =
-              p.reference[l][PreviewIndex(chased, p.preview[l], p.samples[l])].twist;
-          a[5][l] = ahead.v;
-          a[6][l] = ahead.omega;
+          const ReferenceSample& ahead =
+              p.reference[l][PreviewIndex(chased, p.preview[l], p.samples[l])];
+          a[5][l] = ahead.twist.v;
+          a[6][l] = ahead.twist.omega;
+          a[7][l] = ahead.pose.x;
+          a[8][l] = ahead.pose.y;
+          a[9][l] = ahead.pose.theta;
         }
       }
       for (int v = 0; v < kV; ++v) {
@@ -430,6 +441,11 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         if (previews) {
           rv_ahead[v] = hn::Load(d, a[5] + v * n);
           rw_ahead[v] = hn::Load(d, a[6] + v * n);
+        }
+        if (reads_ahead) {
+          rx_ahead[v] = hn::Load(d, a[7] + v * n);
+          ry_ahead[v] = hn::Load(d, a[8] + v * n);
+          rth_ahead[v] = hn::Load(d, a[9] + v * n);
         }
       }
     }
@@ -444,46 +460,50 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
         for (int i = 0; i < 2; ++i) noise[3 + i][l] = wheel != nullptr ? wheel[2 * k + i] : 0.0;
       }
     }
-    // e[k] (GlobalError, WrapAngle).
-    for (int v = 0; v < kV; ++v) {
-      ex[v] = hn::Sub(rx[v], qx[v]);
-      ey[v] = hn::Sub(ry[v], qy[v]);
-      eth[v] = Wrap(d, hn::Sub(rth[v], qth[v]));
-    }
     // libm's cos and sin of the heading (TrigOf), to the bit (libm_sincos-inl.h).
     for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v], live[v]);
     for (int v = 0; v < kV; ++v) {
-      // em[k] (ToRobotFrame).
-      V mx, my;
-      RobotFrame<D>(c[v], s[v], ex[v], ey[v], &mx, &my);
-      V mth = eth[v];
+      // The step's errors (loop_step-inl.h's SeeFrom): e[k], em[k], the error ahead.
+      const Pose<V> chased{rx[v], ry[v], rth[v]};
+      const Pose<V> ahead{rx_ahead[v], ry_ahead[v], rth_ahead[v]};
+      const Pose<V>* ahead_pose = reads_ahead ? &ahead : nullptr;
+      const SeenErrors<V> seen =
+          (SeeFrom)(Pose<V>{qx[v], qy[v], qth[v]}, c[v], s[v], chased, ahead_pose, wrap);
+      ex[v] = seen.global.x;
+      ey[v] = seen.global.y;
+      eth[v] = seen.global.theta;
+      Pose<V> em = seen.robot;
+      Pose<V> em_ahead = seen.ahead_robot;
       if (any_pose_noise) {
-        // The error of the measured pose, in the measured frame, where a lane has noise.
+        // The errors of the measured pose, in the measured frame, where a lane has noise.
         const size_t o = v * n;
-        const V measured_th = hn::Add(qth[v], hn::Load(d, noise[2] + o));
-        const V nx = hn::Sub(rx[v], hn::Add(qx[v], hn::Load(d, noise[0] + o)));
-        const V ny = hn::Sub(ry[v], hn::Add(qy[v], hn::Load(d, noise[1] + o)));
-        const V nth = Wrap(d, hn::Sub(rth[v], measured_th));
-        V ms, mc, nmx, nmy;
-        SinCosAsLibm(d, measured_th, trig_table, &ms, &mc, live[v]);
-        RobotFrame<D>(mc, ms, nx, ny, &nmx, &nmy);
-        mx = hn::IfThenElse(pose_noisy[v], nmx, mx);
-        my = hn::IfThenElse(pose_noisy[v], nmy, my);
-        mth = hn::IfThenElse(pose_noisy[v], nth, mth);
+        const Pose<V> measured{hn::Add(qx[v], hn::Load(d, noise[0] + o)),
+                               hn::Add(qy[v], hn::Load(d, noise[1] + o)),
+                               hn::Add(qth[v], hn::Load(d, noise[2] + o))};
+        V ms, mc;
+        SinCosAsLibm(d, measured.theta, trig_table, &ms, &mc, live[v]);
+        const SeenErrors<V> noisy = (SeeFrom)(measured, mc, ms, chased, ahead_pose, wrap);
+        const auto pick_noisy = [&](Pose<V>* mine, const Pose<V>& theirs) HWY_ATTR {
+          mine->x = hn::IfThenElse(pose_noisy[v], theirs.x, mine->x);
+          mine->y = hn::IfThenElse(pose_noisy[v], theirs.y, mine->y);
+          mine->theta = hn::IfThenElse(pose_noisy[v], theirs.theta, mine->theta);
+        };
+        pick_noisy(&em, noisy.robot);
+        if (reads_ahead) pick_noisy(&em_ahead, noisy.ahead_robot);
       }
       if (k == 0) {
-        em_x[v] = mx;
-        em_y[v] = my;
-        em_th[v] = mth;
+        em_x[v] = em.x;
+        em_y[v] = em.y;
+        em_th[v] = em.theta;
       }
       // The controller's signals in ControllerSignal's order, the configured ones picked.
-      const V signals[kNumControllerSignals] = {
-          mx,         my,         mth,   em_x[v], em_y[v],        em_th[v],
-          prev_cr[v], prev_cl[v], rv[v], rw[v],   rv_ahead[v], rw_ahead[v]};
+      const std::array<V, kNumControllerSignals> signals = (SignalArray)(
+          em, Pose<V>{em_x[v], em_y[v], em_th[v]}, WheelSpeeds<V>{prev_cr[v], prev_cl[v]},
+          em_ahead, Twist<V>{rv[v], rw[v]}, Twist<V>{rv_ahead[v], rw_ahead[v]});
       for (int i = 0; i < m; ++i) x[v * MlpStructure::kMaxInputs + i] = signals[pick[i]];
-      em_x[v] = mx;
-      em_y[v] = my;
-      em_th[v] = mth;
+      em_x[v] = em.x;
+      em_y[v] = em.y;
+      em_th[v] = em.theta;
     }
     Forward<kInputs, kHidden, kV>(d, workspace, x, m, h, structure.activation, hidden, o0, o1);
     if (any_trace) {

@@ -11,13 +11,19 @@ namespace {
 constexpr MlpInput kAllInputs[] = {
     MlpInput::kErrorX,          MlpInput::kErrorY,          MlpInput::kErrorTheta,
     MlpInput::kPreviousErrorX,  MlpInput::kPreviousErrorY,  MlpInput::kPreviousErrorTheta,
-    MlpInput::kPreviousWheelRight, MlpInput::kPreviousWheelLeft, MlpInput::kReferenceSpeed,
+    MlpInput::kPreviousWheelRight, MlpInput::kPreviousWheelLeft, MlpInput::kErrorAheadX,
+    MlpInput::kErrorAheadY,     MlpInput::kErrorAheadTheta,   MlpInput::kReferenceSpeed,
     MlpInput::kReferenceTurnRate, MlpInput::kReferenceSpeedAhead,
     MlpInput::kReferenceTurnRateAhead};
 constexpr Activation kAllActivations[] = {Activation::kBipolarSigmoid, Activation::kTanh,
                                           Activation::kLogistic};
 constexpr MlpOutput kAllOutputs[] = {MlpOutput::kWheelSpeeds, MlpOutput::kTwist,
                                      MlpOutput::kFeedforwardTwist};
+
+bool IsErrorAhead(MlpInput input) {
+  return input == MlpInput::kErrorAheadX || input == MlpInput::kErrorAheadY ||
+         input == MlpInput::kErrorAheadTheta;
+}
 
 template <typename Enum, std::size_t N>
 Enum FromString(const std::string& field, const std::string& name, const Enum (&all)[N]) {
@@ -41,6 +47,9 @@ std::string ToString(MlpInput input) {
     case MlpInput::kPreviousErrorTheta: return "eth_prev";
     case MlpInput::kPreviousWheelRight: return "vr_prev";
     case MlpInput::kPreviousWheelLeft: return "vl_prev";
+    case MlpInput::kErrorAheadX: return "ex_ahead";
+    case MlpInput::kErrorAheadY: return "ey_ahead";
+    case MlpInput::kErrorAheadTheta: return "eth_ahead";
     case MlpInput::kReferenceSpeed: return "v_ref";
     case MlpInput::kReferenceTurnRate: return "w_ref";
     case MlpInput::kReferenceSpeedAhead: return "v_ref_ahead";
@@ -109,9 +118,17 @@ bool ControllerInputsAreValid(const std::vector<MlpInput>& inputs, std::string* 
 
 bool ReadsPreview(const std::vector<MlpInput>& inputs) {
   for (MlpInput input : inputs) {
-    if (input == MlpInput::kReferenceSpeedAhead || input == MlpInput::kReferenceTurnRateAhead) {
+    if (input == MlpInput::kReferenceSpeedAhead || input == MlpInput::kReferenceTurnRateAhead ||
+        IsErrorAhead(input)) {
       return true;
     }
+  }
+  return false;
+}
+
+bool ReadsErrorAhead(const std::vector<MlpInput>& inputs) {
+  for (MlpInput input : inputs) {
+    if (IsErrorAhead(input)) return true;
   }
   return false;
 }

@@ -23,7 +23,8 @@ endforeach()
 
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
 set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama
-    kanayama-residual mlp-horizon kanayama-horizon linear-horizon kanayama-residual-horizon)
+    kanayama-residual mlp-horizon kanayama-horizon linear-horizon kanayama-residual-horizon
+    mlp-error-ahead kanayama-residual-error-ahead linear-error-ahead-horizon)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
@@ -31,6 +32,13 @@ set(export_mlp-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-preview.js
 set(export_linear DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear.json)
 set(export_linear-preview DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-preview.json)
 set(export_kanayama-residual DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-residual.json)
+# The error to the reference ahead as inputs (ex_ahead, ey_ahead, eth_ahead): a network's, the
+# correcting network's, and a linear law's under a receding horizon.
+set(export_mlp-error-ahead DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-error-ahead.json)
+set(export_kanayama-residual-error-ahead
+    DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-residual-error-ahead.json)
+set(export_linear-error-ahead-horizon
+    DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-error-ahead-horizon.json)
 set(export_kanayama WEIGHTS=${PROJECT_SOURCE_DIR}/examples/weights/kanayama-gains.txt
     CASE=${PROJECT_SOURCE_DIR}/examples/cases/paper-lemniscate-kanayama.json)
 # Under a receding horizon, each a 300-evaluation design: the `general` recipe's

@@ -12,17 +12,28 @@
  *
  * One source for both exports: compiled as C99 with kt_controller.h and kt_controller.c, or as
  * C++17 (-x c++) with kt_controller.hpp and its class kt::Controller. A controller that
- * previews the reference (v_ref_ahead, w_ref_ahead) is driven with -DPREVIEW_STEPS=<its
- * KT_PREVIEW_STEPS>: the twist PREVIEW_STEPS rows later, the last row's near the end (the
- * simulation's reference has exactly one sample per row, lead included). */
+ * previews the reference is driven with -DPREVIEW_STEPS=<its KT_PREVIEW_STEPS>, and
+ * -DTWIST_AHEAD when it reads the twist PREVIEW_STEPS rows later (v_ref_ahead, w_ref_ahead),
+ * -DERROR_AHEAD when it reads the tracking error to that row's pose (ex_ahead, ey_ahead,
+ * eth_ahead); the last row's near the end (the simulation's reference has exactly one sample
+ * per row, lead included). */
 
-#ifdef PREVIEW_STEPS
-#define AHEAD_ARGUMENTS , v_ahead, w_ahead
-#define AHEAD_PARAMETERS , double v_ahead, double w_ahead
+#ifdef TWIST_AHEAD
+#define TWIST_ARGUMENTS , v_ahead, w_ahead
+#define TWIST_PARAMETERS , double v_ahead, double w_ahead
 #else
-#define AHEAD_ARGUMENTS
-#define AHEAD_PARAMETERS
+#define TWIST_ARGUMENTS
+#define TWIST_PARAMETERS
 #endif
+#ifdef ERROR_AHEAD
+#define ERROR_ARGUMENTS , ex_ahead, ey_ahead, eth_ahead
+#define ERROR_PARAMETERS , double ex_ahead, double ey_ahead, double eth_ahead
+#else
+#define ERROR_ARGUMENTS
+#define ERROR_PARAMETERS
+#endif
+#define AHEAD_ARGUMENTS TWIST_ARGUMENTS ERROR_ARGUMENTS
+#define AHEAD_PARAMETERS TWIST_PARAMETERS ERROR_PARAMETERS
 
 #include <math.h>
 #include <stdio.h>
@@ -133,7 +144,15 @@ int main(int argc, char **argv) {
 #ifdef PREVIEW_STEPS
     {
       const double *ahead = reference[k + PREVIEW_STEPS < steps ? k + PREVIEW_STEPS : steps - 1];
-      Step(ex, ey, eth, r[3], r[4], ahead[3], ahead[4], &vr, &vl);
+      const double v_ahead = ahead[3], w_ahead = ahead[4];
+      double ex_ahead, ey_ahead, eth_ahead;
+      TRACKING_ERROR(ahead[0], ahead[1], ahead[2], x, y, theta, &ex_ahead, &ey_ahead, &eth_ahead);
+      (void)v_ahead;
+      (void)w_ahead;
+      (void)ex_ahead;
+      (void)ey_ahead;
+      (void)eth_ahead;
+      Step(ex, ey, eth, r[3], r[4] AHEAD_ARGUMENTS, &vr, &vl);
     }
 #else
     Step(ex, ey, eth, r[3], r[4], &vr, &vl);

@@ -59,13 +59,22 @@ foreach(language c cpp)
     else()
       set(compilers ${COMPILERS_CXX})
     endif()
-    # A previewing controller declares how far it looks; the driver then passes the twist ahead.
+    # A previewing controller declares how far it looks; the driver then passes the twist ahead
+    # and the error ahead, each if the step takes it.
     set(preview "")
     file(GLOB header ${folder}/kt_controller.h ${folder}/kt_controller.hpp)
     file(STRINGS ${header} preview_line REGEX "KT_PREVIEW_STEPS [0-9]+|kPreviewSteps = [0-9]+")
     if(preview_line)
       string(REGEX MATCH "[0-9]+" preview_steps "${preview_line}")
       set(preview -DPREVIEW_STEPS=${preview_steps})
+      file(STRINGS ${header} twist_line REGEX "double v_ref_ahead")
+      file(STRINGS ${header} error_line REGEX "double ex_ahead")
+      if(twist_line)
+        list(APPEND preview -DTWIST_AHEAD)
+      endif()
+      if(error_line)
+        list(APPEND preview -DERROR_AHEAD)
+      endif()
     endif()
     # With a receding horizon: the horizon's driver, the horizon's source, its tolerances.
     set(driver ${DRIVER})

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <variant>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,32 @@ TEST(ExportKinds, EveryRegisteredKindHasAnEndToEndCheck) {
     });
     EXPECT_TRUE(checked) << kind << " has no export.closed_loop check";
   }
+}
+
+// A kind with configurable inputs (its own, or its network's; found by the fields' names) has
+// an end-to-end check of the error ahead (ex_ahead, ey_ahead, eth_ahead), whose exported step
+// takes the error to the sample ahead from its caller.
+TEST(ExportKinds, EveryKindWithInputsHasAnErrorAheadCheck) {
+  std::vector<std::string> checks;
+  std::stringstream list(KINETUNE_EXPORT_KINDS);
+  for (std::string item; std::getline(list, item, ',');) checks.push_back(item);
+  int kinds_with_inputs = 0;
+  for (const std::string& name : ControllerKindNames()) {
+    const bool has_inputs = std::visit(
+        [](const auto& k) {
+          return requires { k.inputs; } || requires { k.network.inputs; };
+        },
+        ControllerKindNamed(name));
+    if (!has_inputs) continue;
+    ++kinds_with_inputs;
+    std::string kind = name;
+    std::replace(kind.begin(), kind.end(), '_', '-');
+    const bool checked = std::any_of(checks.begin(), checks.end(), [&](const std::string& c) {
+      return c.rfind(kind + "-error-ahead", 0) == 0;
+    });
+    EXPECT_TRUE(checked) << kind << " has no export.closed_loop check of the error ahead";
+  }
+  EXPECT_GE(kinds_with_inputs, 3);
 }
 
 TEST_F(ExportCli, WritesTheFilesOfEachLanguage) {

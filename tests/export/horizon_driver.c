@@ -19,7 +19,8 @@
  *
  * One source for both exports: compiled as C99 with kt_controller.c and kt_horizon.c, or as
  * C++17 (-x c++) with kt_horizon.hpp and its class kt::Horizon. A controller that previews the
- * reference is driven with -DPREVIEW_STEPS=<its KT_PREVIEW_STEPS>. */
+ * reference is driven with -DPREVIEW_STEPS=<its KT_PREVIEW_STEPS>, and -DTWIST_AHEAD and/or
+ * -DERROR_AHEAD when it reads the twist or the pose of the sample that many rows later. */
 
 #include <math.h>
 #include <stdio.h>
@@ -112,8 +113,15 @@ static Sample SampleOf(int row) {
 #ifdef PREVIEW_STEPS
   {
     const int ahead = row + PREVIEW_STEPS < steps ? row + PREVIEW_STEPS : steps - 1;
+#ifdef TWIST_AHEAD
     s.v_ahead = reference[ahead][3];
     s.w_ahead = reference[ahead][4];
+#endif
+#ifdef ERROR_AHEAD
+    s.x_ahead = reference[ahead][0];
+    s.y_ahead = reference[ahead][1];
+    s.theta_ahead = reference[ahead][2];
+#endif
   }
 #endif
   return s;

@@ -2,7 +2,9 @@
 // from the registry itself, so that a new kind is checked without a line here: its config
 // round-trips; its rollout in a batch gives the single rollout's bits; its gradient matches
 // central differences and forward-mode Jets through the scalar-templated loop; it runs under a
-// receding horizon. (Its exported code is checked against the toolbox in tests/export, whose
+// receding horizon. A kind that reads configurable inputs (its own `inputs`, or its network's)
+// is checked with each family of them: its defaults, the error to the reference ahead, and
+// every signal at once. (Its exported code is checked against the toolbox in tests/export, whose
 // list export_test checks against the registry.)
 
 #include <cmath>
@@ -54,10 +56,76 @@ std::vector<double> PointIn(const TrackingProblem& problem, std::uint64_t seed) 
   return x;
 }
 
-std::vector<ControllerKind> EveryKind() {
+std::vector<ControllerKind> RegisteredKinds() {
   std::vector<ControllerKind> kinds;
   for (const std::string& name : ControllerKindNames()) kinds.push_back(ControllerKindNamed(name));
   return kinds;
+}
+
+// The configurable inputs of a kind and how far they preview, found by the fields' names
+// (no kind named): its own, or its network's; nullptr for a kind without inputs.
+template <typename Kind>
+auto* InputsOf(Kind& kind) {
+  if constexpr (requires { kind.inputs; }) {
+    return &kind;
+  } else if constexpr (requires { kind.network.inputs; }) {
+    return &kind.network;
+  } else {
+    return static_cast<MlpKind*>(nullptr);
+  }
+}
+
+// Every registered kind with its defaults and, for a kind with inputs, with the error ahead
+// added (3 samples ahead) and with every signal (2 samples ahead).
+std::vector<ControllerKind> EveryKind() {
+  std::vector<ControllerKind> out;
+  for (const ControllerKind& registered : RegisteredKinds()) {
+    out.push_back(registered);
+    for (int family = 0; family < 2; ++family) {
+      ControllerKind kind = registered;
+      const bool has_inputs = std::visit(
+          [&](auto& k) {
+            auto* configurable = InputsOf(k);
+            if (configurable == nullptr) return false;
+            auto& inputs = configurable->inputs;
+            if (family == 0) {
+              for (models::ControllerSignal s : {models::ControllerSignal::kErrorAheadX,
+                                                 models::ControllerSignal::kErrorAheadY,
+                                                 models::ControllerSignal::kErrorAheadTheta}) {
+                inputs.push_back(s);
+              }
+              configurable->preview_steps = 3;
+            } else {
+              inputs.clear();
+              for (int i = 0; i < models::kNumControllerSignals; ++i) {
+                inputs.push_back(static_cast<models::ControllerSignal>(i));
+              }
+              configurable->preview_steps = 2;
+            }
+            configurable->input_scales.clear();
+            return true;
+          },
+          kind);
+      if (has_inputs) out.push_back(kind);
+    }
+  }
+  return out;
+}
+
+// The kind and its inputs, for messages.
+std::string Label(const CaseConfig& c) { return c.ToJson()["controller"].dump(); }
+
+TEST(ControllerKinds, EveryKindWithInputsIsCheckedWithTheErrorAhead) {
+  int with_error_ahead = 0;
+  for (const ControllerKind& kind : EveryKind()) {
+    const auto loop = BuildClosedLoop<double>(CaseOf(kind));
+    if (loop->controller().ReadsErrorAhead()) {
+      ++with_error_ahead;
+      EXPECT_GT(loop->controller().PreviewSteps(), 0) << Label(CaseOf(kind));
+    }
+  }
+  // mlp, linear and kanayama_residual's network, twice each (the error ahead; every signal).
+  EXPECT_GE(with_error_ahead, 6);
 }
 
 TEST(ControllerKinds, TheRegistryListsEachKindOnceByItsName) {
@@ -76,7 +144,7 @@ TEST(ControllerKinds, EachKindRoundTripsThroughItsConfig) {
     const CaseConfig c = CaseOf(kind);
     const CaseConfig again = ParseCaseConfig(c.ToJson(), "round-trip");
     EXPECT_EQ(again.controller.type(), c.controller.type());
-    EXPECT_EQ(again.ToJson(), c.ToJson()) << c.controller.type();
+    EXPECT_EQ(again.ToJson(), c.ToJson()) << Label(c);
     const auto loop = BuildClosedLoop<double>(c);
     EXPECT_EQ(loop->controller().Name(), c.controller.type());
   }
@@ -96,7 +164,7 @@ TEST(ControllerKinds, EachKindsBatchGivesTheSingleRolloutsBits) {
     for (std::size_t i = 0; i < points.size(); ++i) {
       const double single = TrackingCost<double>(*loop, points[i]);
       EXPECT_TRUE(std::isfinite(single)) << c.controller.type();
-      EXPECT_EQ(values[i], single) << c.controller.type() << " point " << i;
+      EXPECT_EQ(values[i], single) << Label(c) << " point " << i;
       EXPECT_EQ(problem.Evaluate(points[i]), single) << c.controller.type();
     }
   }
@@ -115,7 +183,7 @@ TEST(ControllerKinds, EachKindsGradientMatchesCentralDifferencesAndJets) {
       const solvers::DerivativeCheckResult check = solvers::CheckGradient(problem, x);
       ASSERT_TRUE(check.finite) << c.controller.type();
       EXPECT_GT(check.scale, 0.0) << c.controller.type();
-      EXPECT_LT(check.relative_error, 1e-6) << c.controller.type() << " seed " << seed;
+      EXPECT_LT(check.relative_error, 1e-6) << Label(c) << " seed " << seed;
       std::vector<double> g(x.size());
       const double j = problem.EvaluateWithGradient(x, g);
       const kinetune::testing::JetResult jets =
@@ -126,7 +194,7 @@ TEST(ControllerKinds, EachKindsGradientMatchesCentralDifferencesAndJets) {
         scale = std::max(scale, std::abs(g[i]));
         error = std::max(error, std::abs(g[i] - jets.gradient[i]));
       }
-      EXPECT_LT(error, 1e-10 * scale) << c.controller.type() << " seed " << seed;
+      EXPECT_LT(error, 1e-10 * scale) << Label(c) << " seed " << seed;
     }
   }
 }

@@ -58,6 +58,20 @@ CaseConfig GeneralCase() {
   return c;
 }
 
+// The general case's network also reading the error to the reference 4 samples ahead: on a
+// noisy robot it is seen from the measured pose, as the error is.
+CaseConfig ErrorAheadCase() {
+  CaseConfig c = GeneralCase();
+  MlpKind& network = c.controller.Get<MlpKind>();
+  for (models::ControllerSignal s :
+       {models::ControllerSignal::kErrorAheadX, models::ControllerSignal::kErrorAheadY,
+        models::ControllerSignal::kErrorAheadTheta}) {
+    network.inputs.push_back(s);
+  }
+  network.preview_steps = 4;
+  return c;
+}
+
 std::vector<TrackingCase> PerturbedCases(const SuiteConfig& suite) {
   const std::vector<CaseConfig> configs = GenerateSuite(suite);
   std::vector<TrackingCase> cases;
@@ -150,39 +164,43 @@ TEST(RobustDesign, CopiesAreReproducibleDistinctAndWithinTheirSizes) {
 }
 
 TEST(RobustDesign, EveryEvaluationPathGivesThePerturbedRolloutsObjective) {
-  const std::vector<TrackingCase> cases = PerturbedCases(SmallSuite(GeneralCase(), 2));
-  const TrackingProblem problem(cases);
-  ASSERT_TRUE(problem.HasGradient()) << problem.GradientUnsupportedReason();
-  const std::vector<std::vector<double>> candidates =
-      testing::Candidates(problem.Dimension(), 4, 7);
-  std::vector<const double*> pointers;
-  for (const auto& w : candidates) pointers.push_back(w.data());
-  std::vector<double> batch(candidates.size());
-  problem.EvaluateBatch(pointers, batch);
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
-    const std::vector<double>& w = candidates[k];
-    double expected = 0, total = 0;
-    for (const TrackingCase& c : cases) {
-      expected += c.weight * ObjectiveFromRecords(c, w);
-      total += c.weight;
-    }
-    expected /= total;
-    if (!std::isfinite(expected)) expected = INFINITY;
-    EXPECT_EQ(problem.Evaluate(w), expected) << "candidate " << k;
-    EXPECT_EQ(batch[k], expected) << "candidate " << k;
-    std::vector<double> g(w.size());
-    EXPECT_EQ(problem.EvaluateWithGradient(w, g), expected) << "candidate " << k;
-    std::vector<double> r(problem.NumResiduals());
-    if (problem.EvaluateResiduals(w, r, {})) {
-      double sum = 0;
-      for (double x : r) sum += x * x;
-      EXPECT_NEAR(sum, expected, 1e-13 * expected) << "candidate " << k;
-    }
-    // One copy alone: the same objective as in the suite.
-    const TrackingProblem alone(std::vector<TrackingCase>{cases[1]});
-    EXPECT_EQ(alone.Evaluate(w), std::isfinite(ObjectiveFromRecords(cases[1], w))
-                                     ? ObjectiveFromRecords(cases[1], w)
-                                     : INFINITY);
+  for (const CaseConfig& base : {GeneralCase(), ErrorAheadCase()}) {
+    SCOPED_TRACE(models::ReadsErrorAhead(base.controller.Get<MlpKind>().inputs) ? "error ahead"
+                                                                                 : "general");
+    const std::vector<TrackingCase> cases = PerturbedCases(SmallSuite(base, 2));
+    const TrackingProblem problem(cases);
+    ASSERT_TRUE(problem.HasGradient()) << problem.GradientUnsupportedReason();
+    const std::vector<std::vector<double>> candidates =
+        testing::Candidates(problem.Dimension(), 4, 7);
+    std::vector<const double*> pointers;
+    for (const auto& w : candidates) pointers.push_back(w.data());
+    std::vector<double> batch(candidates.size());
+    problem.EvaluateBatch(pointers, batch);
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const std::vector<double>& w = candidates[k];
+      double expected = 0, total = 0;
+      for (const TrackingCase& c : cases) {
+        expected += c.weight * ObjectiveFromRecords(c, w);
+        total += c.weight;
+      }
+      expected /= total;
+      if (!std::isfinite(expected)) expected = INFINITY;
+      EXPECT_EQ(problem.Evaluate(w), expected) << "candidate " << k;
+      EXPECT_EQ(batch[k], expected) << "candidate " << k;
+      std::vector<double> g(w.size());
+      EXPECT_EQ(problem.EvaluateWithGradient(w, g), expected) << "candidate " << k;
+      std::vector<double> r(problem.NumResiduals());
+      if (problem.EvaluateResiduals(w, r, {})) {
+        double sum = 0;
+        for (double x : r) sum += x * x;
+        EXPECT_NEAR(sum, expected, 1e-13 * expected) << "candidate " << k;
+      }
+      // One copy alone: the same objective as in the suite.
+      const TrackingProblem alone(std::vector<TrackingCase>{cases[1]});
+      EXPECT_EQ(alone.Evaluate(w), std::isfinite(ObjectiveFromRecords(cases[1], w))
+                                       ? ObjectiveFromRecords(cases[1], w)
+                                       : INFINITY);
+  }
   }
 }
 
@@ -223,6 +241,7 @@ struct Variant {
 std::vector<Variant> Variants() {
   std::vector<Variant> v;
   v.push_back({"general", GeneralCase()});
+  v.push_back({"general/error-ahead", ErrorAheadCase()});
   CaseConfig c = PresetCase("paper-circle");
   c.objective_terms = {.control_effort_weight = 0.3, .wheel_rate_weight = 1.0};
   v.push_back({"paper-network/effort+rate", c});

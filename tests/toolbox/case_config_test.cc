@@ -120,8 +120,8 @@ TEST(CaseConfig, InvalidFieldsNameTheFieldAndTheRule) {
             "case.json: controller.preview_steps = 101; must be an integer between 1 and 100");
   EXPECT_EQ(with("controller", json{{"inputs", {"ex", "w_ref_later"}}}),
             "case.json: controller.inputs[] = \"w_ref_later\"; must be one of: ex, ey, eth, "
-            "ex_prev, ey_prev, eth_prev, vr_prev, vl_prev, v_ref, w_ref, v_ref_ahead, "
-            "w_ref_ahead");
+            "ex_prev, ey_prev, eth_prev, vr_prev, vl_prev, ex_ahead, ey_ahead, eth_ahead, "
+            "v_ref, w_ref, v_ref_ahead, w_ref_ahead");
   EXPECT_EQ(with("controller", json{{"input_scales", {{"v_ref", 2}}}}),
             "case.json: controller.input_scales.v_ref is not a known field; allowed here: eth, "
             "eth_prev, ex, ex_prev, ey, ey_prev, vl_prev, vr_prev");

@@ -28,18 +28,25 @@ bool KeepsPreviousWheels(const ControlLawCode& law) {
          Reads(law, ControllerSignal::kPreviousWheelLeft);
 }
 // A controller that previews the reference takes its twist PreviewSteps() periods later as two
-// more parameters of the step; the others keep the step's plain signature.
+// more parameters of the step, and the error to that sample (kt_tracking_error of it) as three
+// more; the others keep the step's plain signature.
 bool ReadsPreview(const ControlLawCode& law) {
   return Reads(law, ControllerSignal::kReferenceSpeedAhead) ||
          Reads(law, ControllerSignal::kReferenceTurnRateAhead);
+}
+bool ReadsErrorAhead(const ControlLawCode& law) {
+  return Reads(law, ControllerSignal::kErrorAheadX) ||
+         Reads(law, ControllerSignal::kErrorAheadY) ||
+         Reads(law, ControllerSignal::kErrorAheadTheta);
 }
 int PreviewStepsOf(const CaseConfig& config) {
   return config.controller.PreviewSteps();
 }
 // The step's arguments after the state, as a caller writes them.
 std::string StepArguments(const ControlLawCode& law) {
-  return ReadsPreview(law) ? "ex, ey, eth, v_ref, w_ref, v_ref_ahead, w_ref_ahead, &vr, &vl"
-                           : "ex, ey, eth, v_ref, w_ref, &vr, &vl";
+  return std::string("ex, ey, eth, v_ref, w_ref, ") +
+         (ReadsPreview(law) ? "v_ref_ahead, w_ref_ahead, " : "") +
+         (ReadsErrorAhead(law) ? "ex_ahead, ey_ahead, eth_ahead, " : "") + "&vr, &vl";
 }
 
 // "<math.h> alone", "<cmath> and <cstring>".
@@ -100,9 +107,13 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
       " periods ahead of the\n"
       " * measured pose (as in the design)" +
       (ReadsPreview(law) ? ", and v_ref_ahead, w_ref_ahead\n * the reference's twist " +
-                               preview + " periods after that one (its last one near the end).\n"
-                               " * vr, vl are the wheels' linear speeds (m/s); divided\n"
-                         : std::string(". vr, vl are the wheels' linear speeds (m/s); divided\n")) +
+                               preview + " periods after that one (its last one near the end)"
+                         : std::string()) +
+      (ReadsErrorAhead(law)
+           ? ";\n * ex_ahead, ey_ahead, eth_ahead: kt_tracking_error of the reference pose " +
+                 preview + "\n * periods after the chased one (its last one near the end)"
+           : std::string()) +
+      ". vr, vl are the wheels' linear speeds (m/s); divided\n"
       " * by " +
       radius + " they are the wheels' angular speeds (rad/s).\n */\n";
   return out;
@@ -130,11 +141,14 @@ std::string RobotConstants(const CaseConfig& config, const ControlLawCode& law,
        std::to_string(config.timing.reference_lead),
        "the reference is taken this many periods ahead"},
       {"KT_PREVIEW_STEPS", "int kPreviewSteps", std::to_string(PreviewStepsOf(config)),
-       "v_ref_ahead, w_ref_ahead: the reference's twist this many periods later"}};
+       "the reference sample the *_ahead inputs read: this many periods later"}};
   std::string out =
       "/* The robot, the control period and the reference lead it was designed for. */\n";
   for (const Constant& k : constants) {
-    if (std::string(k.c_name) == "KT_PREVIEW_STEPS" && !ReadsPreview(law)) continue;
+    if (std::string(k.c_name) == "KT_PREVIEW_STEPS" && !ReadsPreview(law) &&
+        !ReadsErrorAhead(law)) {
+      continue;
+    }
     out += d.IsCpp()
                ? "inline constexpr " + std::string(k.cpp_type_and_name) + " = " + k.value +
                      "; /* " + k.comment + " */\n"
@@ -174,6 +188,10 @@ std::string StepComment(const ControlLawCode& law, const CodeDialect& d) {
                                   std::string(d.IsCpp() ? "kPreviewSteps" : "KT_PREVIEW_STEPS") +
                                   " periods after\n   the one chased."
                             : std::string()) +
+         (ReadsErrorAhead(law)
+              ? "\n   ex_ahead, ey_ahead, eth_ahead: the tracking error (as ex, ey, eth) to the "
+                "reference\n   sample the preview's periods after the one chased."
+              : std::string()) +
          " Writes the wheel linear speeds (m/s). The state keeps what the\n"
          "   controller needs from earlier steps (previous errors, previous wheel speeds). */\n";
 }
@@ -207,6 +225,9 @@ std::vector<std::string> StepParameters(const ControlLawCode& law) {
   std::vector<std::string> out = {"kt_controller_state *s", "double ex", "double ey",
                                   "double eth", "double v_ref", "double w_ref"};
   if (ReadsPreview(law)) out.insert(out.end(), {"double v_ref_ahead", "double w_ref_ahead"});
+  if (ReadsErrorAhead(law)) {
+    out.insert(out.end(), {"double ex_ahead", "double ey_ahead", "double eth_ahead"});
+  }
   out.insert(out.end(), {"double *vr", "double *vl"});
   return out;
 }
@@ -274,6 +295,11 @@ std::string StepDefinition(const ControlLawCode& law, const CodeDialect& d) {
   if (ReadsPreview(law)) {
     parameters.push_back({ControllerSignal::kReferenceSpeedAhead, "v_ref_ahead"});
     parameters.push_back({ControllerSignal::kReferenceTurnRateAhead, "w_ref_ahead"});
+  }
+  if (ReadsErrorAhead(law)) {
+    parameters.push_back({ControllerSignal::kErrorAheadX, "ex_ahead"});
+    parameters.push_back({ControllerSignal::kErrorAheadY, "ey_ahead"});
+    parameters.push_back({ControllerSignal::kErrorAheadTheta, "eth_ahead"});
   }
   CodeDialect::Values values;
   for (const auto& [signal, name] : parameters) {
@@ -346,17 +372,29 @@ class Controller {
 )";
 
 std::string CppClass(const ControlLawCode& law, const CodeDialect& d) {
-  const std::string step =
-      ReadsPreview(law)
-          ? "  void Step(double ex, double ey, double eth, double v_ref, double w_ref,\n"
-            "            double v_ref_ahead, double w_ref_ahead, double *vr, double *vl) {\n"
-            "    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, v_ref_ahead, "
-            "w_ref_ahead, vr,\n"
-            "                           vl);\n  }"
-          : "  void Step(double ex, double ey, double eth, double v_ref, double w_ref, "
-            "double *vr,\n"
-            "            double *vl) {\n"
-            "    kt::kt_controller_step(&state_, ex, ey, eth, v_ref, w_ref, vr, vl);\n  }";
+  std::vector<std::string> parameters = StepParameters(law);
+  parameters.erase(parameters.begin());  // the class holds the state
+  std::string arguments = "&state_, " + StepArguments(law);
+  for (const char* out : {"&vr", "&vl"}) arguments.replace(arguments.find(out), 1, "");
+  std::string call = "    kt::kt_controller_step(";
+  const std::string indent(call.size(), ' ');
+  std::string line = call;
+  call.clear();
+  std::size_t begin = 0;
+  while (begin < arguments.size()) {
+    const std::size_t comma = arguments.find(", ", begin);
+    const std::string item = comma == std::string::npos ? arguments.substr(begin) + ");"
+                                                        : arguments.substr(begin, comma - begin) +
+                                                              ",";
+    begin = comma == std::string::npos ? arguments.size() : comma + 2;
+    if (line.size() > indent.size() && line.size() + 1 + item.size() > 96) {
+      call += line + "\n";
+      line = indent + item;
+    } else {
+      line += (line.size() > indent.size() ? " " : "") + item;
+    }
+  }
+  const std::string step = Signature("  ", "Step", parameters) + " {\n" + call + line + "\n  }";
   return d.Fill(kCppClass, {{"step", step}});
 }
 

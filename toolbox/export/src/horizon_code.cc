@@ -27,6 +27,11 @@ bool ReadsPreview(const ControlLawCode& law) {
   return Reads(law, ControllerSignal::kReferenceSpeedAhead) ||
          Reads(law, ControllerSignal::kReferenceTurnRateAhead);
 }
+bool ReadsErrorAhead(const ControlLawCode& law) {
+  return Reads(law, ControllerSignal::kErrorAheadX) ||
+         Reads(law, ControllerSignal::kErrorAheadY) ||
+         Reads(law, ControllerSignal::kErrorAheadTheta);
+}
 
 // The types and the interface; @sample_ahead@ adds the preview's twist to a sample.
 constexpr const char* kInterface =
@@ -360,7 +365,7 @@ constexpr const char* kStep =
   kt_real pose[3], q[3];
   kt_real right, left, own_cost;
   const kt_real *best;
-  double ex, ey, eth, vr_own, vl_own;
+  double ex, ey, eth, vr_own, vl_own;@declare_ahead@
   int h = count < KT_HORIZON_STEPS ? count : KT_HORIZON_STEPS;
   int n, i, j, accepted = 0, ignored = 0;
   if (h < 0) {
@@ -377,7 +382,7 @@ constexpr const char* kStep =
   result->solves = 0;
   result->fell_back = 1;
   /* The controller's own command: its start and fallback. */
-  kt_tracking_error(now->x, now->y, now->theta, x, y, theta, &ex, &ey, &eth);
+  kt_tracking_error(now->x, now->y, now->theta, x, y, theta, &ex, &ey, &eth);@now_error_ahead@
   kt_controller_step(&s->controller, ex, ey, eth, now->v, now->w@now_ahead@, &vr_own, &vl_own);
   if (h == 0) {
     /* No pose the design's J counts lies ahead: the controller's command as it is@robot_box@. */
@@ -402,9 +407,9 @@ constexpr const char* kStep =
   for (j = 0; j < h; ++j) {
     if (j > 0) {
       const kt_reference_sample *r = &next[j - 1];
-      double rex, rey, reth, vr_j, vl_j;
+      double rex, rey, reth, vr_j, vl_j;@declare_r_ahead@
 @rollout_wheels@      kt_tracking_error(r->x, r->y, r->theta, q[0], q[1], q[2], &rex, &rey, &reth);
-      kt_controller_step(&rollout, rex, rey, reth, r->v, r->w@r_ahead@, &vr_j, &vl_j);
+@r_e@      kt_controller_step(&rollout, rex, rey, reth, r->v, r->w@r_ahead@, &vr_j, &vl_j);
       right = @vr_j@;
       left = @vl_j@;
     }
@@ -545,18 +550,27 @@ std::string Interface(const ExportSource& source, const ControlLawCode& law, con
        {"typedef_sample", c ? "typedef struct kt_reference_sample kt_reference_sample;\n" : ""},
        {"typedef_state", c ? "typedef struct kt_horizon_state kt_horizon_state;\n" : ""},
        {"typedef_result", c ? "typedef struct kt_horizon_result kt_horizon_result;\n" : ""},
-       {"sample_ahead", ReadsPreview(law)
-                            ? "\n  double v_ahead, w_ahead; /* the twist KT_PREVIEW_STEPS "
-                              "periods later */"
-                            : ""}});
+       {"sample_ahead",
+        std::string(ReadsPreview(law)
+                        ? "\n  double v_ahead, w_ahead; /* the twist KT_PREVIEW_STEPS periods "
+                          "later */"
+                        : "") +
+            (ReadsErrorAhead(law) ? "\n  double x_ahead, y_ahead, theta_ahead; /* the pose "
+                                    "KT_PREVIEW_STEPS periods later */"
+                                  : "")}});
 }
 
 std::string StepCommentText(const ControlLawCode& law, const CodeDialect& d) {
   return d.Fill(kStepComment,
-                {{"ahead_comment", ReadsPreview(law)
-                                       ? "\n   Each sample's v_ahead, w_ahead: the twist of the "
-                                         "sample KT_PREVIEW_STEPS periods after it."
-                                       : ""}});
+                {{"ahead_comment",
+                  std::string(ReadsPreview(law)
+                                  ? "\n   Each sample's v_ahead, w_ahead: the twist of the "
+                                    "sample KT_PREVIEW_STEPS periods after it."
+                                  : "") +
+                      (ReadsErrorAhead(law) ? "\n   Each sample's x_ahead, y_ahead, theta_ahead: "
+                                              "the pose of the sample KT_PREVIEW_STEPS\n   periods "
+                                              "after it."
+                                            : "")}});
 }
 
 std::string Definitions(const ExportSource& source, const ControlLawCode& law,
@@ -607,8 +621,24 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
                           "    vl_own = vl_own > @l@ ? @l@ : (vl_own < -@l@ ? -@l@ : vl_own);\n",
                           {{"l", doubles.Real(robot_limit)}})
            : ""},
-      {"now_ahead", ReadsPreview(law) ? ", now->v_ahead, now->w_ahead" : ""},
-      {"r_ahead", ReadsPreview(law) ? ", r->v_ahead, r->w_ahead" : ""},
+      {"now_ahead", std::string(ReadsPreview(law) ? ", now->v_ahead, now->w_ahead" : "") +
+                        (ReadsErrorAhead(law) ? ", ex_ahead, ey_ahead, eth_ahead" : "")},
+      {"r_ahead", std::string(ReadsPreview(law) ? ", r->v_ahead, r->w_ahead" : "") +
+                      (ReadsErrorAhead(law) ? ", rex_ahead, rey_ahead, reth_ahead" : "")},
+      // The error to the sample ahead, seen from the same pose as the error (loop_step.h);
+      // r_e: the rollout's.
+      {"declare_ahead", ReadsErrorAhead(law) ? "\n  double ex_ahead, ey_ahead, eth_ahead;" : ""},
+      {"declare_r_ahead",
+       ReadsErrorAhead(law) ? "\n      double rex_ahead, rey_ahead, reth_ahead;" : ""},
+      {"now_error_ahead", ReadsErrorAhead(law)
+                              ? "\n  kt_tracking_error(now->x_ahead, now->y_ahead, "
+                                "now->theta_ahead, x, y, theta, &ex_ahead,\n"
+                                "                    &ey_ahead, &eth_ahead);"
+                              : ""},
+      {"r_e", ReadsErrorAhead(law)
+                  ? "      kt_tracking_error(r->x_ahead, r->y_ahead, r->theta_ahead, q[0], q[1], "
+                    "q[2],\n                        &rex_ahead, &rey_ahead, &reth_ahead);\n"
+                  : ""},
       // The controller's previous wheel speeds: in its rollout the clipped command before,
       // after the step the command applied (closed_loop.h: previous_wheels = command).
       {"rollout_wheels", ReadsPreviousWheels(law)

@@ -43,6 +43,10 @@ enum TapeField : int {
   kMeasuredSin,  // what the controller's error em[k] is computed from (the true pose's
   kMeasuredEx,   // values when the pose is not noisy)
   kMeasuredEy,
+  kAheadEx,  // the global error to the sample ahead (of the measured pose) and the same in the
+  kAheadEy,  // robot's frame: what ex_ahead, ey_ahead read (zero when they are not read)
+  kEmAheadX,
+  kEmAheadY,
   kLoopFixed
 };
 
@@ -127,6 +131,7 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   horizon_ = loop_->timing().horizon;
   lead_ = loop_->timing().reference_lead;
   preview_ = loop_->controller().PreviewSteps();
+  reads_ahead_ = loop_->controller().ReadsErrorAhead();
   dt_s_ = loop_->timing().dt_s;
   axle_length_m_ = loop_->robot().axle_length_m;
   // Traces are of nominal rollouts: a perturbed loop computes its own.
@@ -140,6 +145,7 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   probe.error = {0.11, -0.23, 0.31};
   probe.previous_error = {0.05, 0.13, -0.21};
   probe.previous_wheels = {0.17, -0.09};
+  probe.error_ahead = {0.19, -0.27, 0.43};
   probe.reference_twist = {0.1, 0.12};
   probe.reference_twist_ahead = {0.07, -0.15};
   std::vector<double> tape(std::max(controller_tape_, 1));
@@ -191,26 +197,30 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
                               double* state, double* t, const double* recorded) const {
   const std::vector<models::ReferenceSample>& reference = loop_->reference();
   const models::ReferenceSample& r = reference[k + lead_];
-  const models::Twist<double> ahead =
-      reference[models::PreviewIndex(k + lead_, preview_, static_cast<int>(reference.size()))]
-          .twist;
+  const models::ReferenceSample& ahead_sample =
+      reference[models::PreviewIndex(k + lead_, preview_, static_cast<int>(reference.size()))];
+  const models::Twist<double> ahead = ahead_sample.twist;
+  const models::Pose<double>* ahead_pose = reads_ahead_ ? &ahead_sample.pose : nullptr;
   const models::Pose<double> q{state[0], state[1], state[2]};
-  // The operations of ClosedLoop::RunSteps, in its order.
-  const models::Pose<double> e = models::GlobalError(r.pose, q);
+  // The loop's step (models/loop_step.h), as ClosedLoop::RunSteps runs it.
   const models::HeadingTrig<double> trig =
       recorded != nullptr
           ? models::HeadingTrig<double>{recorded[models::kTraceCos], recorded[models::kTraceSin]}
           : models::TrigOf(q.theta);
-  // The controller's error: of the measured pose, in the measured frame (ClosedLoop::RunSteps'
-  // operations); the true pose's without pose noise.
-  models::Pose<double> seen = e;
+  const models::SeenErrors<double> truth =
+      models::SeeFrom(q, trig.cos, trig.sin, r.pose, ahead_pose, models::ScalarWrap());
+  const models::Pose<double>& e = truth.global;
+  // The controller's errors: of the measured pose, in the measured frame; the true pose's
+  // without pose noise.
+  models::SeenErrors<double> seen = truth;
   models::HeadingTrig<double> seen_trig = trig;
   if (pose_noise_) {
     const models::Pose<double> measured = models::MeasuredPose(perturbation_->loop, k, q);
     seen_trig = models::TrigOf(measured.theta);
-    seen = models::GlobalError(r.pose, measured);
+    seen = models::SeeFrom(measured, seen_trig.cos, seen_trig.sin, r.pose, ahead_pose,
+                           models::ScalarWrap());
   }
-  const models::Pose<double> em = models::ToRobotFrame(seen, seen_trig.cos, seen_trig.sin);
+  const models::Pose<double>& em = seen.robot;
   if (k == 0) {
     state[3] = em.x;
     state[4] = em.y;
@@ -229,11 +239,15 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   t[kEmth] = em.theta;
   t[kMeasuredCos] = seen_trig.cos;
   t[kMeasuredSin] = seen_trig.sin;
-  t[kMeasuredEx] = seen.x;
-  t[kMeasuredEy] = seen.y;
-  const models::ControllerSignals signals = {em.x,     em.y,     em.theta, state[3],  state[4],
-                                             state[5], state[6], state[7], r.twist.v,
-                                             r.twist.omega, ahead.v,  ahead.omega};
+  t[kMeasuredEx] = seen.global.x;
+  t[kMeasuredEy] = seen.global.y;
+  t[kAheadEx] = seen.ahead_global.x;
+  t[kAheadEy] = seen.ahead_global.y;
+  t[kEmAheadX] = seen.ahead_robot.x;
+  t[kEmAheadY] = seen.ahead_robot.y;
+  const models::ControllerSignals signals = models::SignalArray(
+      em, models::Pose<double>{state[3], state[4], state[5]},
+      models::WheelSpeeds<double>{state[6], state[7]}, seen.ahead_robot, r.twist, ahead);
   const models::WheelSpeeds<double> command =
       recorded != nullptr
           ? controller_->Replay(params, signals, recorded + models::kTraceNetwork, t + kLoopFixed)
@@ -397,6 +411,7 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     controller_->Reverse(params, t + kLoopFixed, wheel_bar, gradient, signal_bar);
     const double em_bar[3] = {prev_em_bar[0] + signal_bar[0], prev_em_bar[1] + signal_bar[1],
                               prev_em_bar[2] + signal_bar[2]};
+    const double* ahead_bar = signal_bar + static_cast<int>(models::ControllerSignal::kErrorAheadX);
     // em = Rot(theta_m) e_m, of the measured pose m = q + n (m = q without pose noise, and then
     // the measured heading's cos and sin are theta[k]'s own).
     const double mc = t[kMeasuredCos];
@@ -414,6 +429,16 @@ double RolloutDerivatives::CostAndGradient(std::span<const double> params, doubl
     } else {
       c_bar += mex * em_bar[0] + mey * em_bar[1];
       s_bar += mey * em_bar[0] - mex * em_bar[1];
+    }
+    if (reads_ahead_) {
+      // The error ahead, ea = Rot(theta_m) (r_ahead - m): the same rotation of another error.
+      const double aex = t[kAheadEx];
+      const double aey = t[kAheadEy];
+      ex_bar += mc * ahead_bar[0] - ms * ahead_bar[1];
+      ey_bar += ms * ahead_bar[0] + mc * ahead_bar[1];
+      eth_bar += ahead_bar[2];
+      (pose_noise_ ? mc_bar : c_bar) += aex * ahead_bar[0] + aey * ahead_bar[1];
+      (pose_noise_ ? ms_bar : s_bar) += aey * ahead_bar[0] - aex * ahead_bar[1];
     }
     // The objective's own term.
     ex_bar += seed * t[kEx];
@@ -458,8 +483,9 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
 
   // Workspace: one tape block, then (with sensitivities) the rows of dS/dw.
   const int block = TapeBlock();
-  constexpr int kRows = 25;
-  double* t = workspace->Get(block + (sensitivities ? static_cast<std::size_t>(kRows) * p : 0));
+  // The last three rows, of the error ahead, only for a controller that reads it.
+  const int num_rows = reads_ahead_ ? 28 : 25;
+  double* t = workspace->Get(block + (sensitivities ? static_cast<std::size_t>(num_rows) * p : 0));
   double* rows = t + block;
   double* sq[3] = {rows, rows + p, rows + 2 * p};                 // dq[k]/dw
   double* sem[3] = {rows + 3 * p, rows + 4 * p, rows + 5 * p};    // dem[k]/dw
@@ -472,7 +498,8 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
   double* su[2] = {rows + 19 * p, rows + 20 * p};                 // du[k]/dw
   double* sreal[2] = {rows + 21 * p, rows + 22 * p};              // du~[k]/dw (perturbed)
   double* sreal_previous[2] = {rows + 23 * p, rows + 24 * p};     // du~[k-1]/dw (perturbed)
-  if (sensitivities) std::fill(rows, rows + static_cast<std::size_t>(kRows) * p, 0.0);
+  double* sahead[3] = {rows + 25 * p, rows + 26 * p, rows + 27 * p};  // dea[k]/dw
+  if (sensitivities) std::fill(rows, rows + static_cast<std::size_t>(num_rows) * p, 0.0);
 
   const double residual_factor = out.residual_scale / std::sqrt(2.0 * n);
   const double inv_axle = 1.0 / axle_length_m_;
@@ -544,10 +571,22 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
     if (k == 0) {
       for (int a = 0; a < 3; ++a) std::copy(sem[a], sem[a] + p, sprev[a]);
     }
+    if (reads_ahead_) {  // the error ahead: the same rotation of another error
+      const double amx = t[kEmAheadX];
+      const double amy = t[kEmAheadY];
+      for (int j = 0; j < p; ++j) {
+        const double dx = sq[0][j];
+        const double dy = sq[1][j];
+        const double dth = sq[2][j];
+        sahead[0][j] = -c * dx - s * dy + amy * dth;
+        sahead[1][j] = s * dx - c * dy - amx * dth;
+        sahead[2][j] = -dth;
+      }
+    }
     // Controller: d(VR, VL)[k]/dw from the state signals' rows.
-    const double* signal_rows[models::kNumStateSignals] = {sem[0],   sem[1],   sem[2],
-                                                           sprev[0], sprev[1], sprev[2],
-                                                           swheel[0], swheel[1]};
+    const double* signal_rows[models::kNumStateSignals] = {
+        sem[0],    sem[1],    sem[2],    sprev[0],  sprev[1], sprev[2],
+        swheel[0], swheel[1], sahead[0], sahead[1], sahead[2]};
     controller_->Tangent(params, t + kLoopFixed, signal_rows, sout[0], sout[1]);
     if (!out.wheel_jacobian.empty()) {
       for (int a = 0; a < 2; ++a) {

@@ -2,8 +2,9 @@
 // The closed-loop rollout of the paper (figure 2): at every control step k = 0..N-1
 //   e[k]  = r[k + lead] - q[k]           (eq. 21, heading wrapped)
 //   em[k] = Rot(theta[k]) e[k]           (eq. 22)
-//   c[k] = controller(em[k], em[k-1], c[k-1], twist of r[k + lead], of r[k + lead + preview])
-//                                               (the commanded wheel speeds; c[-1] = 0)
+//   ea[k] = Rot(theta[k]) (r[k + lead + preview] - q[k])   (the error ahead, when it is read)
+//   c[k] = controller(em[k], em[k-1], c[k-1], ea[k], twist of r[k + lead], of
+//                     r[k + lead + preview])   (the commanded wheel speeds; c[-1] = 0)
 //   (VR, VL)[k] = actuators(c[k], ...)          (the robot's limits and delay, actuator.h;
 //                                                c[k] itself unless the case sets them)
 //   q[k+1] = integrator(q[k], twist(VR, VL)[k], dt)
@@ -33,6 +34,7 @@
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/integrator.h"
+#include "kinetune/models/loop_step.h"
 #include "kinetune/models/perturbation.h"
 #include "kinetune/models/plant.h"
 #include "kinetune/models/receding_horizon.h"
@@ -193,26 +195,33 @@ class ClosedLoop {
     ActuatorState<T> actuator_state{{T(0.0), T(0.0)}, {T(0.0), T(0.0)}};
     const std::vector<ReferenceSample>& reference = *reference_;
     const int preview = controller_->PreviewSteps();
+    const bool reads_ahead = controller_->ReadsErrorAhead();
     const int samples = static_cast<int>(reference.size());
     [[maybe_unused]] HorizonMemory memory;
     for (int k = 0; k < timing_.horizon; ++k) {
       const ReferenceSample& r = reference[k + timing_.reference_lead];
-      const Pose<T> error = GlobalError(r.pose, q);
+      const ReferenceSample& ahead =
+          reference[PreviewIndex(k + timing_.reference_lead, preview, samples)];
+      const Pose<double>* ahead_pose = reads_ahead ? &ahead.pose : nullptr;
       const HeadingTrig<T> trig = TrigOf(q.theta);
+      const SeenErrors<T> seen = SeeFrom(q, trig.cos, trig.sin, r.pose, ahead_pose, ScalarWrap());
+      const Pose<T>& error = seen.global;
       Pose<T> known = q;  // the pose the controller knows
       if (perturbation != nullptr && !perturbation->pose_noise.empty()) {
-        // The controller sees the error of the measured pose, in the measured frame.
+        // The controller sees the errors of the measured pose, in the measured frame.
         known = MeasuredPose(*perturbation, k, q);
         const HeadingTrig<T> measured_trig = TrigOf(known.theta);
-        input.error = ToRobotFrame(GlobalError(r.pose, known), measured_trig.cos,
-                                   measured_trig.sin);
+        const SeenErrors<T> measured = SeeFrom(known, measured_trig.cos, measured_trig.sin,
+                                               r.pose, ahead_pose, ScalarWrap());
+        input.error = measured.robot;
+        input.error_ahead = measured.ahead_robot;
       } else {
-        input.error = ToRobotFrame(error, trig.cos, trig.sin);
+        input.error = seen.robot;
+        input.error_ahead = seen.ahead_robot;
       }
       if (k == 0) input.previous_error = input.error;
       input.reference_twist = r.twist;
-      input.reference_twist_ahead =
-          reference[PreviewIndex(k + timing_.reference_lead, preview, samples)].twist;
+      input.reference_twist_ahead = ahead.twist;
       WheelSpeeds<T> command = controller_->Compute(params, workspace, input);
       if constexpr (std::is_same_v<T, double>) {
         if (receding_horizon_.Enabled()) {
@@ -261,6 +270,7 @@ class ClosedLoop {
     const std::vector<ReferenceSample>& reference = *reference_;
     const int lead = timing_.reference_lead;
     const int preview = controller_->PreviewSteps();
+    const bool reads_ahead = controller_->ReadsErrorAhead();
     const int samples = static_cast<int>(reference.size());
     const double limit =
         actuators_.max_wheel_speed_mps > 0 ? actuators_.max_wheel_speed_mps : 5.0;
@@ -276,12 +286,17 @@ class ClosedLoop {
     for (int j = 0; j < h; ++j) {
       if (j > 0) {
         const ReferenceSample& r = reference[k + j + lead];
+        const ReferenceSample& ahead = reference[PreviewIndex(k + j + lead, preview, samples)];
         const HeadingTrig<double> trig = TrigOf(q.theta);
+        // The loop's own step of the controller's view (SeeFrom), on the predicted pose.
+        const SeenErrors<double> seen = SeeFrom(q, trig.cos, trig.sin, r.pose,
+                                                reads_ahead ? &ahead.pose : nullptr, ScalarWrap());
         input.previous_error = input.error;
         input.previous_wheels = u;
-        input.error = ToRobotFrame(GlobalError(r.pose, q), trig.cos, trig.sin);
+        input.error = seen.robot;
+        input.error_ahead = seen.ahead_robot;
         input.reference_twist = r.twist;
-        input.reference_twist_ahead = reference[PreviewIndex(k + j + lead, preview, samples)].twist;
+        input.reference_twist_ahead = ahead.twist;
         u = controller_->Compute(params, workspace, input);
       }
       u = {std::clamp(u.right, -limit, limit), std::clamp(u.left, -limit, limit)};

@@ -35,6 +35,12 @@ enum class ControllerSignal {
   kPreviousErrorTheta,  ///< "eth_prev": ethm[k-1]
   kPreviousWheelRight,  ///< "vr_prev": VR[k-1]
   kPreviousWheelLeft,   ///< "vl_prev": VL[k-1]
+  /// "ex_ahead", "ey_ahead", "eth_ahead": the robot-frame error (eq. 21-22, of the pose the
+  /// controller knows, in its frame) to the reference sample PreviewSteps() beyond the chased
+  /// one (the last sample near the end): where the path goes next, seen from the robot.
+  kErrorAheadX,
+  kErrorAheadY,
+  kErrorAheadTheta,
   kReferenceSpeed,      ///< "v_ref": feedforward linear speed of the reference
   kReferenceTurnRate,   ///< "w_ref": feedforward angular speed of the reference
   /// "v_ref_ahead", "w_ref_ahead": the reference's twist PreviewSteps() samples beyond the one
@@ -42,7 +48,7 @@ enum class ControllerSignal {
   kReferenceSpeedAhead,
   kReferenceTurnRateAhead,
 };
-inline constexpr int kNumControllerSignals = 12;
+inline constexpr int kNumControllerSignals = 15;
 
 /// What a configurable controller's two outputs are.
 enum class ControllerOutput {
@@ -59,13 +65,14 @@ inline constexpr bool IsTwistOutput(ControllerOutput output) {
 }
 /// The first signals, which depend on the parameters through the loop's state; the reference
 /// twist does not.
-inline constexpr int kNumStateSignals = 8;
+inline constexpr int kNumStateSignals = 11;
 
 /// What a controller sees at step k.
 template <typename T>
 struct ControllerInput {
   Pose<T> error;                   ///< robot-frame tracking error em[k] (eq. 22)
   Pose<T> previous_error;          ///< em[k-1]; equals em[0] at k = 0
+  Pose<T> error_ahead;  ///< the robot-frame error to the sample PreviewSteps() ahead, if read
   WheelSpeeds<T> previous_wheels;  ///< wheel speeds applied at k-1; zero at k = 0
   Twist<double> reference_twist;   ///< feedforward twist of the reference being chased
   Twist<double> reference_twist_ahead;  ///< the reference's twist PreviewSteps() samples later
@@ -106,6 +113,9 @@ class Controller {
 
   /// How many samples beyond the chased one the *_ahead signals look; 0 when none is read.
   virtual int PreviewSteps() const { return 0; }
+  /// Whether it reads the error to the sample ahead (ex_ahead, ey_ahead, eth_ahead): the loop
+  /// computes input.error_ahead only then.
+  virtual bool ReadsErrorAhead() const { return false; }
 
   /// The exact derivatives of Compute at one step (controller_derivatives.h), for T = double;
   /// nullptr when the controller has none (then a problem over it has no gradient).
@@ -117,7 +127,7 @@ class Controller {
   virtual std::optional<LaneNetwork> Lanes() const { return std::nullopt; }
 
   /// Bound on WorkspaceSize(), so that a rollout keeps its workspace on the stack.
-  static constexpr int kMaxWorkspace = 4096;
+  static constexpr int kMaxWorkspace = 5120;
 };
 
 }  // namespace kinetune::models

@@ -3,8 +3,9 @@
 // owns its derivatives, as Drake's systems and Ceres' cost functions do). At step k a
 // controller maps its parameters w and the step's signals s to the wheel speeds,
 //   (VR, VL)[k] = u(w; s[k]),
-//   s = (em[k], em[k-1], VR[k-1], VL[k-1], v_ref, w_ref, v_ref_ahead, w_ref_ahead)
-// (the order of ControllerSignal). The loop's derivative passes (toolbox/problem/
+//   s = (em[k], em[k-1], VR[k-1], VL[k-1], ea[k], v_ref, w_ref, v_ref_ahead, w_ref_ahead)
+// (ea[k]: the robot-frame error to the sample ahead; the order of ControllerSignal, whose list
+// loop_step.h's SignalArray writes once). The loop's derivative passes (toolbox/problem/
 // rollout_derivatives.h) chain these maps through the steps; a controller differentiates only
 // its own map, at the point recorded on a small per-step tape by Forward:
 //   Reverse: the adjoints  w_bar += (du/dw)^T u_bar,  s_bar += (du/ds)^T u_bar;
@@ -21,6 +22,7 @@
 #include <stdexcept>
 
 #include "kinetune/models/controller.h"
+#include "kinetune/models/loop_step.h"
 
 namespace kinetune::models {
 
@@ -29,11 +31,7 @@ using ControllerSignals = std::array<double, kNumControllerSignals>;
 
 /// The signals of `in`, in ControllerSignal's order.
 inline ControllerSignals SignalsOf(const ControllerInput<double>& in) {
-  return {in.error.x,           in.error.y,           in.error.theta,
-          in.previous_error.x,  in.previous_error.y,  in.previous_error.theta,
-          in.previous_wheels.right, in.previous_wheels.left,
-          in.reference_twist.v, in.reference_twist.omega,
-          in.reference_twist_ahead.v, in.reference_twist_ahead.omega};
+  return SignalArrayOf(in);
 }
 
 class ControllerDerivatives {

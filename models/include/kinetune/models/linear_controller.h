@@ -19,6 +19,7 @@
 #include "kinetune/models/controller.h"
 #include "kinetune/models/controller_derivatives.h"
 #include "kinetune/models/diff_drive.h"
+#include "kinetune/models/loop_step.h"
 #include "kinetune/models/mlp_structure.h"
 #include "kinetune/models/output_stage.h"
 
@@ -29,7 +30,7 @@ struct LinearStructure {
   ControllerOutput output = ControllerOutput::kWheelSpeeds;
   /// Symmetric wheel-speed saturation |VR|, |VL| <= limit (m/s); 0 means none.
   double wheel_speed_limit_mps = 0.0;
-  /// Samples beyond the chased one that v_ref_ahead and w_ref_ahead read (ignored without them).
+  /// Samples beyond the chased one that the *_ahead inputs read (ignored without them).
   int preview_steps = 2;
   /// Default search box of every entry of K and b, [-gain_bound, gain_bound]; the entries of K
   /// that read input i, [-gain_bound, gain_bound] * InputScale(input_scales, i).
@@ -166,15 +167,11 @@ class LinearController final : public Controller<T> {
   int PreviewSteps() const override {
     return ReadsPreview(structure_.inputs) ? structure_.preview_steps : 0;
   }
+  bool ReadsErrorAhead() const override { return models::ReadsErrorAhead(structure_.inputs); }
 
   WheelSpeeds<T> Compute(std::span<const T> w, std::span<const T> /*workspace*/,
                          const ControllerInput<T>& in) const override {
-    const std::array<T, kNumControllerSignals> all = {
-        in.error.x,          in.error.y,          in.error.theta,
-        in.previous_error.x, in.previous_error.y, in.previous_error.theta,
-        in.previous_wheels.right, in.previous_wheels.left,
-        T(in.reference_twist.v), T(in.reference_twist.omega),
-        T(in.reference_twist_ahead.v), T(in.reference_twist_ahead.omega)};
+    const std::array<T, kNumControllerSignals> all = SignalArrayOf(in);
     const auto& inputs = structure_.inputs;
     return linear_law::Apply(structure_, robot_, w.data(),
                              [&](int i) { return all[static_cast<int>(inputs[i])]; },

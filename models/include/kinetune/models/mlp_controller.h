@@ -11,6 +11,7 @@
 
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
+#include "kinetune/models/loop_step.h"
 #include "kinetune/models/mlp_derivatives.h"
 #include "kinetune/models/mlp_structure.h"
 #include "kinetune/models/output_stage.h"
@@ -65,6 +66,7 @@ class MlpController final : public Controller<T> {
   int PreviewSteps() const override {
     return ReadsPreview(structure_.inputs) ? structure_.preview_steps : 0;
   }
+  bool ReadsErrorAhead() const override { return models::ReadsErrorAhead(structure_.inputs); }
   /// The robot the output stage turns a twist into wheel speeds for.
   const DiffDriveParams& robot() const { return robot_; }
 
@@ -100,12 +102,7 @@ class MlpController final : public Controller<T> {
     const int h = structure_.hidden_size;
     // Every candidate input in MlpInput's order, then the configured ones picked by index:
     // no branch per input.
-    const std::array<T, MlpStructure::kMaxInputs> all = {
-        in.error.x,           in.error.y,           in.error.theta,
-        in.previous_error.x,  in.previous_error.y,  in.previous_error.theta,
-        in.previous_wheels.right, in.previous_wheels.left,
-        T(in.reference_twist.v), T(in.reference_twist.omega),
-        T(in.reference_twist_ahead.v), T(in.reference_twist_ahead.omega)};
+    const std::array<T, MlpStructure::kMaxInputs> all = SignalArrayOf(in);
     std::array<T, MlpStructure::kMaxInputs> x;
     for (int i = 0; i < m; ++i) x[i] = all[static_cast<int>(structure_.inputs[i])];
 

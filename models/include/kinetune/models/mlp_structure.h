@@ -38,8 +38,10 @@ std::vector<MlpInput> PaperMlpInputs();
 /// wheel-speed limit that is finite and >= 0. Write the message to *error (if not null).
 bool ControllerInputsAreValid(const std::vector<MlpInput>& inputs, std::string* error);
 bool WheelSpeedLimitIsValid(double limit_mps, std::string* error);
-/// Whether `inputs` read the reference ahead (v_ref_ahead, w_ref_ahead).
+/// Whether `inputs` read the reference ahead (v_ref_ahead, w_ref_ahead, or the error ahead).
 bool ReadsPreview(const std::vector<MlpInput>& inputs);
+/// Whether `inputs` read the error to the reference ahead (ex_ahead, ey_ahead, eth_ahead).
+bool ReadsErrorAhead(const std::vector<MlpInput>& inputs);
 /// How far a controller may look ahead, in samples.
 inline constexpr int kMaxPreviewSteps = 100;
 bool PreviewStepsIsValid(int preview_steps, std::string* error);
@@ -67,7 +69,7 @@ struct MlpStructure {
   MlpOutput output = MlpOutput::kWheelSpeeds;
   /// Symmetric wheel-speed saturation |VR|, |VL| <= limit (m/s); 0 means none (the preset).
   double wheel_speed_limit_mps = 0.0;
-  /// Samples beyond the chased one that v_ref_ahead and w_ref_ahead read (ignored without them).
+  /// Samples beyond the chased one that the *_ahead inputs read (ignored without them).
   int preview_steps = 2;
   /// Default search box of every weight, [-weight_bound, weight_bound]; the weights of V that
   /// read input i, [-weight_bound, weight_bound] * InputScale(input_scales, i).

@@ -164,6 +164,9 @@ class ResidualController final : public Controller<T> {
   int PreviewSteps() const override {
     return std::max(base_->PreviewSteps(), correction_->PreviewSteps());
   }
+  bool ReadsErrorAhead() const override {
+    return base_->ReadsErrorAhead() || correction_->ReadsErrorAhead();
+  }
 
   WheelSpeeds<T> Compute(std::span<const T> params, std::span<const T> workspace,
                          const ControllerInput<T>& in) const override {

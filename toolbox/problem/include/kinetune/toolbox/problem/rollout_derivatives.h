@@ -161,6 +161,7 @@ class RolloutDerivatives {
   int horizon_ = 0;
   int lead_ = 1;
   int preview_ = 0;  // the controller's PreviewSteps()
+  bool reads_ahead_ = false;  // it reads the error to the sample ahead
   int trace_stride_ = 0;  // models::BatchTraceStride of the loop
   double dt_s_ = 0.5;
   double axle_length_m_ = 0.36;
