@@ -463,17 +463,18 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     // libm's cos and sin of the heading (TrigOf), to the bit (libm_sincos-inl.h).
     for (int v = 0; v < kV; ++v) SinCosAsLibm(d, qth[v], trig_table, &s[v], &c[v], live[v]);
     for (int v = 0; v < kV; ++v) {
-      // The step's errors (loop_step-inl.h's SeeFrom): e[k], em[k], the error ahead.
+      // The step's errors (loop_step-inl.h's ErrorsFrom, as SeeFrom runs it): e[k], em[k], the
+      // error ahead.
       const Pose<V> chased{rx[v], ry[v], rth[v]};
       const Pose<V> ahead{rx_ahead[v], ry_ahead[v], rth_ahead[v]};
       const Pose<V>* ahead_pose = reads_ahead ? &ahead : nullptr;
-      const SeenErrors<V> seen =
-          (SeeFrom)(Pose<V>{qx[v], qy[v], qth[v]}, c[v], s[v], chased, ahead_pose, wrap);
-      ex[v] = seen.global.x;
-      ey[v] = seen.global.y;
-      eth[v] = seen.global.theta;
-      Pose<V> em = seen.robot;
-      Pose<V> em_ahead = seen.ahead_robot;
+      const Pose<V> q{qx[v], qy[v], qth[v]};
+      Pose<V> global, em, ahead_global, em_ahead;
+      (ErrorsFrom)(q, c[v], s[v], chased, wrap, &global, &em);
+      if (reads_ahead) (ErrorsFrom)(q, c[v], s[v], ahead, wrap, &ahead_global, &em_ahead);
+      ex[v] = global.x;
+      ey[v] = global.y;
+      eth[v] = global.theta;
       if (any_pose_noise) {
         // The errors of the measured pose, in the measured frame, where a lane has noise.
         const size_t o = v * n;
