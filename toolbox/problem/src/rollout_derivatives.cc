@@ -211,15 +211,18 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
       models::SeeFrom(q, trig.cos, trig.sin, r.pose, ahead_pose, models::ScalarWrap());
   const models::Pose<double>& e = truth.global;
   // The controller's errors: of the measured pose, in the measured frame; the true pose's
-  // without pose noise.
-  models::SeenErrors<double> seen = truth;
+  // without pose noise (no copy of them on this hot path).
+  models::SeenErrors<double> measured_errors;
+  const models::SeenErrors<double>* seen_errors = &truth;
   models::HeadingTrig<double> seen_trig = trig;
   if (pose_noise_) {
     const models::Pose<double> measured = models::MeasuredPose(perturbation_->loop, k, q);
     seen_trig = models::TrigOf(measured.theta);
-    seen = models::SeeFrom(measured, seen_trig.cos, seen_trig.sin, r.pose, ahead_pose,
-                           models::ScalarWrap());
+    measured_errors = models::SeeFrom(measured, seen_trig.cos, seen_trig.sin, r.pose,
+                                      ahead_pose, models::ScalarWrap());
+    seen_errors = &measured_errors;
   }
+  const models::SeenErrors<double>& seen = *seen_errors;
   const models::Pose<double>& em = seen.robot;
   if (k == 0) {
     state[3] = em.x;
@@ -241,10 +244,12 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
   t[kMeasuredSin] = seen_trig.sin;
   t[kMeasuredEx] = seen.global.x;
   t[kMeasuredEy] = seen.global.y;
-  t[kAheadEx] = seen.ahead_global.x;
-  t[kAheadEy] = seen.ahead_global.y;
-  t[kEmAheadX] = seen.ahead_robot.x;
-  t[kEmAheadY] = seen.ahead_robot.y;
+  if (reads_ahead_) {
+    t[kAheadEx] = seen.ahead_global.x;
+    t[kAheadEy] = seen.ahead_global.y;
+    t[kEmAheadX] = seen.ahead_robot.x;
+    t[kEmAheadY] = seen.ahead_robot.y;
+  }
   const models::ControllerSignals signals = models::SignalArray(
       em, models::Pose<double>{state[3], state[4], state[5]},
       models::WheelSpeeds<double>{state[6], state[7]}, seen.ahead_robot, r.twist, ahead);
