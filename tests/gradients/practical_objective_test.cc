@@ -95,6 +95,16 @@ std::vector<Variant> Variants() {
   c.objective_terms.wheel_rate_weight = 1.0;
   c.actuators = {.max_wheel_acceleration_mps2 = 0.1, .servo_time_constant_s = 1.0};
   v.push_back({"kanayama/circle/servo_lag+acceleration_limit+rate", c, true});
+  // The error ahead's derivative rows beside the lag's (both optional rows of the tangent).
+  c = Case("paper-lemniscate", "exact_zoh");
+  c.controller.Get<MlpKind>().inputs = {
+      models::MlpInput::kErrorX, models::MlpInput::kErrorY, models::MlpInput::kErrorTheta,
+      models::MlpInput::kErrorAheadX, models::MlpInput::kErrorAheadY,
+      models::MlpInput::kErrorAheadTheta};
+  c.controller.Get<MlpKind>().preview_steps = 3;
+  c.objective_terms.wheel_rate_weight = 0.5;
+  c.actuators = {.max_wheel_speed_mps = 0.4, .servo_time_constant_s = 0.2};
+  v.push_back({"lemniscate/exact_zoh/error_ahead+servo_lag+speed_limit+rate", c, true});
   return v;
 }
 
