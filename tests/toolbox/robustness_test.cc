@@ -511,9 +511,19 @@ std::string WriteKanayamaController(const std::filesystem::path& dir, int horizo
   return controller;
 }
 
+// A sanitizer's runtime reserves terabytes of shadow address space at start, so no program of a
+// sanitizer build starts under an address-space limit: the tests that need one run in the
+// plain build (scripts/test), not in scripts/sanitize's.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kUnderSanitizer = true;
+#else
+constexpr bool kUnderSanitizer = false;
+#endif
+
 TEST(RobustnessCommand, AHugeRunIsRefusedInOneLineWithoutAllocatingIt) {
   // A billion runs held in memory took 23 GB: under a 1 GB address-space limit the command
   // says in one line what it can hold, exit 2, and writes nothing.
+  if (kUnderSanitizer) GTEST_SKIP() << "an address-space limit cannot hold a sanitizer's runtime";
   const std::filesystem::path dir = test_support::TestTempPath("kinetune-robustness-huge");
   const std::string controller = WriteKanayamaController(dir, 126);
   const CliResult r = KinetuneUnderLimit(
@@ -530,6 +540,7 @@ TEST(RobustnessCommand, AHugeRunIsRefusedInOneLineWithoutAllocatingIt) {
 }
 
 TEST(RobustnessCommand, RunsStreamToTheirFileAndAnInterruptWritesNothing) {
+  if (kUnderSanitizer) GTEST_SKIP() << "an address-space limit cannot hold a sanitizer's runtime";
   // Five million runs (two steps each), under a 700 MB address-space limit: runs.csv grows in
   // the hidden temporary folder while they run; SIGINT stops them, exit 130, and neither the
   // folder nor its temporary sibling is left.
