@@ -141,6 +141,7 @@ RolloutDerivatives::RolloutDerivatives(std::shared_ptr<const models::ClosedLoop<
   preview_ = loop_->controller().PreviewSteps();
   reads_ahead_ = loop_->controller().ReadsErrorAhead();
   dt_s_ = loop_->timing().dt_s;
+  servo_lag_ = models::ServoLagOver(actuators_.servo_time_constant_s, dt_s_);
   axle_length_m_ = loop_->robot().axle_length_m;
   // Traces are of nominal rollouts: a perturbed loop computes its own.
   trace_stride_ = perturbation_ ? 0 : models::BatchTraceStride(*loop_);
@@ -269,7 +270,7 @@ void RolloutDerivatives::Step(std::span<const double> params, int k, bool with_d
                                          {state[kStateAppliedRight], state[kStateAppliedLeft]}};
   models::ActuatorSlopes slopes;
   const models::WheelSpeeds<double> wheels =
-      models::ApplyActuators(actuators_, dt_s_, command, &actuator, &slopes);
+      models::ApplyActuators(actuators_, dt_s_, servo_lag_, command, &actuator, &slopes);
   t[kCommandRight] = command.right;
   t[kCommandLeft] = command.left;
   t[kPreviousRight] = state[kStateRealRight];
@@ -592,34 +593,23 @@ bool RolloutDerivatives::Forward(std::span<const double> params, const ForwardOu
       }
     }
     // em = Rot(theta_m) (r - m), m = q + n:
-    //   d emx = -c dx - s dy + emy dtheta,  d emy = s dx - c dy - emx dtheta,  d ethm = -dtheta.
-    {
-      const double emx = t[kEmx];
-      const double emy = t[kEmy];
+    //   d emx = -c dx - s dy + emy dtheta,  d emy = s dx - c dy - emx dtheta,  d ethm = -dtheta;
+    // the error ahead is the same rotation of another reference sample's error.
+    const auto rotated_rows = [&](double ex, double ey, double* const* out_rows) {
       for (int j = 0; j < p; ++j) {
         const double dx = sq[0][j];
         const double dy = sq[1][j];
         const double dth = sq[2][j];
-        sem[0][j] = -c * dx - s * dy + emy * dth;
-        sem[1][j] = s * dx - c * dy - emx * dth;
-        sem[2][j] = -dth;
+        out_rows[0][j] = -c * dx - s * dy + ey * dth;
+        out_rows[1][j] = s * dx - c * dy - ex * dth;
+        out_rows[2][j] = -dth;
       }
-    }
+    };
+    rotated_rows(t[kEmx], t[kEmy], sem);
     if (k == 0) {
       for (int a = 0; a < 3; ++a) std::copy(sem[a], sem[a] + p, sprev[a]);
     }
-    if (reads_ahead_) {  // the error ahead: the same rotation of another error
-      const double amx = t[kEmAheadX];
-      const double amy = t[kEmAheadY];
-      for (int j = 0; j < p; ++j) {
-        const double dx = sq[0][j];
-        const double dy = sq[1][j];
-        const double dth = sq[2][j];
-        sahead[0][j] = -c * dx - s * dy + amy * dth;
-        sahead[1][j] = s * dx - c * dy - amx * dth;
-        sahead[2][j] = -dth;
-      }
-    }
+    if (reads_ahead_) rotated_rows(t[kEmAheadX], t[kEmAheadY], sahead);
     // Controller: d(VR, VL)[k]/dw from the state signals' rows.
     const double* signal_rows[models::kNumStateSignals] = {
         sem[0],    sem[1],    sem[2],    sprev[0],  sprev[1], sprev[2],

@@ -124,10 +124,12 @@ struct ActuatorSlopes {
 };
 
 /// u[k] from the command c[k]; `state` goes from step k's to step k+1's. `slopes` (may be
-/// null) gets the step's slopes.
+/// null) gets the step's slopes. `lag` is ServoLagOver(p.servo_time_constant_s, dt_s), which a
+/// loop computes once rather than an exp and an expm1 every step.
 template <typename T>
-WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const WheelSpeeds<T>& command,
-                              ActuatorState<T>* state, ActuatorSlopes* slopes) {
+WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const ServoLagFactors& lag,
+                              const WheelSpeeds<T>& command, ActuatorState<T>* state,
+                              ActuatorSlopes* slopes) {
   if (p.IsTransparent()) {
     if (slopes != nullptr) *slopes = ActuatorSlopes{};
     return command;
@@ -137,8 +139,7 @@ WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const WheelS
   const T* previous[2] = {&state->applied.right, &state->applied.left};
   const double vmax = p.max_wheel_speed_mps;
   const double max_step = p.max_wheel_acceleration_mps2 * dt_s;
-  const bool lag = p.HasServoLag();
-  const ServoLagFactors f = ServoLagOver(p.servo_time_constant_s, dt_s);
+  const bool lagged = p.HasServoLag();
   WheelSpeeds<T> next = u;
   T* next_wheel[2] = {&next.right, &next.left};
   for (int w = 0; w < 2; ++w) {
@@ -160,15 +161,15 @@ WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const WheelS
     }
     double next_drive = drive;
     double next_previous = from_previous;
-    if (lag) {
+    if (lagged) {
       const T target = v;
       const T gap = *previous[w] - target;
-      v = target + gap * f.mean;
-      *next_wheel[w] = target + gap * f.last;
-      next_drive = (1.0 - f.last) * drive;
-      next_previous = (1.0 - f.last) * from_previous + f.last;
-      drive = (1.0 - f.mean) * drive;
-      from_previous = (1.0 - f.mean) * from_previous + f.mean;
+      v = target + gap * lag.mean;
+      *next_wheel[w] = target + gap * lag.last;
+      next_drive = (1.0 - lag.last) * drive;
+      next_previous = (1.0 - lag.last) * from_previous + lag.last;
+      drive = (1.0 - lag.mean) * drive;
+      from_previous = (1.0 - lag.mean) * from_previous + lag.mean;
     } else {
       *next_wheel[w] = v;
     }
@@ -182,6 +183,14 @@ WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const WheelS
   state->pending = command;
   state->applied = next;
   return u;
+}
+
+/// As above, the lag's factors computed here (one step alone: a test, a hand check).
+template <typename T>
+WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const WheelSpeeds<T>& command,
+                              ActuatorState<T>* state, ActuatorSlopes* slopes) {
+  return ApplyActuators(p, dt_s, ServoLagOver(p.servo_time_constant_s, dt_s), command, state,
+                        slopes);
 }
 
 /// Reverse pass of one step. In: u_bar, the adjoint of u[k] (all of its uses at step k and

@@ -96,6 +96,7 @@ class ClosedLoop {
         timing_(parts.timing),
         actuators_(parts.actuators),
         plant_actuators_(parts.actuators.WithoutServoLag()),
+        servo_lag_(ServoLagOver(parts.actuators.servo_time_constant_s, parts.timing.dt_s)),
         receding_horizon_(parts.receding_horizon),
         design_robot_(parts.design_robot.value_or(parts.robot)) {
     std::string error;
@@ -251,8 +252,9 @@ class ClosedLoop {
         }
       }
       // On a plant the servo is the plant's own: the model's lag would lag it twice.
-      WheelSpeeds<T> wheels = ApplyActuators(plant != nullptr ? plant_actuators_ : actuators_,
-                                             timing_.dt_s, command, &actuator_state, nullptr);
+      WheelSpeeds<T> wheels =
+          ApplyActuators(plant != nullptr ? plant_actuators_ : actuators_, timing_.dt_s,
+                         servo_lag_, command, &actuator_state, nullptr);
       if (perturbation != nullptr) wheels = RealWheelSpeeds(*perturbation, k, wheels);
       [[maybe_unused]] const PlantStep* measured = nullptr;
       if constexpr (std::is_same_v<T, double>) {
@@ -353,6 +355,7 @@ class ClosedLoop {
   const LoopTiming timing_;
   const ActuatorParams actuators_;
   const ActuatorParams plant_actuators_;  // actuators_ with an ideal servo: a plant has its own
+  const ServoLagFactors servo_lag_;       // actuators_' lag over a period, computed once
   const RecedingHorizonParams receding_horizon_;
   const DiffDriveParams design_robot_;
 };

@@ -153,6 +153,7 @@ class RolloutDerivatives {
   std::shared_ptr<const CasePerturbation> perturbation_;  // null: the nominal robot
   bool pose_noise_ = false;  // the controller sees a noisy pose
   models::ActuatorParams actuators_;
+  models::ServoLagFactors servo_lag_;  // actuators_' lag over a period, computed once
   const models::ControllerDerivatives* controller_ = nullptr;  // owned by the loop's controller
   const models::IntegratorDerivatives* integrator_ = nullptr;  // owned by the loop's integrator
   int controller_tape_ = 0;
