@@ -45,7 +45,7 @@ target_compile_definitions(export_bench PRIVATE KINETUNE_SOURCE_DIR="${PROJECT_S
 target_link_libraries(export_bench PRIVATE kinetune::toolbox benchmark::benchmark kinetune_warnings)
 
 # The exported receding horizon's step: the distribution of its time and iterations
-# over the 48 training cases of `kinetune design general-2hz`, under its seed-1 weights
+# over the 48 training cases of `kinetune design general`, under its seed-1 weights
 # (bench/general-seed1.json), the C
 # export (double) compiled here as C and checked against the toolbox bit for bit.
 # Run: build/bench/horizon_bench [REPETITIONS]

@@ -1,11 +1,12 @@
 // The exported receding horizon's step: its time and its iterations, step by step,
 // over a design's cases, beside the exported controller's step alone. The export is
 // `kinetune export --language c` (double) of bench/general-seed1.json, the weights of
-// `kinetune design general-2hz --seed 1` (the MLP with feedforward twist and wheel limit under a
-// 20-step horizon) with its first case, compiled into this program as C; the cases are the
-// design's 48 training cases (GeneralTwoHertzDesign()). Each case's closed loop is driven by
-// kt_horizon_step (and moved by the Euler model, eq. 17-19) and checked against the toolbox's
-// wheel speeds, bit for bit; each step is timed `repetitions` times (the loop replayed), and
+// `kinetune design general --seed 1` (the MLP with feedforward twist, wheel limit and twist
+// preview under a 30-step horizon, at 10 Hz) with its first case, compiled into this program as
+// C; the cases are the design's 48 training cases (GeneralDesign()). Each case's closed loop is
+// the toolbox's (its model: the exact arc behind lagging servos): at every step the exported
+// kt_horizon_step is given the pose the toolbox's loop reached and must command the toolbox's
+// wheel speeds, bit for bit; each step is timed `repetitions` times (from the same state), and
 // its time is the fastest of those: the step's work is the same every time, so a slower run is
 // the machine's (it is shared with other jobs), not the step's. Each timing includes one
 // steady_clock read (tens of ns). Prints the distribution over every step of every case
@@ -35,8 +36,26 @@ namespace {
 namespace models = kinetune::models;
 using Clock = std::chrono::steady_clock;
 
-kt_reference_sample SampleOf(const models::ReferenceSample& r) {
-  return {r.pose.x, r.pose.y, r.pose.theta, r.twist.v, r.twist.omega};
+// The sample the export is given for reference row `i`: its pose and twist, and the twist of
+// the row the controller previews from it (PreviewIndex, as the toolbox's loop).
+kt_reference_sample SampleOf(const std::vector<models::ReferenceSample>& reference, int i,
+                             int preview) {
+  const models::ReferenceSample& r = reference[static_cast<std::size_t>(i)];
+  kt_reference_sample s{};
+  s.x = r.pose.x;
+  s.y = r.pose.y;
+  s.theta = r.pose.theta;
+  s.v = r.twist.v;
+  s.w = r.twist.omega;
+#ifdef KT_PREVIEW_STEPS
+  const models::ReferenceSample& ahead = reference[static_cast<std::size_t>(
+      models::PreviewIndex(i, preview, static_cast<int>(reference.size())))];
+  s.v_ahead = ahead.twist.v;
+  s.w_ahead = ahead.twist.omega;
+#else
+  (void)preview;
+#endif
+  return s;
 }
 
 struct StepStats {
@@ -58,62 +77,64 @@ T Quantile(std::vector<T> v, double q) {
   return v[std::min(v.size() - 1, at == 0 ? 0 : at - 1)];
 }
 
-// One case: the toolbox's wheel speeds, then `repetitions` replays of the exported loop.
+// One case: the toolbox's closed loop (its poses and commands), then `repetitions` replays of
+// the exported step at each of its poses.
 void RunCase(const kinetune::toolbox::CaseConfig& config, std::span<const double> weights,
              int repetitions, int cap, StepStats* stats) {
   const auto loop = kinetune::toolbox::BuildClosedLoop<double>(config);
-  std::vector<models::WheelSpeeds<double>> toolbox_wheels;
-  loop->Run(weights,
-            [&](const models::StepRecord<double>& s) { toolbox_wheels.push_back(s.wheels); });
+  std::vector<models::WheelSpeeds<double>> toolbox_commands;
+  std::vector<models::Pose<double>> poses;
+  loop->Run(weights, [&](const models::StepRecord<double>& s) {
+    toolbox_commands.push_back(s.command);
+    poses.push_back(s.pose);
+  });
   const std::vector<models::ReferenceSample>& reference = loop->reference();
   const int n = loop->timing().horizon;
   const int lead = loop->timing().reference_lead;
+  const int preview = loop->controller().PreviewSteps();
   std::vector<std::vector<double>> horizon_ns(static_cast<std::size_t>(n));
   std::vector<std::vector<double>> controller_ns(static_cast<std::size_t>(n));
-  static kt_horizon_state state;  // 26 kB at h = 20: off the stack
+  static kt_horizon_state state, start;  // 58 kB at h = 30: off the stack
   std::vector<kt_reference_sample> next(KT_HORIZON_STEPS);
-  for (int rep = 0; rep < repetitions; ++rep) {
-    kt_horizon_reset(&state);
-    double x = loop->initial_pose().x, y = loop->initial_pose().y;
-    double theta = loop->initial_pose().theta;
-    for (int k = 0; k < n; ++k) {
-      const kt_reference_sample now = SampleOf(reference[k + lead]);
-      const int count = std::min(n - 1 - k, static_cast<int>(KT_HORIZON_STEPS));
-      for (int j = 0; j < count; ++j) next[j] = SampleOf(reference[k + lead + 1 + j]);
+  kt_horizon_reset(&state);
+  for (int k = 0; k < n; ++k) {
+    const kt_reference_sample now = SampleOf(reference, k + lead, preview);
+    const int count = std::min(n - 1 - k, static_cast<int>(KT_HORIZON_STEPS));
+    for (int j = 0; j < count; ++j) next[j] = SampleOf(reference, k + lead + 1 + j, preview);
+    const models::Pose<double>& q = poses[static_cast<std::size_t>(k)];
+    start = state;
+    double vr = 0, vl = 0;
+    kt_horizon_result result{};
+    for (int rep = 0; rep < repetitions; ++rep) {
+      state = start;
       // The controller alone, on a copy of the state it is about to see.
       kt_controller_state alone = state.controller;
       double ex, ey, eth, vr_alone, vl_alone;
-      kt_tracking_error(now.x, now.y, now.theta, x, y, theta, &ex, &ey, &eth);
+      kt_tracking_error(now.x, now.y, now.theta, q.x, q.y, q.theta, &ex, &ey, &eth);
       const Clock::time_point c0 = Clock::now();
+#ifdef KT_PREVIEW_STEPS
+      kt_controller_step(&alone, ex, ey, eth, now.v, now.w, now.v_ahead, now.w_ahead, &vr_alone,
+                         &vl_alone);
+#else
       kt_controller_step(&alone, ex, ey, eth, now.v, now.w, &vr_alone, &vl_alone);
+#endif
       const Clock::time_point c1 = Clock::now();
-      double vr, vl;
-      kt_horizon_result result;
       const Clock::time_point t0 = Clock::now();
-      kt_horizon_step(&state, x, y, theta, &now, next.data(), count, cap, &vr, &vl, &result);
+      kt_horizon_step(&state, q.x, q.y, q.theta, &now, next.data(), count, cap, &vr, &vl,
+                      &result);
       const Clock::time_point t1 = Clock::now();
       horizon_ns[k].push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
       stats->slowest_run_ns = std::max(stats->slowest_run_ns, horizon_ns[k].back());
       controller_ns[k].push_back(std::chrono::duration<double, std::nano>(c1 - c0).count());
-      if (rep == 0) {
-        stats->iterations.push_back(result.iterations);
-        stats->solves.push_back(result.solves);
-        stats->fallbacks += result.fell_back;
-        const models::WheelSpeeds<double>& t = toolbox_wheels[k];
-        for (const auto& [mine, theirs] : {std::pair{vr, t.right}, std::pair{vl, t.left}}) {
-          const double d = std::abs(mine - theirs);
-          stats->worst_deviation =
-              std::max(stats->worst_deviation, d == 0 ? 0.0 : d / std::abs(theirs));
-        }
-      }
-      // The robot: the Euler model (diff_drive.h, euler_integrator.h).
-      const double v = (vr + vl) * 0.5;
-      const double omega = (vr - vl) / KT_AXLE_LENGTH_M;
-      const double advance = v * KT_CONTROL_PERIOD_S;
-      const double c = std::cos(theta), s = std::sin(theta);
-      x = x + advance * c;
-      y = y + advance * s;
-      theta = theta + omega * KT_CONTROL_PERIOD_S;
+    }
+    stats->iterations.push_back(result.iterations);
+    stats->solves.push_back(result.solves);
+    stats->fallbacks += result.fell_back;
+    const models::WheelSpeeds<double>& t = toolbox_commands[static_cast<std::size_t>(k)];
+    for (const auto& [mine, theirs] : {std::pair{vr, t.right}, std::pair{vl, t.left}}) {
+      const double d = std::abs(mine - theirs);
+      stats->worst_deviation =
+          std::max(stats->worst_deviation, d == 0 ? 0.0 : d / std::abs(theirs));
     }
   }
   for (int k = 0; k < n; ++k) {
@@ -133,7 +154,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string file = KINETUNE_SOURCE_DIR "/bench/general-seed1.json";
-  const kinetune::toolbox::DesignConfig design = kinetune::toolbox::GeneralTwoHertzDesign();
+  const kinetune::toolbox::DesignConfig design = kinetune::toolbox::GeneralDesign();
   const std::vector<double> weights = kinetune::toolbox::LoadWeightsFile(file);
   StepStats stats;
   for (const kinetune::toolbox::WeightedCase& c : design.cases) {

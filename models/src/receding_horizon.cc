@@ -40,6 +40,11 @@ double Evaluate(const HorizonProblem& p, std::span<const double> u, Vector* jtr,
   Pose<double> q = p.pose;
   double last_right = p.previous.right, last_left = p.previous.left;
   double cost = 0.0;
+  // A lagging servo: its speeds, and their sensitivities to each wheel's own commands (right:
+  // the even columns, left: the odd ones), d servo_j / d u_i = (1 - e) e^(j-1-i) for i < j.
+  const bool lagged = p.Lagged();
+  WheelSpeeds<double> servo = p.servo;
+  Values servo_slope{};
   for (int j = 0; j < h; ++j) {
     const int r = 2 * j, l = 2 * j + 1;
     const double right = u[r], left = u[l];
@@ -61,9 +66,26 @@ double Evaluate(const HorizonProblem& p, std::span<const double> u, Vector* jtr,
     }
     last_right = right;
     last_left = left;
-    const Twist<double> twist = ToTwist(WheelSpeeds<double>{right, left}, p.robot);
+    WheelSpeeds<double> moved{right, left};
+    if (lagged) {
+      moved = LagTowards(moved, servo, p.lag.mean);
+      servo = LagTowards(WheelSpeeds<double>{right, left}, servo, p.lag.last);
+    }
+    const Twist<double> twist = ToTwist(moved, p.robot);
     const HeadingTrig<double> trig = TrigOf(q.theta);
-    if (jtr != nullptr) {
+    if (jtr != nullptr && lagged) {
+      // The mean speed's slopes: (1 - m) on this step's command, m times the servo's on the
+      // earlier ones; then the servo's own move to the period's end.
+      const double m = p.lag.mean, e = p.lag.last;
+      const double inverse_axle = 1.0 / p.robot.axle_length_m;
+      for (int a = 0; a <= l; ++a) {
+        const double slope = a >= r ? 1.0 - m : m * servo_slope[a];
+        dv[a] = 0.5 * slope;
+        domega[a] = (a % 2 == 0 ? slope : -slope) * inverse_axle;
+        servo_slope[a] = a >= r ? 1.0 - e : e * servo_slope[a];
+      }
+      tangent.Tangent({q, trig, twist, p.dt_s}, nullptr, l + 1, rows, dv.data(), domega.data());
+    } else if (jtr != nullptr) {
       dv[r] = dv[l] = 0.5;
       domega[r] = 1.0 / p.robot.axle_length_m;
       domega[l] = -1.0 / p.robot.axle_length_m;
@@ -74,13 +96,15 @@ double Evaluate(const HorizonProblem& p, std::span<const double> u, Vector* jtr,
     const Pose<double>& target = p.targets[static_cast<std::size_t>(j)].pose;
     const double ex = target.x - q.x, ey = target.y - q.y;
     const double eth = WrapAngle(target.theta - q.theta);
-    cost += ex * ex + ey * ey + eth * eth;
+    // W_j: 1 (exactly, in floating point too) but for the last pose.
+    const double weight = j == h - 1 ? p.terminal_weight : 1.0;
+    cost += weight * (ex * ex + ey * ey + eth * eth);
     if (jtr != nullptr) {
       // e = r - q: its Jacobian is -S; the columns after u_j are still zero.
       for (int a = 0; a <= l; ++a) {
-        (*jtr)(a) -= sx[a] * ex + sy[a] * ey + sth[a] * eth;
+        (*jtr)(a) -= weight * (sx[a] * ex + sy[a] * ey + sth[a] * eth);
         for (int b = 0; b <= a; ++b) {
-          (*jtj)(a, b) += sx[a] * sx[b] + sy[a] * sy[b] + sth[a] * sth[b];
+          (*jtj)(a, b) += weight * (sx[a] * sx[b] + sy[a] * sy[b] + sth[a] * sth[b]);
         }
       }
     }
@@ -110,12 +134,20 @@ bool RecedingHorizonParams::IsValid(std::string* error) const {
   if (max_iterations < 1 || max_iterations > 1000) {
     return reject("max_iterations", "an integer in 1..1000");
   }
+  if (!(terminal_weight >= 1) || !std::isfinite(terminal_weight)) {
+    return reject("terminal_weight", "a finite number >= 1");
+  }
   return true;
 }
 
 Pose<double> PredictStep(const HorizonProblem& problem, const Pose<double>& q,
-                         const WheelSpeeds<double>& u) {
-  return EulerIntegrator<double>().Advance(q, TrigOf(q.theta), ToTwist(u, problem.robot),
+                         const WheelSpeeds<double>& u, WheelSpeeds<double>* servo) {
+  WheelSpeeds<double> moved = u;
+  if (problem.Lagged()) {
+    moved = LagTowards(u, *servo, problem.lag.mean);
+    *servo = LagTowards(u, *servo, problem.lag.last);
+  }
+  return EulerIntegrator<double>().Advance(q, TrigOf(q.theta), ToTwist(moved, problem.robot),
                                            problem.dt_s);
 }
 

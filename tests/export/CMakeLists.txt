@@ -24,7 +24,8 @@ endforeach()
 # kind -> how its controller is made: a design on 300 evaluations, or shipped weights + case.
 set(export_kinds mlp-paper mlp-feedforward mlp-logistic mlp-preview linear linear-preview kanayama
     kanayama-residual mlp-horizon kanayama-horizon linear-horizon kanayama-residual-horizon
-    mlp-error-ahead kanayama-residual-error-ahead linear-error-ahead-horizon)
+    mlp-error-ahead kanayama-residual-error-ahead linear-error-ahead-horizon
+    mlp-horizon-servo-lag)
 set(export_mlp-paper DESIGN=${PROJECT_SOURCE_DIR}/examples/designs/paper-circle.json)
 set(export_mlp-feedforward DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-feedforward.json)
 set(export_mlp-logistic DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-logistic.json)
@@ -50,6 +51,10 @@ set(export_mlp-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-horizon.js
 set(export_linear-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/linear-horizon.json)
 set(export_kanayama-residual-horizon
     DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-residual-horizon.json)
+# A horizon that predicts the robot's lagging servos (the `general` recipe's): the driver's
+# robot lags as the model does.
+set(export_mlp-horizon-servo-lag
+    DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/mlp-horizon-servo-lag.json)
 set(export_kanayama-horizon DESIGN=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon.json
     CAPPED_CASE=${CMAKE_CURRENT_SOURCE_DIR}/designs/kanayama-horizon-3-iterations-case.json
     ITERATION_CAP=3)

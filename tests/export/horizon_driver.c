@@ -20,7 +20,10 @@
  * One source for both exports: compiled as C99 with kt_controller.c and kt_horizon.c, or as
  * C++17 (-x c++) with kt_horizon.hpp and its class kt::Horizon. A controller that previews the
  * reference is driven with -DPREVIEW_STEPS=<its KT_PREVIEW_STEPS>, and -DTWIST_AHEAD and/or
- * -DERROR_AHEAD when it reads the twist or the pose of the sample that many rows later. */
+ * -DERROR_AHEAD when it reads the twist or the pose of the sample that many rows later.
+ * A horizon that predicts lagging servos (its header defines KT_HORIZON_SERVO_TIME_CONSTANT_S)
+ * drives a robot whose servos lag so (models/actuator.h): the Euler step moves by the period's
+ * mean wheel speeds, which are also what the simulation's wheel columns hold. */
 
 #include <math.h>
 #include <stdio.h>
@@ -132,6 +135,7 @@ int main(int argc, char **argv) {
   char line[4096];
   double fields[kColumns];
   double x = 0, y = 0, theta = 0, sum_sq = 0, j_mine, j_relative;
+  double servo_right = 0, servo_left = 0; /* the wheels' speeds at t_k: the robot starts at rest */
   double worst_relative = 0;
   int worst_step = 0, iterations = 0, most_iterations = 0, fell_back = 0, k, j;
   int cap = MAX_ITERATIONS;
@@ -188,6 +192,24 @@ int main(int argc, char **argv) {
     iterations += result.iterations;
     if (result.iterations > most_iterations) most_iterations = result.iterations;
     fell_back += result.fell_back;
+#ifdef KT_HORIZON_SERVO_TIME_CONSTANT_S
+    {
+      /* The servos: u = s + (w - s) m over the period, w' = s + (w - s) e at its end. The
+         factors from the C library at run time, as the toolbox's: volatile, so that the
+         compiler does not fold them into constants rounded otherwise. */
+      volatile double tau = KT_HORIZON_SERVO_TIME_CONSTANT_S;
+      const double ratio = CONTROL_PERIOD_S / tau;
+      const double mean = -expm1(-ratio) / ratio, last = exp(-ratio);
+      const double target_right = vr, target_left = vl;
+      vr = target_right + (servo_right - target_right) * mean;
+      vl = target_left + (servo_left - target_left) * mean;
+      servo_right = target_right + (servo_right - target_right) * last;
+      servo_left = target_left + (servo_left - target_left) * last;
+    }
+#else
+    (void)servo_right;
+    (void)servo_left;
+#endif
     for (w = 0; w < 2; ++w) {
       const double relative = Relative(w == 0 ? vr : vl, simulated[k][w]);
       if (!(relative <= worst_relative)) {

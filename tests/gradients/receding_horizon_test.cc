@@ -63,22 +63,41 @@ Instance RandomInstance(int steps, double rate_weight, unsigned seed) {
   return in;
 }
 
-// The cost written out from its definition, pose by pose.
-double CostByHand(const HorizonProblem& p, const std::vector<double>& u) {
+// The same instance behind servos with time constant tau, their speeds at t_k `servo`.
+Instance Lagged(Instance in, double tau, models::WheelSpeeds<double> servo) {
+  in.problem.lag = models::ServoLagOver(tau, in.problem.dt_s);
+  in.problem.servo = servo;
+  return in;
+}
+
+// The cost written out from its definition, pose by pose; a lagging servo's speed from the
+// step response w(t) = r + (w0 - r) exp(-t / tau), its mean over the period integrated here.
+double CostByHand(const HorizonProblem& p, const std::vector<double>& u, double tau = 0) {
   double x = p.pose.x, y = p.pose.y, th = p.pose.theta, cost = 0;
   double last_r = p.previous.right, last_l = p.previous.left;
+  double servo_r = p.servo.right, servo_l = p.servo.left;
   for (int j = 0; j < p.Steps(); ++j) {
-    const double r = u[2 * j], l = u[2 * j + 1];
+    double r = u[2 * j], l = u[2 * j + 1];
     cost += p.rate_weight * ((r - last_r) * (r - last_r) + (l - last_l) * (l - last_l));
     last_r = r;
     last_l = l;
+    if (tau > 0) {
+      const double decay = std::exp(-p.dt_s / tau);
+      const double mean = tau / p.dt_s * (1 - decay);
+      const double target_r = r, target_l = l;
+      r = target_r + (servo_r - target_r) * mean;
+      l = target_l + (servo_l - target_l) * mean;
+      servo_r = target_r + (servo_r - target_r) * decay;
+      servo_l = target_l + (servo_l - target_l) * decay;
+    }
     const double v = (r + l) / 2, w = (r - l) / p.robot.axle_length_m;
     x += v * std::cos(th) * p.dt_s;
     y += v * std::sin(th) * p.dt_s;
     th += w * p.dt_s;
     const auto& t = p.targets[j].pose;
     const double eth = models::WrapAngle(t.theta - th);
-    cost += (t.x - x) * (t.x - x) + (t.y - y) * (t.y - y) + eth * eth;
+    const double weight = j == p.Steps() - 1 ? p.terminal_weight : 1.0;
+    cost += weight * ((t.x - x) * (t.x - x) + (t.y - y) * (t.y - y) + eth * eth);
   }
   return cost;
 }
@@ -88,13 +107,33 @@ TEST(RecedingHorizon, CostIsTheHorizonsErrorAndRateTerm) {
     const Instance in = RandomInstance(12, seed == 1 ? 0.0 : 5.0, seed);
     EXPECT_NEAR(models::HorizonCost(in.problem, in.u), CostByHand(in.problem, in.u),
                 1e-13 * CostByHand(in.problem, in.u));
+    // Behind lagging servos, moving from speeds of their own.
+    const double tau = 0.05 * seed;
+    const Instance lagged = Lagged(in, tau, {0.2, -0.1});
+    EXPECT_NEAR(models::HorizonCost(lagged.problem, lagged.u),
+                CostByHand(lagged.problem, lagged.u, tau),
+                1e-12 * CostByHand(lagged.problem, lagged.u, tau));
+    EXPECT_NE(models::HorizonCost(lagged.problem, lagged.u), models::HorizonCost(in.problem, in.u));
+    // The last pose weighed W_h times.
+    Instance ended = lagged;
+    ended.problem.terminal_weight = 7.5;
+    EXPECT_NEAR(models::HorizonCost(ended.problem, ended.u),
+                CostByHand(ended.problem, ended.u, tau),
+                1e-12 * CostByHand(ended.problem, ended.u, tau));
+    EXPECT_GT(models::HorizonCost(ended.problem, ended.u),
+              models::HorizonCost(lagged.problem, lagged.u));
   }
 }
 
 TEST(RecedingHorizon, GradientMatchesCentralDifferences) {
-  for (unsigned seed = 1; seed <= 6; ++seed) {
-    const Instance in = RandomInstance(seed == 6 ? models::RecedingHorizonParams::kMaxSteps : 9,
-                                       seed % 2 == 0 ? 0.0 : 5.0, seed);
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const Instance plain = RandomInstance(seed % 5 == 0 ? models::RecedingHorizonParams::kMaxSteps
+                                                        : 9,
+                                          seed % 2 == 0 ? 0.0 : 5.0, seed);
+    // Seeds 6-10 behind lagging servos (the lag's state carries every earlier command); seeds
+    // 3, 4, 8 and 9 with the last pose weighed more.
+    Instance in = seed > 5 ? Lagged(plain, 0.03 * seed, {0.1, 0.3}) : plain;
+    if (seed % 5 == 3 || seed % 5 == 4) in.problem.terminal_weight = 4.0 * seed;
     std::vector<double> gradient(in.u.size());
     models::HorizonGradient(in.problem, in.u, gradient);
     double worst = 0, scale = 0;
@@ -252,6 +291,15 @@ TEST(RecedingHorizon, ProblemEvaluatesWithoutDerivativesOrLanesTheSameWayEveryTi
   }
 }
 
+std::string error_of_case(const nlohmann::json& j) {
+  try {
+    toolbox::ParseCaseConfig(j, "test");
+  } catch (const toolbox::ConfigError& e) {
+    return std::string(e.what());
+  }
+  return std::string("accepted");
+}
+
 TEST(RecedingHorizon, ConfigFieldsRoundTripAndBadValuesNameTheField) {
   toolbox::CaseConfig c = toolbox::GeneralTwoHertzDesign().suite->base;
   const nlohmann::json j = c.ToJson();
@@ -277,10 +325,25 @@ TEST(RecedingHorizon, ConfigFieldsRoundTripAndBadValuesNameTheField) {
   EXPECT_NE(error_of("rate_weight", -1).find("receding_horizon.rate_weight"), std::string::npos);
   EXPECT_NE(error_of("max_iterations", 0).find("receding_horizon.max_iterations"),
             std::string::npos);
+  EXPECT_NE(error_of("terminal_weight", 0.5).find("receding_horizon.terminal_weight"),
+            std::string::npos);
+  nlohmann::json ended = j;
+  ended["controller"]["receding_horizon"]["terminal_weight"] = 25.0;
+  EXPECT_EQ(toolbox::ParseCaseConfig(ended, "test").controller.receding_horizon.terminal_weight,
+            25.0);
+  EXPECT_EQ(toolbox::ParseCaseConfig(ended, "test").ToJson(), ended);
   EXPECT_NE(error_of("horizon", 3).find("horizon"), std::string::npos);  // unknown key
   nlohmann::json delayed = j;
   delayed["robot"]["actuation_delay_steps"] = 1;
-  EXPECT_THROW(toolbox::ParseCaseConfig(delayed, "test"), toolbox::ConfigError);
+  EXPECT_NE(error_of_case(delayed).find("robot.actuation_delay_steps = 0"), std::string::npos);
+  nlohmann::json ramped = j;
+  ramped["robot"]["max_wheel_acceleration_mps2"] = 2.0;
+  EXPECT_NE(error_of_case(ramped).find("robot.max_wheel_acceleration_mps2 = 0"),
+            std::string::npos);
+  // A servo lag is a disturbance the horizon corrects step by step, as on the physics plant.
+  nlohmann::json lagged = j;
+  lagged["robot"]["servo_time_constant_s"] = 0.05;
+  EXPECT_EQ(toolbox::ParseCaseConfig(lagged, "test").ToJson(), lagged);
 }
 
 TEST(RecedingHorizon, DesignTrainsTheControllerAloneAndReportsItUnderTheHorizon) {

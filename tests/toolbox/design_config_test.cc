@@ -61,7 +61,10 @@ TEST(DesignConfig, TheGeneralDesignTrainsOnASuiteAndValidatesOnAnother) {
   EXPECT_EQ(first.integrator, "exact_zoh");
   EXPECT_GT(first.actuators.servo_time_constant_s, 0.0);
   EXPECT_EQ(d.suite->case_weights, "kanayama");
-  EXPECT_FALSE(first.controller.receding_horizon.Enabled());
+  // The network runs under a receding horizon 3 s long over the servo-lagged model; the design
+  // trains the network alone (docs/receding-horizon.md).
+  EXPECT_EQ(first.controller.receding_horizon.steps, 30);
+  EXPECT_GT(first.actuators.servo_time_constant_s, 0.0);
   // Its open-loop bounds would cost more than the design (40 s of CPU a case at 10 Hz).
   EXPECT_FALSE(d.open_loop_bound);
   EXPECT_TRUE(PresetDesign("general-2hz").open_loop_bound);

@@ -16,6 +16,7 @@ judge.md, judge.csv and ratios.png/.svg in --out; the designs, exports and paths
 Kanayama's tuned gains are cached in --out/kanayama.json (delete it to tune again).
 """
 import argparse
+import csv
 import json
 import math
 import os
@@ -55,17 +56,37 @@ class Toolbox:
             cmd += ["--plant", plant]
         return json.loads(run(cmd))
 
+    def simulate(self, case, weights, plant=None, tag="case"):
+        """`kinetune simulate`'s rows, each a dict of the CSV's text fields."""
+        case_file = os.path.join(self.scratch, tag + "-case.json")
+        weights_file = os.path.join(self.scratch, tag + "-weights.txt")
+        trace_file = os.path.join(self.scratch, tag + "-trace.csv")
+        with open(case_file, "w") as f:
+            json.dump(case, f)
+        with open(weights_file, "w") as f:
+            f.write(" ".join("%.17g" % w for w in weights))
+        cmd = [self.kt, "simulate", "--case", case_file, "--weights", weights_file, "-o",
+               trace_file]
+        if plant:
+            cmd += ["--plant", plant]
+        run(cmd)
+        with open(trace_file) as f:
+            return list(csv.DictReader(f))
 
-def judge_case(path, dt, controller, robot):
+
+def judge_case(path, dt, controller, robot, servo=False):
     """The path as a case on the judge's robot: the exact arc, no modelled actuator dynamics
-    (on the plant, the plant's servo and torque limit are the real ones)."""
+    (on the plant, the plant's servo and torque limit are the real ones). servo: keep the
+    robot's modelled servo lag, which a plant drops but a receding horizon predicts with (the
+    design's own model of the robot's servos)."""
     horizon = int(math.floor(path["duration_s"] / dt + 1e-9)) - 2
+    keys = ["axle_length_m", "wheel_radius_m", "max_wheel_speed_mps"]
+    if servo and "servo_time_constant_s" in robot:
+        keys.append("servo_time_constant_s")
     return {"extends": "paper-circle", "name": path["name"], "dt_s": dt, "horizon": horizon,
             "integrator": "exact_zoh", "initial_pose": path["start"],
             "trajectory": {"type": "csv", "file": path["csv"]},
-            "robot": {"axle_length_m": robot["axle_length_m"],
-                      "wheel_radius_m": robot["wheel_radius_m"],
-                      "max_wheel_speed_mps": robot["max_wheel_speed_mps"]},
+            "robot": {k: robot[k] for k in keys},
             "controller": controller,
             "objective": {"wheel_rate_weight": 0.0, "control_effort_weight": 0.0}}
 
@@ -130,6 +151,105 @@ int main(void) {
         sources + ["-lm"])
     worst, mean, raw, _ = run([binary]).split()
     return float(worst), float(mean), float(raw)
+
+
+HORIZON_DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "kt_horizon.h"
+/* The exported receding horizon in the closed loop it ran on the plant: at step k it is given
+   the pose the plant measured and the reference samples (rows k+1 .. k+count, as
+   tests/export/horizon_driver.c), and its command is compared with the toolbox's. Each step is
+   run 7 times from the same state; its time is the fastest (a slower run is the machine's). */
+static double now(void) {
+  struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+static double rows[4000][10];
+static kt_reference_sample sample(int row, int n) {
+  kt_reference_sample s;
+  memset(&s, 0, sizeof s);
+  s.x = rows[row][3]; s.y = rows[row][4]; s.theta = rows[row][5];
+  s.v = rows[row][6]; s.w = rows[row][7];
+#ifdef KT_PREVIEW_STEPS
+  {
+    const int ahead = row + KT_PREVIEW_STEPS < n ? row + KT_PREVIEW_STEPS : n - 1;
+    s.v_ahead = rows[ahead][6]; s.w_ahead = rows[ahead][7];
+  }
+#else
+  (void)n;
+#endif
+  return s;
+}
+static kt_horizon_state state, start;
+int main(int argc, char **argv) {
+  FILE *f = fopen(argv[1], "r");
+  int n = 0, k, j, r;
+  double worst = 0, deviation = 0, total = 0;
+  kt_reference_sample next[KT_HORIZON_STEPS];
+  if (f == NULL) return 2;
+  while (n < 4000 && fscanf(f, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &rows[n][0],
+                            &rows[n][1], &rows[n][2], &rows[n][3], &rows[n][4], &rows[n][5],
+                            &rows[n][6], &rows[n][7], &rows[n][8], &rows[n][9]) == 10) ++n;
+  fclose(f);
+  kt_horizon_reset(&state);
+  for (k = 0; k < n; ++k) {
+    const kt_reference_sample here = sample(k, n);
+    const int count = n - 1 - k < KT_HORIZON_STEPS ? n - 1 - k : KT_HORIZON_STEPS;
+    double vr = 0, vl = 0, fastest = 1e9;
+    kt_horizon_result result;
+    for (j = 0; j < count; ++j) next[j] = sample(k + 1 + j, n);
+    start = state;
+    for (r = 0; r < 7; ++r) {
+      double t0, dt;
+      state = start;
+      t0 = now();
+      kt_horizon_step(&state, rows[k][0], rows[k][1], rows[k][2], &here, next, count,
+                      KT_HORIZON_MAX_ITERATIONS, &vr, &vl, &result);
+      dt = now() - t0;
+      if (dt < fastest) fastest = dt;
+    }
+    total += fastest;
+    if (fastest > worst) worst = fastest;
+    if (fabs(vr - rows[k][8]) > deviation) deviation = fabs(vr - rows[k][8]);
+    if (fabs(vl - rows[k][9]) > deviation) deviation = fabs(vl - rows[k][9]);
+  }
+  printf("%.9g %.9g %.9g %d\n", worst, total / n, deviation, n);
+  return 0;
+}
+"""
+
+
+def time_horizon(tb, kt, folder, cases, weights):
+    """The exported horizon (`folder` holds the export) stepped through each case's closed loop
+    on the plant: the worst and mean step time and the largest deviation of its commands from
+    the toolbox's. None when the export has no horizon."""
+    if not os.path.exists(os.path.join(folder, "kt_horizon.h")):
+        return None
+    driver = os.path.join(folder, "time_horizon.c")
+    with open(driver, "w") as f:
+        f.write(HORIZON_DRIVER)
+    binary = os.path.join(folder, "time_horizon")
+    run(["cc", "-std=c99", "-O2", "-ffp-contract=off", "-I", folder, "-o", binary, driver,
+         os.path.join(folder, "kt_controller.c"), os.path.join(folder, "kt_horizon.c"), "-lm"])
+    worst, total, steps, deviation = 0.0, 0.0, 0, 0.0
+    for case in cases:
+        trace = tb.simulate(case, weights, plant="mujoco")
+        feed = os.path.join(folder, "loop.txt")
+        with open(feed, "w") as f:
+            for row in trace[:-1]:  # the last row is the final pose, with no command
+                f.write(" ".join(row[c] for c in ("x_m", "y_m", "theta_rad", "xr_m", "yr_m",
+                                                  "thetar_rad", "vref_mps", "wref_radps",
+                                                  "vr_cmd_mps", "vl_cmd_mps")) + "\n")
+        w, mean, dev, n = run([binary, feed]).split()
+        worst = max(worst, float(w))
+        total += float(mean) * int(n)
+        steps += int(n)
+        deviation = max(deviation, float(dev))
+    return worst, total / steps, deviation, steps
 
 
 def other_controllers(args, out, dt):
@@ -234,13 +354,19 @@ def main():
                "kanayama_J_exact_arc": k["J_exact_arc"], "kanayama_J_plant": k_plant}
         for seed, d in designs.items():
             c = d.get("case") or d["cases"][0]["config"]
-            case = judge_case(p, dt, c["controller"], robot)
+            case = judge_case(p, dt, c["controller"], robot, servo=True)
             # On its design model: the exact arc with the design's robot, servo lag included.
             model_case = dict(case, robot=c["robot"])
             arc = tb.evaluate(model_case, d["weights"], tag="d")["J"]
             plant = tb.evaluate(case, d["weights"], plant=args.plant, tag="d")["J"]
             row["seed%d_J_model" % seed] = arc
             row["seed%d_J_plant" % seed] = plant
+            if "receding_horizon" in c["controller"]:
+                # The network alone, without the horizon it runs under.
+                alone = dict(case, controller={k: v for k, v in c["controller"].items()
+                                               if k != "receding_horizon"})
+                row["seed%d_alone_J_plant" % seed] = tb.evaluate(
+                    alone, d["weights"], plant=args.plant, tag="d")["J"]
         for name, o in others.items():
             ocase = judge_case(p, o["dt"], o["controller"], robot)
             row[name + "_J_model"] = tb.evaluate(ocase, o["weights"], tag="o")["J"]
@@ -254,6 +380,13 @@ def main():
             p["name"], k_plant, " ".join("%.5f" % row["seed%d_J_plant" % s] for s in designs),
             row["ratio"]), flush=True)
 
+    # The exported horizon, stepped through each path's closed loop on the plant.
+    for seed, d in designs.items():
+        c = d.get("case") or d["cases"][0]["config"]
+        d["_horizon"] = time_horizon(
+            tb, args.kt, os.path.join(out, "export", "seed-%d" % seed),
+            [judge_case(p, dt, c["controller"], robot, servo=True) for p in paths], d["weights"])
+
     # The paper circle: wheel-speed rate RMS on the plant.
     paper_dir = os.path.join(out, "paper-circle")
     if not os.path.exists(os.path.join(paper_dir, "controller.json")):
@@ -265,7 +398,8 @@ def main():
     circle = {"extends": "paper-circle", "dt_s": dt, "horizon": int(round(126 * 0.5 / dt)),
               "integrator": "exact_zoh",
               "robot": {k: robot[k] for k in ("axle_length_m", "wheel_radius_m",
-                                                "max_wheel_speed_mps")}}
+                                                "max_wheel_speed_mps", "servo_time_constant_s")
+                        if k in robot}}
     circle_rms = {}
     for seed, d in designs.items():
         c = dict(circle, controller=(d.get("case") or d["cases"][0]["config"])["controller"])
@@ -348,6 +482,24 @@ def write_report(out, args, paths, rows, designs, paper_rms, circle_rms, dt):
         worst_s, mean_s, raw_s = d["_export"]
         lines.append("| %d | %.2f | %.3f | %.1f |" % (s, 1e6 * worst_s, 1e6 * mean_s,
                                                      1e6 * raw_s))
+    timed = {s: d["_horizon"] for s, d in designs.items() if d.get("_horizon")}
+    if timed:
+        lines += ["", "The exported controller under its receding horizon (`kt_horizon_step`), "
+                  "stepped through each path's closed loop on the plant, given the pose the "
+                  "plant measured; each step run 7 times from the same state, its time the "
+                  "fastest. Deviation: the largest difference of its wheel commands from the "
+                  "toolbox's on the plant.", "",
+                  "| seed | steps | worst (us) | mean (us) | deviation (m/s) |",
+                  "|---|---:|---:|---:|---:|"]
+        for s, (worst_s, mean_s, deviation, steps) in timed.items():
+            lines.append("| %d | %d | %.1f | %.1f | %.3g |" % (s, steps, 1e6 * worst_s,
+                                                           1e6 * mean_s, deviation))
+        alone = [k for k in rows[0] if k.endswith("_alone_J_plant")]
+        if alone:
+            rs = [statistics.median(r[k] for k in alone) / r["kanayama_J_plant"] for r in rows]
+            lines += ["", "The network alone, without its horizon (median over seeds): median "
+                      "ratio %.3f, worst %.3f, above 1.0 on %d of %d paths." % (
+                          statistics.median(rs), max(rs), sum(x > 1.0 for x in rs), len(rs))]
     with open(os.path.join(out, "judge.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(out, "ratios.dat"), "w") as f:

@@ -47,6 +47,10 @@ void ReadController(JsonReader in, ControllerConfig& c, const std::string& sourc
     if (!(p.rate_weight >= 0) || !std::isfinite(p.rate_weight)) {
       rh.Fail("rate_weight", "a finite number >= 0");
     }
+    p.terminal_weight = rh.Number("terminal_weight", 1.0);
+    if (!(p.terminal_weight >= 1) || !std::isfinite(p.terminal_weight)) {
+      rh.Fail("terminal_weight", "a finite number >= 1 (1: the last pose counts as the others)");
+    }
     p.max_iterations = rh.Integer("max_iterations", p.max_iterations);
     if (p.max_iterations < 1 || p.max_iterations > 1000) {
       rh.Fail("max_iterations", "an integer in 1..1000");
@@ -159,12 +163,10 @@ CaseConfig ParseCaseConfig(const nlohmann::json& json, const std::string& source
   }
   objective.RejectUnknownKeys();
   if (c.controller.receding_horizon.Enabled() &&
-      (c.actuators.delay_steps != 0 || c.actuators.max_wheel_acceleration_mps2 != 0 ||
-       c.actuators.HasServoLag())) {
-    // Its model of the robot has none of them (receding_horizon.h).
+      (c.actuators.delay_steps != 0 || c.actuators.max_wheel_acceleration_mps2 != 0)) {
+    // Its model of the robot has neither (receding_horizon.h); it predicts a servo lag.
     throw ConfigError(source + ": controller.receding_horizon needs robot.actuation_delay_steps "
-                      "= 0, robot.max_wheel_acceleration_mps2 = 0 and "
-                      "robot.servo_time_constant_s = 0");
+                      "= 0 and robot.max_wheel_acceleration_mps2 = 0");
   }
   in.RejectUnknownKeys();
   return c;
@@ -207,6 +209,10 @@ nlohmann::json CaseConfig::ToJson() const {
     ctl["receding_horizon"] = {{"steps", controller.receding_horizon.steps},
                                {"rate_weight", controller.receding_horizon.rate_weight},
                                {"max_iterations", controller.receding_horizon.max_iterations}};
+    // Written only when set, so that the horizons without it read and print as they did.
+    if (controller.receding_horizon.terminal_weight != 1.0) {
+      ctl["receding_horizon"]["terminal_weight"] = controller.receding_horizon.terminal_weight;
+    }
   }
   j["controller"] = ctl;
   j["objective"] = {{"reference_lead", timing.reference_lead},

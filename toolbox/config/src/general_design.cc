@@ -5,7 +5,9 @@ namespace kinetune::toolbox {
 namespace {
 
 // As a user would write it (`kinetune show-design general` prints it back): the recipe is a
-// config, not code, so that a user can copy it and change one thing.
+// config, not code, so that a user can copy it and change one thing. The network is trained
+// alone and runs under the receding horizon; each choice was measured on the physics plant
+// against Kanayama's law tuned per path (docs/suites.md, "Why these choices").
 constexpr const char* kGeneral = R"({
   "name": "general",
   "suite": {
@@ -33,7 +35,9 @@ constexpr const char* kGeneral = R"({
                      "hidden_size": 10,
                      "output": "feedforward_twist",
                      "wheel_speed_limit_mps": 0.5,
-                     "weight_bound": 3}
+                     "weight_bound": 3,
+                     "receding_horizon": {"steps": 30, "rate_weight": 0.03,
+                                          "terminal_weight": 30, "max_iterations": 3}}
     }
   },
   "validation_suite": {

@@ -41,7 +41,7 @@ constexpr const char* kInterface =
   KT_HORIZON_VARIABLES = @variables@,     /* 2 h: a right and a left wheel speed per step */
   KT_HORIZON_MAX_ITERATIONS = @max_iterations@ /* Levenberg-Marquardt iterations per start */
 };
-
+@servo_define@
 /* One reference sample: its pose (m, m, rad) and twist (m/s, rad/s). */
 @typedef_sample@struct kt_reference_sample {
   double x, y, theta;
@@ -52,7 +52,7 @@ constexpr const char* kInterface =
    nothing allocated. One per robot; kt_horizon_reset sets it up. */
 @typedef_state@struct kt_horizon_state {
   kt_controller_state controller; /* the controller's own state */
-  kt_real vr_applied, vl_applied;  /* the command the previous step applied (m/s) */
+  kt_real vr_applied, vl_applied;  /* the command the previous step applied (m/s) */@servo_state@
   int shifted_steps;               /* steps of the previous solution kept; 0: none */
   kt_real shifted[KT_HORIZON_VARIABLES]; /* the previous solution shifted by one step */
   /* Working memory of one step: the two starts, a trial point, J^T r and J^T J, the
@@ -62,7 +62,7 @@ constexpr const char* kInterface =
   kt_real jtj[KT_HORIZON_VARIABLES][KT_HORIZON_VARIABLES];
   kt_real a[KT_HORIZON_VARIABLES][KT_HORIZON_VARIABLES];
   kt_real sx[KT_HORIZON_VARIABLES], sy[KT_HORIZON_VARIABLES], sth[KT_HORIZON_VARIABLES];
-  kt_real dv[KT_HORIZON_VARIABLES], domega[KT_HORIZON_VARIABLES];
+  kt_real dv[KT_HORIZON_VARIABLES], domega[KT_HORIZON_VARIABLES];@servo_slope_state@
   int free_index[KT_HORIZON_VARIABLES];
 };
 
@@ -101,6 +101,8 @@ constexpr const char* kHelpers =
 @constant@ kt_real kt_horizon_dt = @dt@;     /* dt (s) */
 @constant@ kt_real kt_horizon_limit = @limit@;  /* |VR|, |VL| <= this (m/s) */
 @constant@ kt_real kt_horizon_rate_weight = @rate_weight@; /* of the wheel-rate term */
+@constant@ kt_real kt_horizon_terminal_weight = @terminal_weight@; /* W_h, the last pose's */
+@lag_constants@
 
 )";
 // Then the angle wrap (WrapAngleCode), then these.
@@ -111,9 +113,10 @@ constexpr const char* kHelpersAfterWrap =
   return u < -kt_horizon_limit ? -kt_horizon_limit : (kt_horizon_limit < u ? kt_horizon_limit : u);
 }
 
-/* q_{j+1} from q_j under the command (right, left): the paper's Euler step (eq. 17-19). */
-@helper@void kt_horizon_predict(kt_real *q, kt_real right, kt_real left) {
-  const kt_real v = (right + left) * @half@;
+/* q_{j+1} from q_j under the command (right, left): the paper's Euler step
+   (eq. 17-19).@predict_comment@ */
+@helper@void kt_horizon_predict(kt_real *q, kt_real right, kt_real left@servo_param@) {
+@servo_move@  const kt_real v = (right + left) * @half@;
   const kt_real omega = (right - left) / kt_horizon_axle;
   const kt_real c = @cos@(q[2]);
   const kt_real sn = @sin@(q[2]);
@@ -124,10 +127,11 @@ constexpr const char* kHelpersAfterWrap =
 }
 
 /* The horizon's cost of the h commands u (VR_0, VL_0, ..., VR_{h-1}, VL_{h-1}) from the pose
-     cost = sum_{j=1..h} |next[j-1] - q_j|^2 + w sum_{j=0..h-1} |u_j - u_{j-1}|^2,
-   heading wrapped, u_{-1} the command applied last. With with_jacobian, also the Gauss-Newton
-   terms of its residuals: J^T r (half the gradient) in s->jtr and J^T J in s->jtj, from the
-   poses' sensitivities to the commands carried forward by the Euler step's tangent. */
+     cost = sum_{j=1..h} W_j |next[j-1] - q_j|^2 + w sum_{j=0..h-1} |u_j - u_{j-1}|^2,
+   heading wrapped, u_{-1} the command applied last, W_j 1 but W_h the terminal weight. With
+   with_jacobian, also the Gauss-Newton terms of its residuals: J^T r (half the gradient) in
+   s->jtr and J^T J in s->jtj, from the poses' sensitivities to the commands carried forward
+   by the Euler step's tangent. */
 @helper@kt_real kt_horizon_cost(kt_horizon_state *s, const kt_reference_sample *next, int h,
                                const kt_real *pose, const kt_real *u, int with_jacobian) {
   const int n = 2 * h;
@@ -135,7 +139,7 @@ constexpr const char* kHelpersAfterWrap =
   kt_real q[3];
   kt_real last_right = s->vr_applied;
   kt_real last_left = s->vl_applied;
-  kt_real cost = @zero@;
+  kt_real cost = @zero@;@servo_declare@
   int j, a, b;
   q[0] = pose[0];
   q[1] = pose[1];
@@ -147,7 +151,7 @@ constexpr const char* kHelpersAfterWrap =
       s->sy[a] = @zero@;
       s->sth[a] = @zero@;
       s->dv[a] = @zero@;
-      s->domega[a] = @zero@;
+      s->domega[a] = @zero@;@servo_slope_zero@
       for (b = 0; b < n; ++b) {
         s->jtj[a][b] = @zero@;
       }
@@ -160,7 +164,7 @@ constexpr const char* kHelpersAfterWrap =
     const kt_real left = u[l];
     const kt_real d_right = right - last_right;
     const kt_real d_left = left - last_left;
-    kt_real ex, ey, eth;
+    kt_real ex, ey, eth, weight;
     cost += w * (d_right * d_right + d_left * d_left);
     if (with_jacobian && w != @zero@) {
       s->jtr[r] += w * d_right;
@@ -178,40 +182,21 @@ constexpr const char* kHelpersAfterWrap =
     }
     last_right = right;
     last_left = left;
-    if (with_jacobian) {
-      /* The Euler step's tangent: u_j moves V and Omega of this step only. */
-      const kt_real v = (right + left) * @half@;
-      const kt_real c = @cos@(q[2]);
-      const kt_real sn = @sin@(q[2]);
-      const kt_real vs = v * sn;
-      const kt_real vc = v * c;
-      s->dv[r] = @half@;
-      s->dv[l] = @half@;
-      s->domega[r] = @one@ / kt_horizon_axle;
-      s->domega[l] = -@one@ / kt_horizon_axle;
-      for (a = 0; a <= l; ++a) {
-        const kt_real dva = s->dv[a];
-        const kt_real dth = s->sth[a];
-        s->sx[a] += kt_horizon_dt * (c * dva - vs * dth);
-        s->sy[a] += kt_horizon_dt * (sn * dva + vc * dth);
-        s->sth[a] = dth + kt_horizon_dt * s->domega[a];
-      }
-      s->dv[r] = @zero@;
-      s->dv[l] = @zero@;
-      s->domega[r] = @zero@;
-      s->domega[l] = @zero@;
-    }
-    kt_horizon_predict(q, right, left);
+@jacobian@
+    kt_horizon_predict(q, right, left@servo_arg@);
     ex = @target_x@ - q[0];
     ey = @target_y@ - q[1];
     eth = kt_horizon_wrap(@target_theta@ - q[2]);
-    cost += ex * ex + ey * ey + eth * eth;
+    /* W_j: 1 but for the last pose. */
+    weight = j == h - 1 ? kt_horizon_terminal_weight : @one@;
+    cost += weight * (ex * ex + ey * ey + eth * eth);
     if (with_jacobian) {
       /* e = r - q: its Jacobian is -S; the columns after u_j are still zero. */
       for (a = 0; a <= l; ++a) {
-        s->jtr[a] -= s->sx[a] * ex + s->sy[a] * ey + s->sth[a] * eth;
+        s->jtr[a] -= weight * (s->sx[a] * ex + s->sy[a] * ey + s->sth[a] * eth);
         for (b = 0; b <= a; ++b) {
-          s->jtj[a][b] += s->sx[a] * s->sx[b] + s->sy[a] * s->sy[b] + s->sth[a] * s->sth[b];
+          s->jtj[a][b] +=
+              weight * (s->sx[a] * s->sx[b] + s->sy[a] * s->sy[b] + s->sth[a] * s->sth[b]);
         }
       }
     }
@@ -348,7 +333,7 @@ constexpr const char* kReset =
     "@reset_comment@@interface@void kt_horizon_reset(kt_horizon_state *s) {\n"
     R"(  kt_controller_reset(&s->controller);
   s->vr_applied = @zero@;
-  s->vl_applied = @zero@;
+  s->vl_applied = @zero@;@servo_reset@
   s->shifted_steps = 0;
 }
 )";
@@ -363,7 +348,7 @@ constexpr const char* kStep =
     R"(                     int max_iterations, double *vr, double *vl, kt_horizon_result *result) {
   kt_controller_state rollout;
   kt_real pose[3], q[3];
-  kt_real right, left, own_cost;
+  kt_real right, left, own_cost;@step_servo_declare@
   const kt_real *best;
   double ex, ey, eth, vr_own, vl_own;@declare_ahead@
   int h = count < KT_HORIZON_STEPS ? count : KT_HORIZON_STEPS;
@@ -417,7 +402,7 @@ constexpr const char* kStep =
     left = kt_horizon_clip(left);
     s->own[2 * j] = right;
     s->own[2 * j + 1] = left;
-    kt_horizon_predict(q, right, left);
+    kt_horizon_predict(q, right, left@servo_arg@);
   }
   /* Both starts minimised; the better one's first command is applied. */
   best = s->own;
@@ -443,7 +428,7 @@ constexpr const char* kStep =
   s->shifted_steps = h;
   s->vr_applied = best[0];
   s->vl_applied = best[1];
-@controller_wheels@  *vr = best[0];
+@servo_update@@controller_wheels@  *vr = best[0];
   *vl = best[1];
 }
 )";
@@ -472,6 +457,61 @@ class Horizon {
 };
 )";
 
+// The Euler step's tangent in the horizon's cost: with an ideal servo u_j moves V and Omega of
+// its own step only; behind a lagging servo every earlier command too (receding_horizon.cc).
+constexpr const char* kIdealServoJacobian = R"(    if (with_jacobian) {
+      /* The Euler step's tangent: u_j moves V and Omega of this step only. */
+      const kt_real v = (right + left) * @half@;
+      const kt_real c = @cos@(q[2]);
+      const kt_real sn = @sin@(q[2]);
+      const kt_real vs = v * sn;
+      const kt_real vc = v * c;
+      s->dv[r] = @half@;
+      s->dv[l] = @half@;
+      s->domega[r] = @one@ / kt_horizon_axle;
+      s->domega[l] = -@one@ / kt_horizon_axle;
+      for (a = 0; a <= l; ++a) {
+        const kt_real dva = s->dv[a];
+        const kt_real dth = s->sth[a];
+        s->sx[a] += kt_horizon_dt * (c * dva - vs * dth);
+        s->sy[a] += kt_horizon_dt * (sn * dva + vc * dth);
+        s->sth[a] = dth + kt_horizon_dt * s->domega[a];
+      }
+      s->dv[r] = @zero@;
+      s->dv[l] = @zero@;
+      s->domega[r] = @zero@;
+      s->domega[l] = @zero@;
+    })";
+
+constexpr const char* kLaggedServoJacobian = R"(    if (with_jacobian) {
+      /* The Euler step's tangent, moved by the servos' mean speeds: (1 - m) on this step's
+         command, m times the servo's slope on the earlier ones, whose own slopes then decay
+         by e (d servo_j / d u_i = (1 - e) e^(j-1-i) for i < j, each wheel its own columns). */
+      const kt_real moved_right = right + (servo[0] - right) * kt_horizon_lag_mean;
+      const kt_real moved_left = left + (servo[1] - left) * kt_horizon_lag_mean;
+      const kt_real v = (moved_right + moved_left) * @half@;
+      const kt_real c = @cos@(q[2]);
+      const kt_real sn = @sin@(q[2]);
+      const kt_real vs = v * sn;
+      const kt_real vc = v * c;
+      const kt_real inverse_axle = @one@ / kt_horizon_axle;
+      for (a = 0; a <= l; ++a) {
+        const kt_real slope =
+            a >= r ? @one@ - kt_horizon_lag_mean : kt_horizon_lag_mean * s->servo_slope[a];
+        s->dv[a] = @half@ * slope;
+        s->domega[a] = (a % 2 == 0 ? slope : -slope) * inverse_axle;
+        s->servo_slope[a] =
+            a >= r ? @one@ - kt_horizon_lag_last : kt_horizon_lag_last * s->servo_slope[a];
+      }
+      for (a = 0; a <= l; ++a) {
+        const kt_real dva = s->dv[a];
+        const kt_real dth = s->sth[a];
+        s->sx[a] += kt_horizon_dt * (c * dva - vs * dth);
+        s->sy[a] += kt_horizon_dt * (sn * dva + vc * dth);
+        s->sth[a] = dth + kt_horizon_dt * s->domega[a];
+      }
+    })";
+
 // The comment block that opens each file: what it is, where it came from, how to use it.
 constexpr const char* kHeaderComment = R"(/*
  * @file@: the receding horizon over the controller of @controller@,
@@ -484,8 +524,9 @@ constexpr const char* kHeaderComment = R"(/*
 @provenance@ *
  * The horizon (docs/receding-horizon.md): at every control step it minimises over the next
  * h = @steps@ wheel commands u_0..u_{h-1}, each wheel within +-@limit@ m/s,
- *   cost = sum_{j=1..h} |r_j - q_j|^2 + @rate_weight@ sum_{j=0..h-1} |u_j - u_{j-1}|^2
- * (q_j the Euler model's poses, eq. 17-19, heading error wrapped), by a bounded
+ *   cost = sum_{j=1..h} W_j |r_j - q_j|^2 + @rate_weight@ sum_{j=0..h-1} |u_j - u_{j-1}|^2
+ * (W_j = 1, W_h = @terminal_weight@)
+ * (q_j the Euler model's poses, eq. 17-19@lag_header@, heading error wrapped), by a bounded
  * Levenberg-Marquardt (exact Jacobian by forward sensitivities, at most @max_iterations@
  * iterations per start) from two starts: the controller's own commands over the horizon and
  * the previous step's solution shifted. It applies the first command of the better one, so
@@ -523,7 +564,13 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
        {"steps", std::to_string(rh.steps)},
        {"limit", ShortestDecimal(limit > 0 ? limit : 5.0)},
        {"rate_weight", ShortestDecimal(rh.rate_weight)},
+       {"terminal_weight", ShortestDecimal(rh.terminal_weight)},
        {"max_iterations", std::to_string(rh.max_iterations)},
+       {"lag_header", source.config.actuators.HasServoLag()
+                          ? ", moved by the servos' lagged mean speeds,\n * tau = " +
+                                ShortestDecimal(source.config.actuators.servo_time_constant_s) +
+                                " s"
+                          : ""},
        {"arithmetic", d.IsFloat() ? "float"
                                   : "double; operation for operation the toolbox's: compiled "
                                     "without FMA\n *   contraction (-ffp-contract=off), it gives "
@@ -542,6 +589,7 @@ std::string HeaderComment(const std::string& file_name, const ExportSource& sour
 std::string Interface(const ExportSource& source, const ControlLawCode& law, const CodeDialect& d) {
   const models::RecedingHorizonParams& rh = source.config.controller.receding_horizon;
   const bool c = !d.IsCpp();
+  const bool lagged = source.config.actuators.HasServoLag();
   return d.Fill(
       kInterface,
       {{"steps", std::to_string(rh.steps)},
@@ -550,6 +598,18 @@ std::string Interface(const ExportSource& source, const ControlLawCode& law, con
        {"typedef_sample", c ? "typedef struct kt_reference_sample kt_reference_sample;\n" : ""},
        {"typedef_state", c ? "typedef struct kt_horizon_state kt_horizon_state;\n" : ""},
        {"typedef_result", c ? "typedef struct kt_horizon_result kt_horizon_result;\n" : ""},
+       {"servo_define",
+        lagged ? "\n/* The wheel servos' time constant (s) the horizon predicts (a first-order "
+                 "lag): the robot's\n   servos, as the design modelled them. */\n"
+                 "#define KT_HORIZON_SERVO_TIME_CONSTANT_S " +
+                     ShortestDecimal(source.config.actuators.servo_time_constant_s) + "\n"
+               : ""},
+       {"servo_state", lagged ? "\n  kt_real vr_servo, vl_servo;      /* the wheels' speeds now, "
+                                "as the servos' lag made them */"
+                              : ""},
+       {"servo_slope_state",
+        lagged ? "\n  kt_real servo_slope[KT_HORIZON_VARIABLES]; /* d servo / d u, per wheel */"
+               : ""},
        {"sample_ahead",
         std::string(ReadsPreview(law)
                         ? "\n  double v_ahead, w_ahead; /* the twist KT_PREVIEW_STEPS periods "
@@ -579,11 +639,17 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
   const double robot_limit = config.actuators.max_wheel_speed_mps;
   const double limit = robot_limit > 0 ? robot_limit : 5.0;
   const CodeDialect doubles({ExportLanguage::kC, ExportPrecision::kDouble});
+  // Behind lagging servos the horizon predicts them (receding_horizon.h), with the loop's
+  // factors over a period and its estimate of the wheels' speeds.
+  const bool lagged = config.actuators.HasServoLag();
+  const models::ServoLagFactors lag =
+      models::ServoLagOver(config.actuators.servo_time_constant_s, config.timing.dt_s);
   CodeDialect::Values values = {
       {"axle", d.Real(config.robot.axle_length_m)},
       {"dt", d.Real(config.timing.dt_s)},
       {"limit", d.Real(limit)},
       {"rate_weight", d.Real(config.controller.receding_horizon.rate_weight)},
+      {"terminal_weight", d.Real(config.controller.receding_horizon.terminal_weight)},
       {"pi", d.Real(std::numbers::pi)},
       {"two_pi", d.Real(2 * std::numbers::pi)},
       {"zero", d.Real(0.0)},
@@ -604,6 +670,40 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
       {"target_y", d.FromDouble("next[j].y")},
       {"target_theta", d.FromDouble("next[j].theta")},
       {"reset_comment", kResetComment},
+      {"lag_constants",
+       lagged ? "/* The servos' first-order lag over a period (tau = " +
+                    ShortestDecimal(config.actuators.servo_time_constant_s) +
+                    " s): the period's mean speed is u + (w - u) m, its last speed u + (w - u) "
+                    "e. */\n@constant@ kt_real kt_horizon_lag_mean = " + d.Real(lag.mean) +
+                    "; /* m */\n@constant@ kt_real kt_horizon_lag_last = " + d.Real(lag.last) +
+                    "; /* e */\n"
+              : ""},
+      {"predict_comment", lagged ? "\n   Behind the lagging servos, whose speeds servo[0..1] "
+                                   "are moved to the period's end."
+                                 : ""},
+      {"servo_param", lagged ? ", kt_real *servo" : ""},
+      {"servo_arg", lagged ? ", servo" : ""},
+      {"servo_move", lagged ? "  const kt_real target_right = right;\n"
+                              "  const kt_real target_left = left;\n"
+                              "  right = target_right + (servo[0] - target_right) * "
+                              "kt_horizon_lag_mean;\n"
+                              "  left = target_left + (servo[1] - target_left) * "
+                              "kt_horizon_lag_mean;\n"
+                              "  servo[0] = target_right + (servo[0] - target_right) * "
+                              "kt_horizon_lag_last;\n"
+                              "  servo[1] = target_left + (servo[1] - target_left) * "
+                              "kt_horizon_lag_last;\n"
+                            : ""},
+      {"servo_declare", lagged ? "\n  kt_real servo[2] = {s->vr_servo, s->vl_servo};" : ""},
+      {"servo_slope_zero", lagged ? "\n      s->servo_slope[a] = @zero@;" : ""},
+      {"jacobian", lagged ? kLaggedServoJacobian : kIdealServoJacobian},
+      {"step_servo_declare", lagged ? "\n  kt_real servo[2] = {s->vr_servo, s->vl_servo};" : ""},
+      {"servo_update",
+       lagged ? "  /* The servos' speeds at the next step, moved by the command applied now. */\n"
+                "  s->vr_servo = best[0] + (s->vr_servo - best[0]) * kt_horizon_lag_last;\n"
+                "  s->vl_servo = best[1] + (s->vl_servo - best[1]) * kt_horizon_lag_last;\n"
+              : ""},
+      {"servo_reset", lagged ? "\n  s->vr_servo = @zero@;\n  s->vl_servo = @zero@;" : ""},
       {"step_comment", StepCommentText(law, d)},
       {"x", d.FromDouble("x")},
       {"y", d.FromDouble("y")},
@@ -648,6 +748,13 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
        ReadsPreviousWheels(law)
            ? "  s->controller.vr_prev = best[0];\n  s->controller.vl_prev = best[1];\n"
            : ""}};
+  // The lag's pieces are templates themselves: filled first, then set in the code.
+  for (auto& [key, text] : values) {
+    if (key == "lag_constants" || key == "servo_slope_zero" || key == "jacobian" ||
+        key == "servo_reset") {
+      text = d.Fill(text, values);
+    }
+  }
   return d.Fill(kHelpers + WrapAngleCode("kt_horizon_wrap") + kHelpersAfterWrap, values) + "\n" +
          d.Fill(kReset, values) + "\n" + d.Fill(kStep, values);
 }

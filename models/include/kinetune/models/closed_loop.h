@@ -109,12 +109,11 @@ class ClosedLoop {
         throw std::invalid_argument(
             "ClosedLoop: a receding horizon runs on plain numbers (it has no derivatives)");
       }
-      if (actuators_.delay_steps != 0 || actuators_.max_wheel_acceleration_mps2 != 0 ||
-          actuators_.HasServoLag()) {
+      // It predicts a servo lag (receding_horizon.h), not commands held back by periods.
+      if (actuators_.delay_steps != 0 || actuators_.max_wheel_acceleration_mps2 != 0) {
         throw std::invalid_argument(
-            "receding_horizon: its model has no actuation delay, wheel-acceleration limit or "
-            "servo lag; set robot.actuation_delay_steps, robot.max_wheel_acceleration_mps2 "
-            "and robot.servo_time_constant_s to 0");
+            "receding_horizon: its model has no actuation delay or wheel-acceleration limit; "
+            "set robot.actuation_delay_steps and robot.max_wheel_acceleration_mps2 to 0");
       }
     }
     if (!controller_ || !integrator_ || !reference_) {
@@ -303,11 +302,15 @@ class ClosedLoop {
         known, input.previous_wheels,
         std::span<const ReferenceSample>(reference).subspan(static_cast<std::size_t>(k + 1 + lead),
                                                             static_cast<std::size_t>(h)),
-        timing_.dt_s, design_robot_, limit, receding_horizon_.rate_weight};
+        timing_.dt_s, design_robot_, limit, receding_horizon_.rate_weight,
+        receding_horizon_.terminal_weight,
+        // The case's servos (also on a plant: they are the case's model of its servos).
+        servo_lag_, memory->servo};
     const std::size_t n = static_cast<std::size_t>(2 * h);
     std::array<double, 2 * RecedingHorizonParams::kMaxSteps> own{};
     Pose<double> q = known;
     WheelSpeeds<double> u = command;
+    WheelSpeeds<double> servo = memory->servo;
     for (int j = 0; j < h; ++j) {
       if (j > 0) {
         const ReferenceSample& r = reference[k + j + lead];
@@ -327,7 +330,7 @@ class ClosedLoop {
       u = {std::clamp(u.right, -limit, limit), std::clamp(u.left, -limit, limit)};
       own[2 * j] = u.right;
       own[2 * j + 1] = u.left;
-      q = PredictStep(problem, q, u);
+      q = PredictStep(problem, q, u, &servo);
     }
     const double* best = own.data();
     double best_cost = MinimiseHorizon(problem, receding_horizon_.max_iterations,
@@ -344,6 +347,8 @@ class ClosedLoop {
     memory->shifted[n - 2] = best[n - 2];
     memory->shifted[n - 1] = best[n - 1];
     memory->steps = h;
+    // The servos' speeds at the next step, moved by the command applied now.
+    memory->servo = LagTowards({best[0], best[1]}, memory->servo, servo_lag_.last);
     return {best[0], best[1]};
   }
 
