@@ -94,7 +94,7 @@ void RunCase(const kinetune::toolbox::CaseConfig& config, std::span<const double
   const int preview = loop->controller().PreviewSteps();
   std::vector<std::vector<double>> horizon_ns(static_cast<std::size_t>(n));
   std::vector<std::vector<double>> controller_ns(static_cast<std::size_t>(n));
-  static kt_horizon_state state, start;  // 58 kB at h = 30: off the stack
+  static kt_horizon_state state, start;  // 64 kB each at h = 30: off the stack
   std::vector<kt_reference_sample> next(KT_HORIZON_STEPS);
   kt_horizon_reset(&state);
   for (int k = 0; k < n; ++k) {

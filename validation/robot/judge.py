@@ -407,6 +407,9 @@ def main():
         circle_rms[seed] = (m["wheel_rate_rms"], m["J"])
 
     write_report(out, args, paths, rows, designs, paper_rms, circle_rms, dt)
+    worst = max(range(len(rows)), key=lambda i: rows[i]["ratio"])
+    plot_worst_path(tb, out, paths[worst], dt, robot, rows[worst]["kanayama_gains"],
+                    designs[args.seeds[0]], args.plant)
 
 
 def write_report(out, args, paths, rows, designs, paper_rms, circle_rms, dt):
@@ -510,12 +513,46 @@ def write_report(out, args, paths, rows, designs, paper_rms, circle_rms, dt):
             "set terminal %s" % term, "set output '%s/ratios.%s'" % (out, ext),
             "set title 'design J on the plant / Kanayama tuned per path (median over seeds)'",
             "set ylabel 'ratio'", "set xtics rotate by -60 font ',8'", "set grid ytics",
-            "set yrange [0:*]", "set style fill solid 0.6", "set boxwidth 0.7",
+            "set yrange [0:1.2<*]", "set style fill solid 0.6", "set boxwidth 0.7",
             "set key outside top center horizontal",
             "plot '%s/ratios.dat' using 1:3:xtic(2) with boxes title 'ratio', "
             "1.0 with lines lw 2 title '1.0', 0.85 with lines dt 2 lw 2 title '0.85'" % out])],
             check=True)
     print("median ratio %.3f, worst %.3f; wrote %s/judge.md" % (median, worst, out))
+
+
+def plot_worst_path(tb, out, path, dt, robot, kanayama_gains, design, plant):
+    """The worst path on the plant: the reference, Kanayama's law tuned on it and the design
+    (its first seed) in the plane, and their position errors over time (worst-path.png/.svg)."""
+    c = design.get("case") or design["cases"][0]["config"]
+    runs = {"kanayama": (judge_case(path, dt, {"type": "kanayama", "gain_bound": 20}, robot),
+                         kanayama_gains),
+            "design": (judge_case(path, dt, c["controller"], robot, servo=True),
+                       design["weights"])}
+    for name, (case, weights) in runs.items():
+        rows = tb.simulate(case, weights, plant=plant, tag="worst-" + name)
+        with open(os.path.join(out, "worst-%s.dat" % name), "w") as f:
+            for r in rows:
+                if r["xr_m"] == "":
+                    continue
+                err = math.hypot(float(r["ex_m"]), float(r["ey_m"]))
+                f.write("%s %s %s %s %s %.9g\n" % (r["t_s"], r["x_m"], r["y_m"], r["xr_m"],
+                                                   r["yr_m"], err))
+    for term, ext in (("pngcairo size 1200,500", "png"), ("svg size 1200,500", "svg")):
+        subprocess.run(["gnuplot", "-e", "; ".join([
+            "set terminal %s" % term, "set output '%s/worst-path.%s'" % (out, ext),
+            "set multiplot layout 1,2 title 'the worst path, %s, on the plant'" % path["name"],
+            "set size ratio -1", "set xlabel 'x (m)'", "set ylabel 'y (m)'", "set grid",
+            "set key bottom right",
+            "plot '%s/worst-kanayama.dat' using 4:5 with lines lw 3 lc rgb '#999999' "
+            "title 'reference', '' using 2:3 with lines lw 1.5 title 'Kanayama tuned on it', "
+            "'%s/worst-design.dat' using 2:3 with lines lw 1.5 title 'design (seed 1)'" % (
+                out, out),
+            "set size noratio", "set xlabel 't (s)'", "set ylabel 'position error (m)'",
+            "set logscale y", "set key top right",
+            "plot '%s/worst-kanayama.dat' using 1:6 with lines title 'Kanayama tuned on it', "
+            "'%s/worst-design.dat' using 1:6 with lines title 'design (seed 1)'" % (out, out),
+            "unset multiplot"])], check=True)
 
 
 if __name__ == "__main__":
