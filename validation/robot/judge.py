@@ -44,32 +44,24 @@ class Toolbox:
         self.scratch = scratch
         os.makedirs(scratch, exist_ok=True)
 
-    def evaluate(self, case, weights, plant=None, tag="case"):
+    def command(self, verb, case, weights, plant, tag):
+        """`kinetune VERB --case ... --weights ...` on files written in the scratch folder."""
         case_file = os.path.join(self.scratch, tag + "-case.json")
         weights_file = os.path.join(self.scratch, tag + "-weights.txt")
         with open(case_file, "w") as f:
             json.dump(case, f)
         with open(weights_file, "w") as f:
             f.write(" ".join("%.17g" % w for w in weights))
-        cmd = [self.kt, "evaluate", "--case", case_file, "--weights", weights_file]
-        if plant:
-            cmd += ["--plant", plant]
-        return json.loads(run(cmd))
+        cmd = [self.kt, verb, "--case", case_file, "--weights", weights_file]
+        return cmd + (["--plant", plant] if plant else [])
+
+    def evaluate(self, case, weights, plant=None, tag="case"):
+        return json.loads(run(self.command("evaluate", case, weights, plant, tag)))
 
     def simulate(self, case, weights, plant=None, tag="case"):
         """`kinetune simulate`'s rows, each a dict of the CSV's text fields."""
-        case_file = os.path.join(self.scratch, tag + "-case.json")
-        weights_file = os.path.join(self.scratch, tag + "-weights.txt")
         trace_file = os.path.join(self.scratch, tag + "-trace.csv")
-        with open(case_file, "w") as f:
-            json.dump(case, f)
-        with open(weights_file, "w") as f:
-            f.write(" ".join("%.17g" % w for w in weights))
-        cmd = [self.kt, "simulate", "--case", case_file, "--weights", weights_file, "-o",
-               trace_file]
-        if plant:
-            cmd += ["--plant", plant]
-        run(cmd)
+        run(self.command("simulate", case, weights, plant, tag) + ["-o", trace_file])
         with open(trace_file) as f:
             return list(csv.DictReader(f))
 

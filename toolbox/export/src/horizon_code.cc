@@ -457,6 +457,16 @@ class Horizon {
 };
 )";
 
+// The Euler step's tangent (EulerDerivatives::Tangent) of the pose's sensitivities to the first
+// l + 1 commands, given the step's d(V, Omega)/du in s->dv, s->domega.
+constexpr const char* kEulerTangentRows = R"(      for (a = 0; a <= l; ++a) {
+        const kt_real dva = s->dv[a];
+        const kt_real dth = s->sth[a];
+        s->sx[a] += kt_horizon_dt * (c * dva - vs * dth);
+        s->sy[a] += kt_horizon_dt * (sn * dva + vc * dth);
+        s->sth[a] = dth + kt_horizon_dt * s->domega[a];
+      })";
+
 // The Euler step's tangent in the horizon's cost: with an ideal servo u_j moves V and Omega of
 // its own step only; behind a lagging servo every earlier command too (receding_horizon.cc).
 constexpr const char* kIdealServoJacobian = R"(    if (with_jacobian) {
@@ -470,13 +480,7 @@ constexpr const char* kIdealServoJacobian = R"(    if (with_jacobian) {
       s->dv[l] = @half@;
       s->domega[r] = @one@ / kt_horizon_axle;
       s->domega[l] = -@one@ / kt_horizon_axle;
-      for (a = 0; a <= l; ++a) {
-        const kt_real dva = s->dv[a];
-        const kt_real dth = s->sth[a];
-        s->sx[a] += kt_horizon_dt * (c * dva - vs * dth);
-        s->sy[a] += kt_horizon_dt * (sn * dva + vc * dth);
-        s->sth[a] = dth + kt_horizon_dt * s->domega[a];
-      }
+@tangent_rows@
       s->dv[r] = @zero@;
       s->dv[l] = @zero@;
       s->domega[r] = @zero@;
@@ -503,13 +507,7 @@ constexpr const char* kLaggedServoJacobian = R"(    if (with_jacobian) {
         s->servo_slope[a] =
             a >= r ? @one@ - kt_horizon_lag_last : kt_horizon_lag_last * s->servo_slope[a];
       }
-      for (a = 0; a <= l; ++a) {
-        const kt_real dva = s->dv[a];
-        const kt_real dth = s->sth[a];
-        s->sx[a] += kt_horizon_dt * (c * dva - vs * dth);
-        s->sy[a] += kt_horizon_dt * (sn * dva + vc * dth);
-        s->sth[a] = dth + kt_horizon_dt * s->domega[a];
-      }
+@tangent_rows@
     })";
 
 // The comment block that opens each file: what it is, where it came from, how to use it.
@@ -697,6 +695,7 @@ std::string Definitions(const ExportSource& source, const ControlLawCode& law,
       {"servo_declare", lagged ? "\n  kt_real servo[2] = {s->vr_servo, s->vl_servo};" : ""},
       {"servo_slope_zero", lagged ? "\n      s->servo_slope[a] = @zero@;" : ""},
       {"jacobian", lagged ? kLaggedServoJacobian : kIdealServoJacobian},
+      {"tangent_rows", kEulerTangentRows},
       {"step_servo_declare", lagged ? "\n  kt_real servo[2] = {s->vr_servo, s->vl_servo};" : ""},
       {"servo_update",
        lagged ? "  /* The servos' speeds at the next step, moved by the command applied now. */\n"
