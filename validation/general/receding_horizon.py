@@ -27,9 +27,9 @@ kinetune.TrackingProblem's J) on every held-out path and stops if they differ by
 
 where DIR is the held-out program's output for the same path seed
 (`build/validation/bound/generalisation --path-seed 3 --no-bound --out-dir DIR`), which holds
-Kanayama's law tuned on each path. The designs are `kinetune design general --seed s` (made in
---work when missing). Needs the Python module (build/python), numpy and scipy (python3-numpy,
-python3-scipy). Prints one row per path and the bar's summary (wins, median and worst ratio of
+Kanayama's law tuned on each path. The designs are `kinetune design general-2hz --seed s` (in
+--work when missing; the 2 Hz recipe this study measured). Needs the Python module
+(build/python), numpy and scipy (python3-numpy, python3-scipy). Prints one row per path and the bar's summary (wins, median and worst ratio of
 the median over the design seeds to the tuned law); validation/results/general_structure.md
 records its output.
 """
@@ -210,8 +210,8 @@ def main():
 
     seeds = [int(s) for s in args.seeds.split(",")]
     os.makedirs(args.work, exist_ok=True)
-    general = json.loads(subprocess.run([args.kinetune, "show-design", "general"], check=True,
-                                        capture_output=True, text=True).stdout)
+    general = json.loads(subprocess.run([args.kinetune, "show-design", "general-2hz"],
+                                        check=True, capture_output=True, text=True).stdout)
     base = general["suite"]["case"]
     paths_dir = os.path.join(args.work, f"paths-{args.path_seed}")
     if not os.path.isdir(paths_dir):
@@ -224,8 +224,8 @@ def main():
     for s in seeds:
         out = os.path.join(args.work, f"general-{s}")
         if not os.path.exists(os.path.join(out, "controller.json")):
-            subprocess.run([args.kinetune, "design", "general", "--seed", str(s), "--output", out,
-                            "--no-bound", "--no-figures", "-q", "--force"], check=True)
+            subprocess.run([args.kinetune, "design", "general-2hz", "--seed", str(s), "--output",
+                            out, "--no-bound", "--no-figures", "-q", "--force"], check=True)
         with open(os.path.join(out, "controller.json")) as f:
             weights[s] = json.load(f)["weights"]
     tuned = {r["path"]: float(r["J"]) for r in csv.DictReader(open(args.kanayama))
