@@ -29,8 +29,9 @@ where DIR is the held-out program's output for the same path seed
 (`build/validation/bound/generalisation --path-seed 3 --no-bound --out-dir DIR`), which holds
 Kanayama's law tuned on each path. The designs are `kinetune design general-2hz --seed s` (in
 --work when missing; the 2 Hz recipe this study measured). Needs the Python module
-(build/python), numpy and scipy (python3-numpy, python3-scipy). Prints one row per path and the bar's summary (wins, median and worst ratio of
-the median over the design seeds to the tuned law); validation/results/general_structure.md
+(build/python), numpy and scipy (python3-numpy, python3-scipy). Prints one row per path and
+the bar's summary (wins, median and worst ratio of the median over the design seeds to the
+tuned law); validation/results/general_structure.md
 records its output.
 """
 import argparse
