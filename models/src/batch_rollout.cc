@@ -1,8 +1,10 @@
 // The batched rollout (batch_rollout.h). Google Highway compiles the kernel below once per
 // instruction set (foreach_target.h re-includes this file) and picks one at run time. The
 // build has no FMA contraction and no -ffast-math, so every target computes the same bits as
-// the scalar loop: each vector operation below is the scalar operation of ClosedLoop::Run (or
-// of MlpForward, exp_kernel.h) at the same place, applied lane by lane.
+// the scalar loop: the step itself is the scalar loop's source (loop_step-inl.h, and the laws'
+// -inl.h files) compiled for this target's vectors; what the kernel adds is its own (the
+// network's forward pass, the same operations as MlpForward and exp_kernel.h in the same order;
+// the sums, the masks of lanes past their horizon, the traces).
 
 #ifndef KINETUNE_MODELS_BATCH_ROLLOUT_SHARED_
 #define KINETUNE_MODELS_BATCH_ROLLOUT_SHARED_
@@ -15,6 +17,8 @@
 #include <cstdint>
 #include <numbers>
 #include <optional>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "kinetune/models/batch_rollout.h"
@@ -92,9 +96,43 @@ namespace {
 
 namespace hn = hwy::HWY_NAMESPACE;
 
+// The vocabulary the loop's step is written in (loop_step-inl.h), on this target's vectors: a
+// double beside a vector is that number in every lane, a choice by value is IfThenElse, and
+// masks combine with && and || (both sides evaluated). Highway gives the vectors' own +, -, *,
+// / and comparisons. Declared before the step's source, whose templates find them by ordinary
+// lookup (a template restricted to Highway vectors: DFromV fails for anything else).
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE V operator+(V a, double b) { return hn::Add(a, hn::Set(D(), b)); }
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE V operator+(double a, V b) { return hn::Add(hn::Set(D(), a), b); }
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE V operator-(V a, double b) { return hn::Sub(a, hn::Set(D(), b)); }
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE V operator-(V a) { return hn::Neg(a); }
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE V operator*(V a, double b) { return hn::Mul(a, hn::Set(D(), b)); }
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE V operator*(double a, V b) { return hn::Mul(hn::Set(D(), a), b); }
+template <class V, class D = hn::DFromV<V>>
+HWY_INLINE auto operator>(V a, double b) { return hn::Gt(a, hn::Set(D(), b)); }
+template <class M, class = decltype(hn::VecFromMask(std::declval<M>()))>
+HWY_INLINE M operator&&(M a, M b) { return hn::And(a, b); }
+template <class M, class = decltype(hn::VecFromMask(std::declval<M>()))>
+HWY_INLINE M operator||(M a, M b) { return hn::Or(a, b); }
+template <class M, class V>
+HWY_INLINE V Select(M condition, V if_true, V if_false) {
+  return hn::IfThenElse(condition, if_true, if_false);
+}
+template <class V>
+HWY_INLINE V Select(bool condition, V if_true, V if_false) {
+  return condition ? if_true : if_false;
+}
+
 // The loop's step (loop_step.h), compiled for this target's vectors. Its functions are called
 // as `(Name)(...)`: argument-dependent lookup would find kinetune::models' scalar copy too.
 #include "kinetune/models/loop_step-inl.h"
+// The laws a network's lanes may add theirs to (LaneLaw::Kind), likewise.
+#include "kinetune/models/kanayama_law-inl.h"
 
 using batch_internal::kMaxLanes;
 using batch_internal::Stepper;
@@ -193,15 +231,6 @@ HWY_INLINE void Forward(D d, const double* const* w, const V* x, int run_inputs,
   }
 }
 
-// `clamped ? (v > limit ? limit : -limit) : v`, the saturations of output_stage.h and
-// actuator.h; a lane whose limit is 0 (none) is never clamped.
-template <class D, class V = hn::Vec<D>>
-HWY_INLINE V Saturate(D d, V v, V limit) {
-  const auto clamped = hn::And(hn::Gt(limit, hn::Zero(d)),
-                            hn::Or(hn::Gt(v, limit), hn::Lt(v, hn::Neg(limit))));
-  return hn::IfThenElse(clamped, hn::IfThenElse(hn::Gt(v, limit), limit, hn::Neg(limit)), v);
-}
-
 // WrapAngle (tracking_error.h), lane by lane: angles inside (-pi, pi] and non-finite ones
 // pass unchanged; the others are shifted by whole turns, then by one more where rounding left
 // them a hair outside.
@@ -228,6 +257,8 @@ struct LaneValues {
   alignas(64) double dt[kChunkLanes];
   alignas(64) double axle[kChunkLanes];             // the loop's robot (ToTwist)
   alignas(64) double controller_axle[kChunkLanes];  // the controller's robot (output stage)
+  alignas(64) double law_axle[kChunkLanes];         // the law's robot (a residual's base)
+  alignas(64) double gains[3][kChunkLanes];         // the law's gains (Kanayama's kx, ky, kth)
   alignas(64) double max_speed[kChunkLanes];        // actuators; 0: none
   alignas(64) double max_step[kChunkLanes];         // actuators' amax * dt; 0: none
   alignas(64) double delay[kChunkLanes];            // 1: one-step delay
@@ -260,7 +291,11 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   const size_t n = hn::Lanes(d);
   const size_t total = kV * n;
   const ClosedLoop<double>& first = *lanes[0].loop;
-  const MlpStructure& structure = *batch_internal::NetworkOf(first)->structure;
+  const LaneNetwork network = *batch_internal::NetworkOf(first);
+  const MlpStructure& structure = *network.structure;
+  // A residual policy's law, whose gains come first in the decision vector.
+  const bool with_law = network.law.has_value();
+  const int law_parameters = with_law ? network.law->num_parameters : 0;
   const int m = structure.NumInputs();
   const int h = structure.hidden_size;
   Stepper stepper = Stepper::kEuler;
@@ -283,7 +318,10 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     const ActuatorParams& actuators = loop.actuators();
     p.dt[l] = timing.dt_s;
     p.axle[l] = loop.robot().axle_length_m;
-    p.controller_axle[l] = batch_internal::NetworkOf(loop)->robot->axle_length_m;
+    const LaneNetwork lane_network = *batch_internal::NetworkOf(loop);
+    p.controller_axle[l] = lane_network.robot->axle_length_m;
+    p.law_axle[l] = with_law ? lane_network.law->robot->axle_length_m : 0.0;
+    for (int g = 0; g < 3; ++g) p.gains[g][l] = g < law_parameters ? lane.params[g] : 0.0;
     p.max_speed[l] = actuators.max_wheel_speed_mps;
     p.max_step[l] = actuators.max_wheel_acceleration_mps2 * timing.dt_s;
     p.delay[l] = actuators.delay_steps == 1 ? 1.0 : 0.0;
@@ -329,7 +367,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   {
     alignas(64) std::array<double, Controller<double>::kMaxWorkspace> own;
     for (size_t l = 0; l < total; ++l) {
-      PrepareMlpWorkspace(lanes[l < count ? l : 0].params, m, h, own.data());
+      PrepareMlpWorkspace(lanes[l < count ? l : 0].params + law_parameters, m, h, own.data());
       double* target = weights + (l / n) * static_cast<size_t>(workspace_size) * n + l % n;
       for (int i = 0; i < workspace_size; ++i) target[static_cast<size_t>(i) * n] = own[i];
     }
@@ -340,12 +378,14 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   for (int i = 0; i < m; ++i) pick[i] = static_cast<int>(structure.inputs[i]);
   const ControllerOutput output = structure.output;
   const V limit = hn::Set(d, structure.wheel_speed_limit_mps);
+  const V sum_limit = hn::Set(d, network.sum_limit_mps);
   const V half = hn::Set(d, 0.5);
   const int trace_stride = batch_internal::TraceStride(h);
   double* hidden = any_trace ? batch_internal::ThreadHidden(static_cast<size_t>(kV) * h * n)
                              : nullptr;
 
   V dt[kV], axle[kV], half_axle[kV], max_speed[kV], max_step[kV], horizon[kV];
+  V law_half_axle[kV], kx[kV], ky[kV], kth[kV];
   V gain_r[kV], gain_l[kV], tube_sq[kV];
   M delayed[kV], pose_noisy[kV], wheel_noisy[kV], lagged[kV];
   V lag_mean[kV], lag_last[kV];
@@ -362,6 +402,10 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     dt[v] = hn::Load(d, p.dt + o);
     axle[v] = hn::Load(d, p.axle + o);
     half_axle[v] = hn::Mul(hn::Load(d, p.controller_axle + o), half);
+    law_half_axle[v] = hn::Mul(hn::Load(d, p.law_axle + o), half);
+    kx[v] = hn::Load(d, p.gains[0] + o);
+    ky[v] = hn::Load(d, p.gains[1] + o);
+    kth[v] = hn::Load(d, p.gains[2] + o);
     max_speed[v] = hn::Load(d, p.max_speed + o);
     max_step[v] = hn::Load(d, p.max_step + o);
     delayed[v] = hn::Gt(hn::Load(d, p.delay + o), hn::Zero(d));
@@ -386,6 +430,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   }
 
   alignas(64) double a[10][kChunkLanes];
+  alignas(64) double a_buffer[2][kChunkLanes];  // one vector's lanes, for the per-lane Sinc
   alignas(64) double noise[5][kChunkLanes];  // step k's pose (x, y, theta), wheel (r, l) noise
   const internal::SinCosTable& trig_table = internal::TheSinCosTable();
   // Lanes of vector v that hold a rollout; the rest are padding, never worth a libm call.
@@ -542,59 +587,47 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
     }
     for (int v = 0; v < kV; ++v) {
       const auto active = hn::Lt(hn::Set(d, static_cast<double>(k)), horizon[v]);
-      // The output stage (ApplyOutputStage).
-      V cr = o0[v], cl = o1[v];
-      if (output != ControllerOutput::kWheelSpeeds) {
-        const V tv = output == ControllerOutput::kTwist ? o0[v] : hn::Add(rv[v], o0[v]);
-        const V tw = output == ControllerOutput::kTwist ? o1[v] : hn::Add(rw[v], o1[v]);
-        const V half_turn = hn::Mul(tw, half_axle[v]);
-        cr = hn::Add(tv, half_turn);
-        cl = hn::Sub(tv, half_turn);
+      // The step after the controller (loop_step-inl.h), as the single rollout runs it: the
+      // output stage, the actuators (transparent lanes pass c[k] through unchanged), the
+      // speeds the real wheels make (a gain of 1 leaves a nominal lane's speeds as they are).
+      const Twist<V> reference{rv[v], rw[v]};
+      WheelSpeeds<V> command =
+          (OutputStageOf)(output, half_axle[v], limit, reference, o0[v], o1[v]).wheels;
+      if (with_law) {
+        // A residual policy (residual_controller.h): the law's wheel speeds (of em[k], which
+        // em_x, em_y, em_th hold now; libm's cos and sin of its heading) plus the network's,
+        // the sum saturated.
+        V es, ec;
+        SinCosAsLibm(d, em_th[v], trig_table, &es, &ec, live[v]);
+        const WheelSpeeds<V> law =
+            (KanayamaLawOf)(kx[v], ky[v], kth[v], Pose<V>{em_x[v], em_y[v], em_th[v]}, ec, es,
+                            reference, law_half_axle[v]);
+        command = (OutputStageOf)(ControllerOutput::kWheelSpeeds, half_axle[v], sum_limit,
+                                  reference, law.right + command.right, law.left + command.left)
+                      .wheels;
       }
-      cr = Saturate(d, cr, limit);
-      cl = Saturate(d, cl, limit);
-      // The actuators (ApplyActuators); transparent lanes pass c[k] through unchanged.
+      const V cr = command.right, cl = command.left;
       V ur = cr, ul = cl;
       if (!transparent) {
-        ur = Saturate(d, hn::IfThenElse(delayed[v], pending_r[v], cr), max_speed[v]);
-        ul = Saturate(d, hn::IfThenElse(delayed[v], pending_l[v], cl), max_speed[v]);
-        const auto stepped = hn::Gt(max_step[v], hn::Zero(d));
-        const auto rate_limit = [&](V u, V previous) HWY_ATTR {
-          const V high = hn::Add(previous, max_step[v]);
-          const V low = hn::Sub(previous, max_step[v]);
-          const auto out = hn::And(stepped, hn::Or(hn::Gt(u, high), hn::Lt(u, low)));
-          return hn::IfThenElse(out, hn::IfThenElse(hn::Gt(u, high), high, low), u);
-        };
-        ur = rate_limit(ur, applied_r[v]);
-        ul = rate_limit(ul, applied_l[v]);
+        const ActuatorTerms<V, M> terms{max_speed[v], max_step[v], delayed[v],
+                                        lagged[v],    lag_mean[v], lag_last[v]};
+        const auto wheel_r = (ActuateWheel)(cr, pending_r[v], applied_r[v], terms);
+        const auto wheel_l = (ActuateWheel)(cl, pending_l[v], applied_l[v], terms);
+        ur = wheel_r.u;
+        ul = wheel_l.u;
+        applied_r[v] = wheel_r.next;
+        applied_l[v] = wheel_l.next;
         pending_r[v] = cr;
         pending_l[v] = cl;
-        if (any_lag) {
-          // The servo lag: the period's mean speed moves the robot, its last is the next
-          // period's start (target + gap * factor, as ApplyActuators rounds it).
-          const V gap_r = hn::Sub(applied_r[v], ur);
-          const V gap_l = hn::Sub(applied_l[v], ul);
-          const V next_r = hn::Add(ur, hn::Mul(gap_r, lag_last[v]));
-          const V next_l = hn::Add(ul, hn::Mul(gap_l, lag_last[v]));
-          ur = hn::IfThenElse(lagged[v], hn::Add(ur, hn::Mul(gap_r, lag_mean[v])), ur);
-          ul = hn::IfThenElse(lagged[v], hn::Add(ul, hn::Mul(gap_l, lag_mean[v])), ul);
-          applied_r[v] = hn::IfThenElse(lagged[v], next_r, ur);
-          applied_l[v] = hn::IfThenElse(lagged[v], next_l, ul);
-        } else {
-          applied_r[v] = ur;
-          applied_l[v] = ul;
-        }
       }
       if (perturbed) {
-        // The speeds the real wheels make (ClosedLoop::Run's perturbed form); a gain of 1
-        // leaves a nominal lane's speeds as they are.
-        ur = hn::Mul(ur, gain_r[v]);
-        ul = hn::Mul(ul, gain_l[v]);
-        if (any_wheel_noise) {
-          const size_t o = v * n;
-          ur = hn::IfThenElse(wheel_noisy[v], hn::Add(ur, hn::Load(d, noise[3] + o)), ur);
-          ul = hn::IfThenElse(wheel_noisy[v], hn::Add(ul, hn::Load(d, noise[4] + o)), ul);
-        }
+        const size_t o = v * n;
+        const V noise_r = any_wheel_noise ? hn::Load(d, noise[3] + o) : hn::Zero(d);
+        const V noise_l = any_wheel_noise ? hn::Load(d, noise[4] + o) : hn::Zero(d);
+        const WheelSpeeds<V> real = (RealWheelsOf)(WheelSpeeds<V>{ur, ul}, gain_r[v], gain_l[v],
+                                                   wheel_noisy[v], noise_r, noise_l);
+        ur = real.right;
+        ul = real.left;
       }
       // The sums (TrackingObjective) and what robustness watches, in active lanes only.
       const V position_sq = hn::Add(hn::Mul(ex[v], ex[v]), hn::Mul(ey[v], ey[v]));
@@ -618,31 +651,32 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       prev_ul[v] = ul;
       prev_cr[v] = cr;
       prev_cl[v] = cl;
-      // The twist (ToTwist) and the integrator's step.
-      const V tv = hn::Mul(hn::Add(ur, ul), half);
-      const V tw = hn::Div(hn::Sub(ur, ul), axle[v]);
+      // The twist and the integrator's step (loop_step-inl.h).
+      const Twist<V> twist = (TwistOf)(WheelSpeeds<V>{ur, ul}, axle[v]);
+      const Pose<V> q{qx[v], qy[v], qth[v]};
+      Pose<V> next;
       if (stepper == Stepper::kEuler) {
-        const V step = hn::Mul(tv, dt[v]);
-        qx[v] = hn::Add(qx[v], hn::Mul(step, c[v]));
-        qy[v] = hn::Add(qy[v], hn::Mul(step, s[v]));
+        next = (EulerStepOf)(q, c[v], s[v], twist, dt[v]);
       } else {
-        const V half_turn = hn::Mul(tw, hn::Mul(dt[v], half));
-        double* turn = a[2] + v * n;
-        double* half_sin = a[4] + v * n;
-        V hs, hc;
-        SinCosAsLibm(d, half_turn, trig_table, &hs, &hc, live[v]);
-        hn::Store(half_turn, d, turn);
-        hn::Store(hs, d, half_sin);
-        for (size_t l = 0; l < live[v]; ++l) turn[l] = Sinc(turn[l], half_sin[l]);
-        for (size_t l = live[v]; l < n; ++l) turn[l] = 0.0;
-        const V sinc = hn::Load(d, turn);
-        const V chord = hn::Mul(hn::Mul(tv, dt[v]), sinc);
-        const V mid_cos = hn::Sub(hn::Mul(c[v], hc), hn::Mul(s[v], hs));
-        const V mid_sin = hn::Add(hn::Mul(s[v], hc), hn::Mul(c[v], hs));
-        qx[v] = hn::Add(qx[v], hn::Mul(chord, mid_cos));
-        qy[v] = hn::Add(qy[v], hn::Mul(chord, mid_sin));
+        // libm's cos and sin of the half turn, to the bit; Sinc per lane (its series branch).
+        const size_t lanes_here = live[v];
+        const auto half_trig = [&](V turn, V* cos_a, V* sin_a) HWY_ATTR {
+          SinCosAsLibm(d, turn, trig_table, sin_a, cos_a, lanes_here);
+        };
+        const auto sinc = [&](V half_turn, V sin_a) HWY_ATTR {
+          double* turn = a_buffer[0];
+          double* half_sin = a_buffer[1];
+          hn::Store(half_turn, d, turn);
+          hn::Store(sin_a, d, half_sin);
+          for (size_t l = 0; l < lanes_here; ++l) turn[l] = Sinc(turn[l], half_sin[l]);
+          for (size_t l = lanes_here; l < n; ++l) turn[l] = 0.0;
+          return hn::Load(d, turn);
+        };
+        next = (ArcStepOf)(q, c[v], s[v], twist, dt[v], half_trig, sinc).next;
       }
-      qth[v] = hn::Add(qth[v], hn::Mul(tw, dt[v]));
+      qx[v] = next.x;
+      qy[v] = next.y;
+      qth[v] = next.theta;
     }
   }
   alignas(64) double out[8][kChunkLanes];
@@ -729,9 +763,14 @@ bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
     if (why != nullptr) *why = "the loop's commands go through a receding horizon";
     return false;
   }
-  if (!batch_internal::NetworkOf(loop)) {
+  const std::optional<LaneNetwork> network = batch_internal::NetworkOf(loop);
+  if (!network) {
     if (why != nullptr) *why = "the controller '" + std::string(loop.controller().Name()) +
                                "' offers no network for the lanes";
+    return false;
+  }
+  if (network->law && network->law->num_parameters > 3) {
+    if (why != nullptr) *why = "the controller's law has more gains than the lanes hold";
     return false;
   }
   if (!batch_internal::StepperOf(loop, &stepper)) {
@@ -745,8 +784,17 @@ bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
 bool BatchRolloutCompatible(const ClosedLoop<double>& a, const ClosedLoop<double>& b) {
   if (!BatchRolloutSupports(a) || !BatchRolloutSupports(b)) return false;
   if (a.integrator().Name() != b.integrator().Name()) return false;
-  const MlpStructure& sa = *batch_internal::NetworkOf(a)->structure;
-  const MlpStructure& sb = *batch_internal::NetworkOf(b)->structure;
+  const LaneNetwork na = *batch_internal::NetworkOf(a);
+  const LaneNetwork nb = *batch_internal::NetworkOf(b);
+  if (na.law.has_value() != nb.law.has_value() || na.sum_limit_mps != nb.sum_limit_mps) {
+    return false;
+  }
+  if (na.law &&
+      (na.law->kind != nb.law->kind || na.law->num_parameters != nb.law->num_parameters)) {
+    return false;
+  }
+  const MlpStructure& sa = *na.structure;
+  const MlpStructure& sb = *nb.structure;
   return sa.inputs == sb.inputs && sa.hidden_size == sb.hidden_size &&
          sa.activation == sb.activation && sa.output == sb.output &&
          sa.wheel_speed_limit_mps == sb.wheel_speed_limit_mps;

@@ -68,6 +68,29 @@ inline std::vector<ControllerVariant> BatchedControllerVariants() {
          c->actuators.max_wheel_speed_mps = 0.4;
          c->actuators.max_wheel_acceleration_mps2 = 0.3;
        }},
+      // A residual policy's lanes: Kanayama's law plus the network, the sum saturated.
+      {"kanayama_residual: a twist network of 6, the sum limited",
+       [](CaseConfig* c) {
+         KanayamaResidualKind kind;
+         kind.network.hidden_size = 6;
+         kind.wheel_speed_limit_mps = 0.4;
+         c->controller.kind = kind;
+       }},
+      {"kanayama_residual: wheel speeds, the error ahead, servo lag, delay and limits",
+       [](CaseConfig* c) {
+         KanayamaResidualKind kind;
+         kind.network.output = models::ControllerOutput::kWheelSpeeds;
+         kind.network.hidden_size = 4;
+         kind.network.inputs.push_back(models::MlpInput::kErrorAheadX);
+         kind.network.inputs.push_back(models::MlpInput::kErrorAheadTheta);
+         kind.network.inputs.push_back(models::MlpInput::kReferenceSpeedAhead);
+         kind.network.preview_steps = 3;
+         c->controller.kind = kind;
+         c->actuators.servo_time_constant_s = 0.1;
+         c->actuators.delay_steps = 1;
+         c->actuators.max_wheel_speed_mps = 0.4;
+         c->actuators.max_wheel_acceleration_mps2 = 0.3;
+       }},
   };
 }
 

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "jet_rollout.h"
+#include "kinetune/models/batch_rollout.h"
 #include "kinetune/solvers/gradient_check.h"
 #include "kinetune/toolbox/config/controllers/controller_kinds.h"
 #include "kinetune/toolbox/config/loop_builder.h"
@@ -161,6 +162,11 @@ TEST(ControllerKinds, EachKindsBatchGivesTheSingleRolloutsBits) {
     for (const auto& p : points) candidates.push_back(p.data());
     std::vector<double> values(points.size());
     problem.EvaluateBatch(candidates, values);
+    // A kind whose controller offers lanes runs in them (its 9 points fill SIMD chunks).
+    std::string why;
+    if (loop->controller().Lanes()) {
+      EXPECT_TRUE(models::BatchRolloutSupports(*loop, &why)) << Label(c) << ": " << why;
+    }
     for (std::size_t i = 0; i < points.size(); ++i) {
       const double single = TrackingCost<double>(*loop, points[i]);
       EXPECT_TRUE(std::isfinite(single)) << c.controller.type();

@@ -85,6 +85,10 @@ TEST(BatchRollout, CoversTheMlpOnEulerAndExactZoh) {
   std::string why;
   EXPECT_FALSE(models::BatchRolloutSupports(*BuildClosedLoop<double>(kanayama), &why));
   EXPECT_NE(why.find("kanayama"), std::string::npos) << why;
+  // Kanayama's law under a network has lanes: the network's, and the law's own in lanes.
+  CaseConfig residual = PresetCase("paper-circle");
+  residual.controller.kind = KanayamaResidualKind{};
+  EXPECT_TRUE(models::BatchRolloutSupports(*BuildClosedLoop<double>(residual)));
   EXPECT_GE(models::BatchRolloutLanes(), 1);
   EXPECT_FALSE(models::BatchRolloutIsa().empty());
 }
@@ -240,6 +244,40 @@ TEST(BatchRollout, PerturbedRobotsBitIdenticalWithTheirTubes) {
       }
     }
   }
+}
+
+TEST(BatchRollout, PerturbedResidualPolicyBitIdenticalOnEveryInstructionSet) {
+  // Kanayama's law under a network, on perturbed robots with actuators, in lanes on every
+  // instruction set this machine runs, against ClosedLoop::Run alone.
+  CaseConfig c = WithStructure(PresetCase("paper-lemniscate"), "exact_zoh");
+  KanayamaResidualKind kind;
+  kind.network.hidden_size = 5;
+  kind.wheel_speed_limit_mps = 0.45;
+  c.controller.kind = kind;
+  c.actuators.max_wheel_speed_mps = 0.5;
+  c.actuators.servo_time_constant_s = 0.2;
+  const auto loop = BuildClosedLoop<double>(c);
+  const int width = models::BatchRolloutLanes();
+  const auto candidates = Candidates(loop->NumParameters(), 5, 41);
+  const auto perturbations = Perturbations(loop->timing().horizon, 2 * width + 1, 43);
+  std::vector<BatchLane> lanes;
+  for (int l = 0; l < 2 * width + 1; ++l) {
+    const PerturbedLane& p = perturbations[l];
+    lanes.push_back({loop.get(), candidates[l % candidates.size()].data(),
+                     p.nominal ? nullptr : &p.perturbation, 0.05 * (1 + l % 3)});
+  }
+  std::vector<RolloutSums> expected;
+  for (const BatchLane& lane : lanes) expected.push_back(models::RunRolloutSums(lane));
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    std::vector<RolloutSums> sums(lanes.size());
+    models::RunRolloutBatch(lanes, sums);
+    for (std::size_t i = 0; i < lanes.size(); ++i) {
+      ExpectSameSums(sums[i], expected[i],
+                     models::BatchRolloutIsa() + " lane " + std::to_string(i));
+    }
+  }
+  hwy::SetSupportedTargetsForTest(0);
 }
 
 TEST(BatchRollout, PerturbedRobotsOnEveryInstructionSetAndEveryPath) {

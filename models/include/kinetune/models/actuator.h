@@ -42,6 +42,7 @@
 #include <sstream>
 #include <string>
 
+#include "kinetune/models/loop_step.h"
 #include "kinetune/models/pose.h"
 
 namespace kinetune::models {
@@ -134,46 +135,33 @@ WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const ServoL
     if (slopes != nullptr) *slopes = ActuatorSlopes{};
     return command;
   }
-  WheelSpeeds<T> u = p.delay_steps == 1 ? state->pending : command;
-  T* wheel[2] = {&u.right, &u.left};
-  const T* previous[2] = {&state->applied.right, &state->applied.left};
-  const double vmax = p.max_wheel_speed_mps;
-  const double max_step = p.max_wheel_acceleration_mps2 * dt_s;
+  // The step's own actuators (loop_step-inl.h), which the SIMD lanes run too.
   const bool lagged = p.HasServoLag();
-  WheelSpeeds<T> next = u;
-  T* next_wheel[2] = {&next.right, &next.left};
-  for (int w = 0; w < 2; ++w) {
-    T& v = *wheel[w];
-    double drive = 1.0;
-    double from_previous = 0.0;
-    if (vmax > 0 && (v > vmax || v < -vmax)) {
-      v = T(v > vmax ? vmax : -vmax);
-      drive = 0.0;
-    }
-    if (max_step > 0) {
-      const T high = *previous[w] + max_step;
-      const T low = *previous[w] - max_step;
-      if (v > high || v < low) {
-        v = v > high ? high : low;
+  const ActuatorTerms<double, bool> terms{p.max_wheel_speed_mps,
+                                          p.max_wheel_acceleration_mps2 * dt_s,
+                                          p.delay_steps == 1,
+                                          lagged,
+                                          lag.mean,
+                                          lag.last};
+  const ActuatedWheel<T, bool> wheel[2] = {
+      ActuateWheel(command.right, state->pending.right, state->applied.right, terms),
+      ActuateWheel(command.left, state->pending.left, state->applied.left, terms)};
+  if (slopes != nullptr) {
+    for (int w = 0; w < 2; ++w) {
+      double drive = wheel[w].speed_clamped ? 0.0 : 1.0;
+      double from_previous = 0.0;
+      if (wheel[w].rate_clamped) {
         drive = 0.0;
         from_previous = 1.0;
       }
-    }
-    double next_drive = drive;
-    double next_previous = from_previous;
-    if (lagged) {
-      const T target = v;
-      const T gap = *previous[w] - target;
-      v = target + gap * lag.mean;
-      *next_wheel[w] = target + gap * lag.last;
-      next_drive = (1.0 - lag.last) * drive;
-      next_previous = (1.0 - lag.last) * from_previous + lag.last;
-      drive = (1.0 - lag.mean) * drive;
-      from_previous = (1.0 - lag.mean) * from_previous + lag.mean;
-    } else {
-      *next_wheel[w] = v;
-    }
-    if (slopes != nullptr) {
+      double next_drive = drive;
+      double next_previous = from_previous;
+      if (lagged) {
+        next_drive = (1.0 - lag.last) * drive;
+        next_previous = (1.0 - lag.last) * from_previous + lag.last;
+        drive = (1.0 - lag.mean) * drive;
+        from_previous = (1.0 - lag.mean) * from_previous + lag.mean;
+      }
       slopes->drive[w] = drive;
       slopes->previous[w] = from_previous;
       slopes->next_drive[w] = next_drive;
@@ -181,8 +169,8 @@ WheelSpeeds<T> ApplyActuators(const ActuatorParams& p, double dt_s, const ServoL
     }
   }
   state->pending = command;
-  state->applied = next;
-  return u;
+  state->applied = {wheel[0].next, wheel[1].next};
+  return {wheel[0].u, wheel[1].u};
 }
 
 /// As above, the lag's factors computed here (one step alone: a test, a hand check).

@@ -81,8 +81,9 @@ struct BatchLane {
 /// !BatchRolloutSupports(loop)).
 int BatchTraceStride(const ClosedLoop<double>& loop);
 
-/// True when `loop` runs in SIMD lanes: an MLP controller (any inputs, hidden size, output
-/// mode, limit; bipolar-sigmoid, logistic or tanh), the euler or exact_zoh integrator.
+/// True when `loop` runs in SIMD lanes: a controller that offers them (Controller::Lanes(): an
+/// MLP of any inputs, hidden size, output mode, limit and activation, alone or under a law it
+/// corrects, as kanayama_residual's), the euler or exact_zoh integrator, no receding horizon.
 /// Otherwise `why` (if not null) says what is not covered.
 bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why = nullptr);
 

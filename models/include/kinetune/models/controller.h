@@ -16,12 +16,25 @@ class ControllerDerivatives;  // controller_derivatives.h
 struct MlpStructure;          // mlp_structure.h
 struct DiffDriveParams;       // diff_drive.h
 
+/// A law the batched rollout's SIMD kernel can run in lanes (its source written once on one
+/// scalar type, as kanayama_law-inl.h is), offered by a controller through
+/// Controller::LanesLaw() so that a composite (a residual policy) can offer it in its lanes.
+struct LaneLaw {
+  enum class Kind { kKanayama } kind;  ///< the law's source the kernel includes
+  const DiffDriveParams* robot;        ///< the robot it turns its twist into wheel speeds for
+  int num_parameters;                  ///< its gains, first in the decision vector
+};
+
 /// What the batched rollout's SIMD kernel (batch_rollout.h) runs of a controller whose step is
 /// a network: the network, and the robot its output stage turns a twist into wheel speeds
-/// for. A controller offers it through Controller::Lanes(); the kernel never asks for a type.
+/// for; with a `law`, the network's wheel speeds are added to the law's and the sum saturated
+/// at `sum_limit_mps` (0: none), the law's gains first in the decision vector. A controller
+/// offers it through Controller::Lanes(); the kernel never asks for a type.
 struct LaneNetwork {
   const MlpStructure* structure;
   const DiffDriveParams* robot;
+  std::optional<LaneLaw> law{};
+  double sum_limit_mps = 0.0;
 };
 
 /// What a controller can read at step k, by what it measures (also the names of a
@@ -125,6 +138,9 @@ class Controller {
   /// single rollout's bits (T = double); nullopt when it has none (its rollouts in a batch
   /// then run one at a time, with the same bits). Valid while the controller lives.
   virtual std::optional<LaneNetwork> Lanes() const { return std::nullopt; }
+  /// The law the kernel runs this controller's step as, inside a composite's lanes (T =
+  /// double); nullopt when it has none.
+  virtual std::optional<LaneLaw> LanesLaw() const { return std::nullopt; }
 
   /// Bound on WorkspaceSize(), so that a rollout keeps its workspace on the stack.
   static constexpr int kMaxWorkspace = 5120;

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "kinetune/models/loop_step.h"
 #include "kinetune/models/pose.h"
 
 namespace kinetune::models {
@@ -20,7 +21,7 @@ struct DiffDriveParams {
 
 template <typename T>
 Twist<T> ToTwist(const WheelSpeeds<T>& wheels, const DiffDriveParams& robot) {
-  return {(wheels.right + wheels.left) * 0.5, (wheels.right - wheels.left) / robot.axle_length_m};
+  return TwistOf(wheels, robot.axle_length_m);  // the step's (loop_step-inl.h), lanes' too
 }
 
 template <typename T>

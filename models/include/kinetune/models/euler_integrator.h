@@ -8,6 +8,7 @@
 
 #include "kinetune/models/integrator.h"
 #include "kinetune/models/integrator_derivatives.h"
+#include "kinetune/models/loop_step.h"
 
 namespace kinetune::models {
 
@@ -18,9 +19,7 @@ class EulerDerivatives final : public IntegratorDerivatives {
 
   Pose<double> Forward(const StepPoint& at, bool /*with_derivatives*/,
                        double* /*tape*/) const override {
-    const double step = at.twist.v * at.dt_s;
-    return {at.pose.x + step * at.trig.cos, at.pose.y + step * at.trig.sin,
-            at.pose.theta + at.twist.omega * at.dt_s};
+    return EulerStepOf(at.pose, at.trig.cos, at.trig.sin, at.twist, at.dt_s);
   }
 
   // q[k+1] = q[k] + dt (V cos, V sin, Omega): the pose's share is the identity.
@@ -60,8 +59,8 @@ class EulerIntegrator final : public Integrator<T> {
   using Integrator<T>::Advance;
   Pose<T> Advance(const Pose<T>& q, const HeadingTrig<T>& trig, const Twist<T>& u,
                   double dt_s) const override {
-    const T step = u.v * dt_s;
-    return {q.x + step * trig.cos, q.y + step * trig.sin, q.theta + u.omega * dt_s};
+    // The step's own (loop_step-inl.h), which the SIMD lanes run too.
+    return EulerStepOf(q, trig.cos, trig.sin, u, dt_s);
   }
 
   const IntegratorDerivatives* Derivatives() const override {

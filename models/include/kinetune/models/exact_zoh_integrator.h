@@ -11,6 +11,7 @@
 
 #include "kinetune/models/integrator.h"
 #include "kinetune/models/integrator_derivatives.h"
+#include "kinetune/models/loop_step.h"
 
 namespace kinetune::models {
 
@@ -49,6 +50,18 @@ inline double SincSlope(double a, double sin_a, double cos_a) {
   return (a * cos_a - sin_a) / (a * a);
 }
 
+/// The step's own arc (loop_step-inl.h, which the SIMD lanes run too) on plain scalars and Jets.
+template <typename T>
+ArcStep<T> ArcOf(const Pose<T>& q, const HeadingTrig<T>& trig, const Twist<T>& u, double dt_s) {
+  const auto half_trig = [](const T& a, T* cos_a, T* sin_a) {
+    const HeadingTrig<T> half = TrigOf(a);
+    *cos_a = half.cos;
+    *sin_a = half.sin;
+  };
+  const auto sinc = [](const T& a, const T& sin_a) { return Sinc(a, sin_a); };
+  return ArcStepOf(q, trig.cos, trig.sin, u, dt_s, half_trig, sinc);
+}
+
 /// The exact arc's derivatives. The tape holds cos and sin of a = Omega dt / 2, sinc(a) and
 /// its slope, the chord and the mid-arc heading's cos and sin. Conventions: below |a| = 1e-4
 /// the value is Sinc's series and its slope that series' derivative; above, SincSlope.
@@ -59,21 +72,15 @@ class ExactZohDerivatives final : public IntegratorDerivatives {
   // ExactZohIntegrator::Advance's operations.
   Pose<double> Forward(const StepPoint& at, bool /*with_derivatives*/,
                        double* t) const override {
-    const double half_turn = at.twist.omega * (0.5 * at.dt_s);
-    const HeadingTrig<double> half = TrigOf(half_turn);
-    const double sinc = Sinc(half_turn, half.sin);
-    const double chord = at.twist.v * at.dt_s * sinc;
-    const double mid_cos = at.trig.cos * half.cos - at.trig.sin * half.sin;
-    const double mid_sin = at.trig.sin * half.cos + at.trig.cos * half.sin;
-    t[kHalfCos] = half.cos;
-    t[kHalfSin] = half.sin;
-    t[kSinc] = sinc;
-    t[kSincSlope] = SincSlope(half_turn, half.sin, half.cos);
-    t[kChord] = chord;
-    t[kMidCos] = mid_cos;
-    t[kMidSin] = mid_sin;
-    return {at.pose.x + chord * mid_cos, at.pose.y + chord * mid_sin,
-            at.pose.theta + at.twist.omega * at.dt_s};
+    const ArcStep<double> a = ArcOf(at.pose, at.trig, at.twist, at.dt_s);
+    t[kHalfCos] = a.half_cos;
+    t[kHalfSin] = a.half_sin;
+    t[kSinc] = a.sinc;
+    t[kSincSlope] = SincSlope(a.half_turn, a.half_sin, a.half_cos);
+    t[kChord] = a.chord;
+    t[kMidCos] = a.mid_cos;
+    t[kMidSin] = a.mid_sin;
+    return a.next;
   }
 
   // The pose's share is the identity; cos and sin of theta enter through the mid-arc heading.
@@ -132,12 +139,7 @@ class ExactZohIntegrator final : public Integrator<T> {
   using Integrator<T>::Advance;
   Pose<T> Advance(const Pose<T>& q, const HeadingTrig<T>& trig, const Twist<T>& u,
                   double dt_s) const override {
-    const T half_turn = u.omega * (0.5 * dt_s);
-    const HeadingTrig<T> half = TrigOf(half_turn);
-    const T chord = u.v * dt_s * Sinc(half_turn, half.sin);
-    const T mid_cos = trig.cos * half.cos - trig.sin * half.sin;
-    const T mid_sin = trig.sin * half.cos + trig.cos * half.sin;
-    return {q.x + chord * mid_cos, q.y + chord * mid_sin, q.theta + u.omega * dt_s};
+    return ArcOf(q, trig, u, dt_s).next;
   }
 
   const IntegratorDerivatives* Derivatives() const override {

@@ -15,6 +15,8 @@
 
 namespace kinetune::models {
 
+#include "kinetune/models/kanayama_law-inl.h"  // IWYU pragma: export
+
 /// The exact derivatives of Kanayama's law at one step (double): the tape holds cos and sin
 /// of ethm, the reference speed and the robot-frame error it multiplies.
 class KanayamaDerivatives final : public ControllerDerivatives {
@@ -36,8 +38,8 @@ class KanayamaDerivatives final : public ControllerDerivatives {
     t[kEmx] = s[0];
     t[kEmy] = s[1];
     // KanayamaController::Compute's operations.
-    const Twist<double> twist{vr * t[kCos] + kx * s[0], wr + vr * (ky * s[1] + kth * t[kSin])};
-    return ToWheelSpeeds(twist, robot_);
+    return KanayamaLawOf(kx, ky, kth, Pose<double>{s[0], s[1], s[2]}, t[kCos], t[kSin],
+                         Twist<double>{vr, wr}, 0.5 * robot_.axle_length_m);
   }
 
   void Reverse(std::span<const double> gains, const double* t, const WheelSpeeds<double>& u_bar,
@@ -109,11 +111,15 @@ class KanayamaController final : public Controller<T> {
     const T& kx = gains[0];
     const T& ky = gains[1];
     const T& kth = gains[2];
-    const double vr = in.reference_twist.v;
-    const double wr = in.reference_twist.omega;
-    const Twist<T> twist{vr * cos(in.error.theta) + kx * in.error.x,
-                         wr + vr * (ky * in.error.y + kth * sin(in.error.theta))};
-    return ToWheelSpeeds(twist, robot_);
+    return KanayamaLawOf(kx, ky, kth, in.error, T(cos(in.error.theta)), T(sin(in.error.theta)),
+                         in.reference_twist, 0.5 * robot_.axle_length_m);
+  }
+
+  std::optional<LaneLaw> LanesLaw() const override {
+    if constexpr (std::is_same_v<T, double>) {
+      return LaneLaw{LaneLaw::Kind::kKanayama, &robot_, kNumGains};
+    }
+    return std::nullopt;
   }
 
   const ControllerDerivatives* Derivatives() const override {

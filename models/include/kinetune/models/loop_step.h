@@ -1,15 +1,23 @@
 #pragma once
 // The closed loop's step written once (loop_step-inl.h) for plain scalars and Jets: the single
-// rollout (closed_loop.h), its receding horizon's predictor and the derivative passes' forward
-// sweep run these; the batched rollout's SIMD lanes run the same source compiled for vectors.
+// rollout (closed_loop.h), its receding horizon's predictor, the derivative passes' forward
+// sweep, the controllers' output stage, the actuators and the integrators run these; the
+// batched rollout's SIMD lanes run the same source compiled for vectors.
 
 #include <array>
+#include <type_traits>
 
 #include "kinetune/models/controller.h"
 #include "kinetune/models/pose.h"
 #include "kinetune/models/tracking_error.h"
 
 namespace kinetune::models {
+
+/// The step's choice by value on plain scalars and Jets: a branch (lanes have their own).
+template <typename T>
+inline T Select(bool condition, const T& if_true, const T& if_false) {
+  return condition ? if_true : if_false;
+}
 
 #include "kinetune/models/loop_step-inl.h"  // IWYU pragma: export
 

@@ -11,6 +11,7 @@
 
 #include "kinetune/models/controller.h"
 #include "kinetune/models/diff_drive.h"
+#include "kinetune/models/loop_step.h"
 
 namespace kinetune::models {
 
@@ -22,18 +23,14 @@ template <typename T>
 WheelSpeeds<T> ApplyOutputStage(ControllerOutput output, const DiffDriveParams& robot,
                                 double limit_mps, const Twist<double>& reference, const T& o0,
                                 const T& o1, double* mask) {
-  WheelSpeeds<T> wheels =
-      output == ControllerOutput::kTwist ? ToWheelSpeeds(Twist<T>{o0, o1}, robot)
-      : output == ControllerOutput::kFeedforwardTwist
-          ? ToWheelSpeeds(Twist<T>{reference.v + o0, reference.omega + o1}, robot)
-          : WheelSpeeds<T>{o0, o1};
-  T* both[2] = {&wheels.right, &wheels.left};
-  for (int o = 0; o < 2; ++o) {
-    const bool clamped = limit_mps > 0 && (*both[o] > limit_mps || *both[o] < -limit_mps);
-    if (clamped) *both[o] = T(*both[o] > limit_mps ? limit_mps : -limit_mps);
-    if (mask != nullptr) mask[o] = clamped ? 0.0 : 1.0;
+  // The step's own stage (loop_step-inl.h), which the SIMD lanes run too.
+  const auto staged =
+      OutputStageOf(output, 0.5 * robot.axle_length_m, limit_mps, reference, o0, o1);
+  if (mask != nullptr) {
+    mask[0] = staged.clamped.right ? 0.0 : 1.0;
+    mask[1] = staged.clamped.left ? 0.0 : 1.0;
   }
-  return wheels;
+  return staged.wheels;
 }
 
 /// The adjoint of (o0, o1) from that of the applied wheel speeds.

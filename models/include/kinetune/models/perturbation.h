@@ -21,6 +21,7 @@
 #include <span>
 #include <string>
 
+#include "kinetune/models/loop_step.h"
 #include "kinetune/models/pose.h"
 
 namespace kinetune::models {
@@ -61,13 +62,11 @@ Pose<T> MeasuredPose(const LoopPerturbation& p, int k, const Pose<T>& q) {
 /// u~[k] = g u[k] + n_u[k]: what the real wheels make of the actuators' u at step k.
 template <typename T>
 WheelSpeeds<T> RealWheelSpeeds(const LoopPerturbation& p, int k, const WheelSpeeds<T>& u) {
-  WheelSpeeds<T> real{u.right * p.wheel_speed_gain[0], u.left * p.wheel_speed_gain[1]};
-  if (!p.wheel_speed_noise.empty()) {
-    const double* n = p.wheel_speed_noise.data() + 2 * static_cast<std::size_t>(k);
-    real.right = real.right + n[0];
-    real.left = real.left + n[1];
-  }
-  return real;
+  // The step's own real wheels (loop_step-inl.h), which the SIMD lanes run too.
+  const bool noisy = !p.wheel_speed_noise.empty();
+  const double* n = noisy ? p.wheel_speed_noise.data() + 2 * static_cast<std::size_t>(k) : nullptr;
+  return RealWheelsOf(u, p.wheel_speed_gain[0], p.wheel_speed_gain[1], noisy,
+                      noisy ? n[0] : 0.0, noisy ? n[1] : 0.0);
 }
 
 }  // namespace kinetune::models

@@ -48,6 +48,16 @@ class ResidualDerivatives final : public ControllerDerivatives {
     return Saturate(a, b, MaskOf(tape));
   }
 
+  // The batched rollout's trace is of the correction's network (the base law's lanes keep
+  // none): the base computes its step again, the correction replays its own.
+  WheelSpeeds<double> Replay(std::span<const double> w, const ControllerSignals& s,
+                             const double* recorded, double* tape) const override {
+    const WheelSpeeds<double> a = base_->Forward(BaseOf(w), s, tape);
+    const WheelSpeeds<double> b =
+        correction_->Replay(CorrectionOf(w), s, recorded, CorrectionTape(tape));
+    return Saturate(a, b, MaskOf(tape));
+  }
+
   void Reverse(std::span<const double> w, const double* tape, const WheelSpeeds<double>& u_bar,
                std::span<double> w_bar, double* s_bar) const override {
     const double* mask = MaskOf(tape);
@@ -177,6 +187,19 @@ class ResidualController final : public Controller<T> {
   }
 
   const ControllerDerivatives* Derivatives() const override { return derivatives_.get(); }
+
+  /// Lanes when the base offers a law for them and the correction a network without a law of
+  /// its own: the kernel runs both and this sum's saturation.
+  std::optional<LaneNetwork> Lanes() const override {
+    std::optional<LaneNetwork> network = correction_->Lanes();
+    const std::optional<LaneLaw> law = base_->LanesLaw();
+    if (!network || network->law || !law || law->num_parameters != base_->NumParameters()) {
+      return std::nullopt;
+    }
+    network->law = law;
+    network->sum_limit_mps = limit_;
+    return network;
+  }
 
   const Controller<T>& base() const { return *base_; }
   const Controller<T>& correction() const { return *correction_; }
