@@ -22,7 +22,6 @@
 #include <vector>
 
 #include "kinetune/models/batch_rollout.h"
-#include "kinetune/models/euler_integrator.h"
 #include "kinetune/models/exact_zoh_integrator.h"
 #include "kinetune/models/diff_drive.h"
 #include "kinetune/models/mlp_structure.h"
@@ -35,24 +34,14 @@ namespace kinetune::models::batch_internal {
 // A chunk has at most this many lanes (x86's widest vectors hold 8 doubles).
 constexpr int kMaxLanes = kBatchRolloutMaxLanes;
 
-enum class Stepper { kEuler, kExactZoh };
-
 // The network a loop's controller offers the lanes (Controller::Lanes()).
 std::optional<LaneNetwork> NetworkOf(const ClosedLoop<double>& loop) {
   return loop.controller().Lanes();
 }
 
-bool StepperOf(const ClosedLoop<double>& loop, Stepper* stepper) {
-  const std::string_view name = loop.integrator().Name();
-  if (name == EulerIntegrator<double>::kName) {
-    *stepper = Stepper::kEuler;
-    return true;
-  }
-  if (name == ExactZohIntegrator<double>::kName) {
-    *stepper = Stepper::kExactZoh;
-    return true;
-  }
-  return false;
+// The step a loop's integrator offers the lanes (Integrator::Lanes()).
+std::optional<LaneStepper> StepperOf(const ClosedLoop<double>& loop) {
+  return loop.integrator().Lanes();
 }
 
 // The calling thread's interleaved weights: entry (index * lanes + lane) is entry `index` of
@@ -135,7 +124,6 @@ HWY_INLINE V Select(bool condition, V if_true, V if_false) {
 #include "kinetune/models/kanayama_law-inl.h"
 
 using batch_internal::kMaxLanes;
-using batch_internal::Stepper;
 // The widest vectors, and 4 lanes for chunks of 3 or 4 (at AVX2 width on an AVX-512 machine:
 // half the work of a full vector for the same lanes).
 using DWide = hn::CappedTag<double, kMaxLanes>;
@@ -298,8 +286,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
   const int law_parameters = with_law ? network.law->num_parameters : 0;
   const int m = structure.NumInputs();
   const int h = structure.hidden_size;
-  Stepper stepper = Stepper::kEuler;
-  batch_internal::StepperOf(first, &stepper);
+  const LaneStepper stepper = *batch_internal::StepperOf(first);
 
   // Per-lane values; padding lanes copy lane 0 and stay inactive.
   LaneValues p;
@@ -655,7 +642,7 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       const Twist<V> twist = (TwistOf)(WheelSpeeds<V>{ur, ul}, axle[v]);
       const Pose<V> q{qx[v], qy[v], qth[v]};
       Pose<V> next;
-      if (stepper == Stepper::kEuler) {
+      if (stepper == LaneStepper::kEuler) {
         next = (EulerStepOf)(q, c[v], s[v], twist, dt[v]);
       } else {
         // libm's cos and sin of the half turn, to the bit; Sinc per lane (its series branch).
@@ -758,7 +745,6 @@ HWY_EXPORT(LanesImpl);
 HWY_EXPORT(IsaImpl);
 
 bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
-  batch_internal::Stepper stepper;
   if (loop.receding_horizon().Enabled()) {
     if (why != nullptr) *why = "the loop's commands go through a receding horizon";
     return false;
@@ -773,9 +759,9 @@ bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
     if (why != nullptr) *why = "the controller's law has more gains than the lanes hold";
     return false;
   }
-  if (!batch_internal::StepperOf(loop, &stepper)) {
+  if (!batch_internal::StepperOf(loop)) {
     if (why != nullptr) *why = "the integrator '" + std::string(loop.integrator().Name()) +
-                               "' is neither euler nor exact_zoh";
+                               "' offers no step for the lanes";
     return false;
   }
   return true;
@@ -783,7 +769,7 @@ bool BatchRolloutSupports(const ClosedLoop<double>& loop, std::string* why) {
 
 bool BatchRolloutCompatible(const ClosedLoop<double>& a, const ClosedLoop<double>& b) {
   if (!BatchRolloutSupports(a) || !BatchRolloutSupports(b)) return false;
-  if (a.integrator().Name() != b.integrator().Name()) return false;
+  if (batch_internal::StepperOf(a) != batch_internal::StepperOf(b)) return false;
   const LaneNetwork na = *batch_internal::NetworkOf(a);
   const LaneNetwork nb = *batch_internal::NetworkOf(b);
   if (na.law.has_value() != nb.law.has_value() || na.sum_limit_mps != nb.sum_limit_mps) {

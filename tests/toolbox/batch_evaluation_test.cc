@@ -246,6 +246,21 @@ TEST(BatchRollout, PerturbedRobotsBitIdenticalWithTheirTubes) {
   }
 }
 
+// The batch of `lanes` on every instruction set this machine runs gives `expected`.
+void ExpectEveryInstructionSetGives(const std::vector<BatchLane>& lanes,
+                                    const std::vector<RolloutSums>& expected) {
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    std::vector<RolloutSums> sums(lanes.size());
+    models::RunRolloutBatch(lanes, sums);
+    for (std::size_t i = 0; i < lanes.size(); ++i) {
+      ExpectSameSums(sums[i], expected[i],
+                     models::BatchRolloutIsa() + " lane " + std::to_string(i));
+    }
+  }
+  hwy::SetSupportedTargetsForTest(0);  // the machine's own again
+}
+
 TEST(BatchRollout, PerturbedResidualPolicyBitIdenticalOnEveryInstructionSet) {
   // Kanayama's law under a network, on perturbed robots with actuators, in lanes on every
   // instruction set this machine runs, against ClosedLoop::Run alone.
@@ -268,16 +283,7 @@ TEST(BatchRollout, PerturbedResidualPolicyBitIdenticalOnEveryInstructionSet) {
   }
   std::vector<RolloutSums> expected;
   for (const BatchLane& lane : lanes) expected.push_back(models::RunRolloutSums(lane));
-  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
-    hwy::SetSupportedTargetsForTest(target);
-    std::vector<RolloutSums> sums(lanes.size());
-    models::RunRolloutBatch(lanes, sums);
-    for (std::size_t i = 0; i < lanes.size(); ++i) {
-      ExpectSameSums(sums[i], expected[i],
-                     models::BatchRolloutIsa() + " lane " + std::to_string(i));
-    }
-  }
-  hwy::SetSupportedTargetsForTest(0);
+  ExpectEveryInstructionSetGives(lanes, expected);
 }
 
 TEST(BatchRollout, PerturbedRobotsOnEveryInstructionSetAndEveryPath) {
@@ -321,16 +327,7 @@ TEST(BatchRollout, PerturbedRobotsOnEveryInstructionSetAndEveryPath) {
   EXPECT_TRUE(some_left && some_kept && some_diverged)
       << "the lanes cover every outcome: left " << some_left << " kept " << some_kept
       << " diverged " << some_diverged;
-  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
-    hwy::SetSupportedTargetsForTest(target);
-    std::vector<RolloutSums> sums(lanes.size());
-    models::RunRolloutBatch(lanes, sums);
-    for (std::size_t i = 0; i < lanes.size(); ++i) {
-      ExpectSameSums(sums[i], expected[i],
-                     models::BatchRolloutIsa() + " lane " + std::to_string(i));
-    }
-  }
-  hwy::SetSupportedTargetsForTest(0);
+  ExpectEveryInstructionSetGives(lanes, expected);
 }
 
 TEST(BatchRollout, RejectsPerturbationsThatDoNotFitTheHorizon) {

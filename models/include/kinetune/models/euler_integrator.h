@@ -63,6 +63,8 @@ class EulerIntegrator final : public Integrator<T> {
     return EulerStepOf(q, trig.cos, trig.sin, u, dt_s);
   }
 
+  std::optional<LaneStepper> Lanes() const override { return LaneStepper::kEuler; }
+
   const IntegratorDerivatives* Derivatives() const override {
     if constexpr (std::is_same_v<T, double>) {
       static const EulerDerivatives kDerivatives;

@@ -142,6 +142,8 @@ class ExactZohIntegrator final : public Integrator<T> {
     return ArcOf(q, trig, u, dt_s).next;
   }
 
+  std::optional<LaneStepper> Lanes() const override { return LaneStepper::kExactArc; }
+
   const IntegratorDerivatives* Derivatives() const override {
     if constexpr (std::is_same_v<T, double>) {
       static const ExactZohDerivatives kDerivatives;

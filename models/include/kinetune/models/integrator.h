@@ -4,6 +4,7 @@
 // constant (zero-order hold).
 
 #include <cmath>
+#include <optional>
 #include <string_view>
 
 #include "kinetune/models/pose.h"
@@ -27,6 +28,10 @@ HeadingTrig<T> TrigOf(const T& theta) {
 
 class IntegratorDerivatives;  // integrator_derivatives.h
 
+/// The steps the batched rollout's SIMD lanes run (loop_step-inl.h: EulerStepOf, ArcStepOf),
+/// which an integrator offers through Integrator::Lanes(); the kernel never asks for a name.
+enum class LaneStepper { kEuler, kExactArc };
+
 template <typename T>
 class Integrator {
  public:
@@ -48,6 +53,10 @@ class Integrator {
   /// The exact derivatives of one sample (integrator_derivatives.h), for T = double; nullptr
   /// when the integrator has none (then a problem over it has no gradient).
   virtual const IntegratorDerivatives* Derivatives() const { return nullptr; }
+
+  /// The step the batched rollout runs this integrator as, in SIMD lanes with its bits;
+  /// nullopt when it has none (its loops in a batch then run one at a time).
+  virtual std::optional<LaneStepper> Lanes() const { return std::nullopt; }
 };
 
 }  // namespace kinetune::models
