@@ -647,8 +647,10 @@ void RunChunk(D d, const BatchLane* lanes, size_t count, RolloutSums* sums) {
       } else {
         // libm's cos and sin of the half turn, to the bit; Sinc per lane (its series branch).
         const size_t lanes_here = live[v];
-        const auto half_trig = [&](V turn, V* cos_a, V* sin_a) HWY_ATTR {
-          SinCosAsLibm(d, turn, trig_table, sin_a, cos_a, lanes_here);
+        const auto half_trig = [&](V turn) HWY_ATTR {
+          HeadingTrig<V> trig;
+          SinCosAsLibm(d, turn, trig_table, &trig.sin, &trig.cos, lanes_here);
+          return trig;
         };
         const auto sinc = [&](V half_turn, V sin_a) HWY_ATTR {
           double* turn = a_buffer[0];

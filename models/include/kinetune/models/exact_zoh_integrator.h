@@ -53,11 +53,7 @@ inline double SincSlope(double a, double sin_a, double cos_a) {
 /// The step's own arc (loop_step-inl.h, which the SIMD lanes run too) on plain scalars and Jets.
 template <typename T>
 ArcStep<T> ArcOf(const Pose<T>& q, const HeadingTrig<T>& trig, const Twist<T>& u, double dt_s) {
-  const auto half_trig = [](const T& a, T* cos_a, T* sin_a) {
-    const HeadingTrig<T> half = TrigOf(a);
-    *cos_a = half.cos;
-    *sin_a = half.sin;
-  };
+  const auto half_trig = [](const T& a) { return TrigOf(a); };
   const auto sinc = [](const T& a, const T& sin_a) { return Sinc(a, sin_a); };
   return ArcStepOf(q, trig.cos, trig.sin, u, dt_s, half_trig, sinc);
 }

@@ -213,19 +213,19 @@ struct ArcStep {
   Pose<V> next;
 };
 
-/// The exact arc from q with the heading's cos and sin: `half_trig(a, &cos, &sin)` computes
-/// cos and sin of the half turn a, `sinc(a, sin a)` its sinc.
+/// The exact arc from q with the heading's cos and sin: `half_trig(a)` computes cos and sin of
+/// the half turn a (a HeadingTrig), `sinc(a, sin a)` its sinc. Each value is constructed once
+/// (a Jet's default construction would zero its derivatives first).
 template <typename V, typename D, typename HalfTrig, typename SincOf>
 inline ArcStep<V> ArcStepOf(const Pose<V>& q, const V& cos_theta, const V& sin_theta,
                             const Twist<V>& u, const D& dt, const HalfTrig& half_trig,
                             const SincOf& sinc) {
-  ArcStep<V> a;
-  a.half_turn = u.omega * (0.5 * dt);
-  half_trig(a.half_turn, &a.half_cos, &a.half_sin);
-  a.sinc = sinc(a.half_turn, a.half_sin);
-  a.chord = u.v * dt * a.sinc;
-  a.mid_cos = cos_theta * a.half_cos - sin_theta * a.half_sin;
-  a.mid_sin = sin_theta * a.half_cos + cos_theta * a.half_sin;
-  a.next = {q.x + a.chord * a.mid_cos, q.y + a.chord * a.mid_sin, q.theta + u.omega * dt};
-  return a;
+  const V half_turn = u.omega * (0.5 * dt);
+  const auto half = half_trig(half_turn);
+  const V sinc_a = sinc(half_turn, half.sin);
+  const V chord = u.v * dt * sinc_a;
+  const V mid_cos = cos_theta * half.cos - sin_theta * half.sin;
+  const V mid_sin = sin_theta * half.cos + cos_theta * half.sin;
+  return {half_turn, half.cos, half.sin, sinc_a, chord, mid_cos, mid_sin,
+          {q.x + chord * mid_cos, q.y + chord * mid_sin, q.theta + u.omega * dt}};
 }
