@@ -3,16 +3,20 @@ training suite does not use (paths.py), run on the MuJoCo plant, against Kanayam
 each path alone.
 
   python3 validation/robot/judge.py --out out/robot-judge [--seeds 1 2 3] [--paths 8]
-                                    [--first-seed 100] [--design general] [--plant mujoco]
+                                    [--first-seed 200] [--design general] [--plant mujoco]
 
 For each seed, `kinetune design DESIGN --seed S`, then `kinetune export` with no other flags
 (it must work: what the recipe recommends is what a robot runs), the exported C compiled and its
 step timed. For each path: Kanayama's law tuned on it alone (J alone, gains in [0, 20], the
 design's wheel limit and control period, on the exact arc: CFA-ABC then Ceres, 3,000
-evaluations, seed 1) and each seed's controller, all run on the plant. The ratio of a path is
-the median over seeds of the design's plant J over the tuned law's. On the paper circle, the
-wheel-speed rate RMS on the plant of each seed's controller beside the paper design's. Writes
-judge.md, judge.csv and ratios.png/.svg in --out; the designs, exports and paths stay there.
+evaluations, seed 1) and each seed's controller, all run on the plant (and, for a controller
+under a receding horizon, the network alone beside it). The ratio of a path is the median over
+seeds of the design's plant J over the tuned law's. An exported receding horizon is stepped
+through every path's closed loop on the plant, timed step by step and checked against the
+toolbox's commands. On the paper circle, the wheel-speed rate RMS on the plant of each seed's
+controller beside the paper design's. Writes judge.md, judge.csv, ratios.png/.svg and
+worst-path.png/.svg (the worst path in the plane and its errors over time) in --out; the
+designs, exports and paths stay there.
 Kanayama's tuned gains are cached in --out/kanayama.json (delete it to tune again).
 """
 import argparse
