@@ -3,7 +3,7 @@ training suite does not use (paths.py), run on the MuJoCo plant, against Kanayam
 each path alone.
 
   python3 validation/robot/judge.py --out out/robot-judge [--seeds 1 2 3] [--paths 8]
-                                    [--first-seed 200] [--design general] [--plant mujoco]
+                                    [--first-seed 100] [--design general] [--plant mujoco]
 
 For each seed, `kinetune design DESIGN --seed S`, then `kinetune export` with no other flags
 (it must work: what the recipe recommends is what a robot runs), the exported C compiled and its
