@@ -190,6 +190,12 @@ int main(int argc, char **argv) {
   while (n < 4000 && fscanf(f, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &rows[n][0],
                             &rows[n][1], &rows[n][2], &rows[n][3], &rows[n][4], &rows[n][5],
                             &rows[n][6], &rows[n][7], &rows[n][8], &rows[n][9]) == 10) ++n;
+  if (!feof(f)) {
+    /* More steps than it holds, or a row it cannot read: no timing of part of a loop. */
+    fprintf(stderr, "%s: more than 4000 steps, or a malformed row %d\n", argv[1], n + 1);
+    fclose(f);
+    return 2;
+  }
   fclose(f);
   kt_horizon_reset(&state);
   for (k = 0; k < n; ++k) {
@@ -219,7 +225,7 @@ int main(int argc, char **argv) {
 """
 
 
-def time_horizon(tb, kt, folder, cases, weights):
+def time_horizon(tb, folder, cases, weights):
     """The exported horizon (`folder` holds the export) stepped through each case's closed loop
     on the plant: the worst and mean step time and the largest deviation of its commands from
     the toolbox's. None when the export has no horizon."""
@@ -380,7 +386,7 @@ def main():
     for seed, d in designs.items():
         c = d.get("case") or d["cases"][0]["config"]
         d["_horizon"] = time_horizon(
-            tb, args.kt, os.path.join(out, "export", "seed-%d" % seed),
+            tb, os.path.join(out, "export", "seed-%d" % seed),
             [judge_case(p, dt, c["controller"], robot, servo=True) for p in paths], d["weights"])
 
     # The paper circle: wheel-speed rate RMS on the plant.
