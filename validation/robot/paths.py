@@ -3,7 +3,8 @@ use (the suites draw circles, lemniscates and twist profiles, toolbox/config/src
 
   spline    a Catmull-Rom spline through random waypoints;
   clothoid  a chain of clothoid arcs (curvature piecewise linear in arc length);
-  lissajous a Lissajous curve x = A sin(a s + d), y = B sin(b s) with a coprime ratio a:b.
+  lissajous a Lissajous curve x = A sin(a s + d), y = B sin(b s) with a coprime ratio a:b;
+  wave      curvature a biased sum of two sines in arc length.
 
 Every path is driven forwards at a speed that varies slowly within [0.03, 0.2] m/s, turns at
 most 1 rad/s either way (half the paths are mirrored), lasts 60-90 s and is written as a CSV
@@ -95,7 +96,21 @@ def lissajous(rng, length):
     return x[start:], y[start:], theta[start:]
 
 
-GENERATORS = {"spline": spline, "clothoid": clothoid, "lissajous": lissajous}
+def wave(rng, length):
+    """Curvature a sum of two sines in arc length with a bias: smooth everywhere (the clothoid's
+    curvature has corners), meandering or spiralling by turns. Kept untouched until the final
+    judgement of a choice made on the other three."""
+    bias = rng.uniform(-1.0, 1.0)
+    amplitudes = rng.uniform(0.5, 4.0, size=2)
+    wavelengths = rng.uniform(0.8, 6.0, size=2)
+    phases = rng.uniform(0, 2 * math.pi, size=2)
+    s = np.arange(int(length / DS) + 2) * DS
+    kappa = bias + sum(a * np.sin(2 * math.pi * s / w + p)
+                       for a, w, p in zip(amplitudes, wavelengths, phases))
+    return _integrate_curvature(kappa)
+
+
+GENERATORS = {"spline": spline, "clothoid": clothoid, "lissajous": lissajous, "wave": wave}
 
 
 def make(generator, seed, folder):
